@@ -1,0 +1,205 @@
+//! Geometry of a (possibly deformed) cell given its node positions as three coordinate slices.
+//!
+//! All functions take structure-of-arrays coordinates `x`, `y`, `z` of one cell (180 entries each,
+//! in node order) and never allocate.
+
+use crate::topology::Topology;
+use crate::{Vec3, add, cross, dot, norm, scale, sub};
+
+/// (36 pi)^(1/3): the sphericity constant, `psi = K V^(2/3) / A` equals 1 for a sphere.
+pub const SPHERICITY_CONSTANT: f64 = 4.835_975_862_049_408;
+
+#[inline]
+fn at(x: &[f64], y: &[f64], z: &[f64], i: usize) -> Vec3 {
+    [x[i], y[i], z[i]]
+}
+
+/// Arithmetic mean of the node positions.
+pub fn centre_of_mass(x: &[f64], y: &[f64], z: &[f64]) -> Vec3 {
+    let n = x.len() as f64;
+    let (mut sx, mut sy, mut sz) = (0.0, 0.0, 0.0);
+    for i in 0..x.len() {
+        sx += x[i];
+        sy += y[i];
+        sz += z[i];
+    }
+    [sx / n, sy / n, sz / n]
+}
+
+/// Volume, area and other shape measures of one cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shape {
+    /// Signed enclosed volume (positive for outward faces), from 540 tetrahedra.
+    pub volume: f64,
+    /// Surface area of the fan-triangulated faces.
+    pub area: f64,
+}
+
+impl Shape {
+    /// Sphericity `psi = (36 pi)^(1/3) V^(2/3) / A` (1 for a sphere).
+    pub fn sphericity(&self) -> f64 {
+        SPHERICITY_CONSTANT * self.volume.abs().powf(2.0 / 3.0) / self.area
+    }
+}
+
+/// Signed volume and area of a cell.
+///
+/// Each face is fanned into triangles `(a_f, p_k, p_{k+1})` about its vertex centroid `a_f`; the
+/// volume is the sum of the signed tetrahedra `(c, a_f, p_k, p_{k+1})` with `c` the centre of mass,
+/// which for a closed, consistently oriented surface does not depend on `c`.
+pub fn shape(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> Shape {
+    let c = centre_of_mass(x, y, z);
+    let mut volume = 0.0;
+    let mut area = 0.0;
+    for f in topology.faces() {
+        let v = f.vertices();
+        let inv = 1.0 / v.len() as f64;
+        let mut a = [0.0; 3];
+        for &k in v {
+            a = add(a, sub(at(x, y, z, k as usize), c));
+        }
+        a = scale(a, inv);
+        for k in 0..v.len() {
+            let p = sub(at(x, y, z, v[k] as usize), c);
+            let q = sub(at(x, y, z, v[(k + 1) % v.len()] as usize), c);
+            volume += dot(a, cross(p, q));
+            area += norm(cross(sub(p, a), sub(q, a)));
+        }
+    }
+    Shape {
+        volume: volume / 6.0,
+        area: area / 2.0,
+    }
+}
+
+/// CellSim3D's volume: the same 540 tetrahedra taken with absolute values (independent of face
+/// orientation; equal to the signed volume for star-shaped cells).
+pub fn absolute_volume(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> f64 {
+    let c = centre_of_mass(x, y, z);
+    let mut volume = 0.0;
+    for f in topology.faces() {
+        let v = f.vertices();
+        let mut a = [0.0; 3];
+        for &k in v {
+            a = add(a, sub(at(x, y, z, k as usize), c));
+        }
+        a = scale(a, 1.0 / v.len() as f64);
+        for k in 0..v.len() {
+            let p = sub(at(x, y, z, v[k] as usize), c);
+            let q = sub(at(x, y, z, v[(k + 1) % v.len()] as usize), c);
+            volume += dot(p, cross(q, a)).abs();
+        }
+    }
+    volume / 6.0
+}
+
+/// Gradient of the signed volume with respect to every node position, added into `gx, gy, gz`
+/// multiplied by `factor` (so `factor = P` gives the pressure force `P dV/dx_i`).
+pub fn add_volume_gradient(
+    topology: &Topology,
+    x: &[f64],
+    y: &[f64],
+    z: &[f64],
+    factor: f64,
+    gx: &mut [f64],
+    gy: &mut [f64],
+    gz: &mut [f64],
+) {
+    let s = factor / 6.0;
+    for f in topology.faces() {
+        let v = f.vertices();
+        let n = v.len();
+        let inv = 1.0 / n as f64;
+        let mut a = [0.0; 3];
+        for &k in v {
+            a = add(a, at(x, y, z, k as usize));
+        }
+        a = scale(a, inv);
+        // V_f = (1/6) sum_k a . (p_k x p_{k+1}); d/da = (1/6) sum_k p_k x p_{k+1}.
+        let mut da = [0.0; 3];
+        for k in 0..n {
+            let i = v[k] as usize;
+            let j = v[(k + 1) % n] as usize;
+            let p = at(x, y, z, i);
+            let q = at(x, y, z, j);
+            da = add(da, cross(p, q));
+            // d/dp of a.(p x q) = q x a ; d/dq = a x p
+            let gp = cross(q, a);
+            let gq = cross(a, p);
+            gx[i] += s * gp[0];
+            gy[i] += s * gp[1];
+            gz[i] += s * gp[2];
+            gx[j] += s * gq[0];
+            gy[j] += s * gq[1];
+            gz[j] += s * gq[2];
+        }
+        for &k in v {
+            let k = k as usize;
+            gx[k] += s * inv * da[0];
+            gy[k] += s * inv * da[1];
+            gz[k] += s * inv * da[2];
+        }
+    }
+}
+
+/// Unit normal at each node: `unit((x[n2] - x[n1]) x (x[n3] - x[n1]))` with the outward neighbour
+/// order of the topology. Writes into `out` (180 entries).
+pub fn node_normals(topology: &Topology, x: &[f64], y: &[f64], z: &[f64], out: &mut [Vec3]) {
+    for (i, n) in topology.neighbours().iter().enumerate() {
+        out[i] = node_normal(x, y, z, n);
+    }
+}
+
+/// The outward unit normal at one node from its ordered neighbours.
+#[inline]
+pub fn node_normal(x: &[f64], y: &[f64], z: &[f64], n: &[u16; 3]) -> Vec3 {
+    let p1 = at(x, y, z, n[0] as usize);
+    let c = cross(
+        sub(at(x, y, z, n[1] as usize), p1),
+        sub(at(x, y, z, n[2] as usize), p1),
+    );
+    scale(c, 1.0 / norm(c))
+}
+
+/// True when every node normal points away from the centre of mass and every face is
+/// counter-clockwise seen from outside: the orientation invariant of [`Topology`].
+pub fn is_outward(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> bool {
+    let c = centre_of_mass(x, y, z);
+    let normals_ok = topology
+        .neighbours()
+        .iter()
+        .enumerate()
+        .all(|(i, n)| dot(node_normal(x, y, z, n), sub(at(x, y, z, i), c)) > 0.0);
+    normals_ok && faces_outward(topology, x, y, z).iter().all(|&o| o)
+}
+
+/// For each face, whether its vertex order is counter-clockwise seen from outside.
+pub fn faces_outward(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> Vec<bool> {
+    let c = centre_of_mass(x, y, z);
+    topology
+        .faces()
+        .iter()
+        .map(|f| {
+            let v = f.vertices();
+            let mut a = [0.0; 3];
+            let mut area = [0.0; 3];
+            for k in 0..v.len() {
+                let p = at(x, y, z, v[k] as usize);
+                let q = at(x, y, z, v[(k + 1) % v.len()] as usize);
+                a = add(a, p);
+                area = add(area, cross(p, q));
+            }
+            a = scale(a, 1.0 / v.len() as f64);
+            dot(area, sub(a, c)) > 0.0
+        })
+        .collect()
+}
+
+/// Mean distance of the nodes from their centre of mass.
+pub fn mean_radius(x: &[f64], y: &[f64], z: &[f64]) -> f64 {
+    let c = centre_of_mass(x, y, z);
+    (0..x.len())
+        .map(|i| norm(sub(at(x, y, z, i), c)))
+        .sum::<f64>()
+        / x.len() as f64
+}
