@@ -1,0 +1,186 @@
+//! Exact O(N) contact search: a uniform grid over nodes.
+//!
+//! Buckets are at least the cutoff wide, so every pair of nodes closer than the cutoff lies in
+//! the same or in adjacent buckets (also across periodic faces). The grid is rebuilt from scratch
+//! by a counting sort in node order, so its content depends only on the positions, never on the
+//! number of threads.
+
+use crate::boundary::{Axis, Domain};
+
+/// Counting-sort grid of node indices.
+#[derive(Clone, Debug, Default)]
+pub struct NodeGrid {
+    origin: [f64; 3],
+    inv_width: [f64; 3],
+    dims: [usize; 3],
+    periodic: [bool; 3],
+    start: Vec<u32>,
+    items: Vec<u32>,
+    bucket_of: Vec<u32>,
+}
+
+/// The bucket-space neighbourhood of a bucket: up to 27 bucket indices without repeats.
+#[derive(Clone, Copy, Debug)]
+pub struct Neighbourhood {
+    buckets: [u32; 27],
+    len: usize,
+}
+
+impl Neighbourhood {
+    /// The bucket indices.
+    #[inline]
+    pub fn as_slice(&self) -> &[u32] {
+        &self.buckets[..self.len]
+    }
+}
+
+impl NodeGrid {
+    /// An empty grid.
+    pub fn new() -> NodeGrid {
+        NodeGrid::default()
+    }
+
+    /// Rebuilds the grid for nodes at `(x, y, z)` with buckets at least `cutoff` wide.
+    ///
+    /// On periodic axes the grid spans exactly one period (positions are wrapped when binned);
+    /// on other axes it spans the nodes' bounding box.
+    pub fn rebuild(&mut self, domain: &Domain, cutoff: f64, x: &[f64], y: &[f64], z: &[f64]) {
+        let n = x.len();
+        let coords = [x, y, z];
+        for a in 0..3 {
+            let (lo, len, periodic) = match domain.axes[a] {
+                Axis::Periodic { lo, hi } => (lo, hi - lo, true),
+                _ => {
+                    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                    for &v in coords[a] {
+                        lo = lo.min(v);
+                        hi = hi.max(v);
+                    }
+                    if n == 0 {
+                        (0.0, cutoff, false)
+                    } else {
+                        (lo, (hi - lo).max(cutoff), false)
+                    }
+                }
+            };
+            let mut dims = ((len / cutoff).floor() as usize).max(1);
+            if periodic && dims < 3 {
+                // Fewer than three buckets across a period: one bucket, every pair is checked.
+                dims = 1;
+            }
+            self.origin[a] = lo;
+            self.dims[a] = dims;
+            self.periodic[a] = periodic;
+            // Width >= cutoff; the last bucket of an open axis absorbs the remainder.
+            self.inv_width[a] = dims as f64 / len;
+        }
+        let total = self.dims[0] * self.dims[1] * self.dims[2];
+        self.start.clear();
+        self.start.resize(total + 1, 0);
+        self.bucket_of.clear();
+        self.bucket_of.reserve(n);
+        for i in 0..n {
+            let b = self.bucket_index([x[i], y[i], z[i]]);
+            self.bucket_of.push(b as u32);
+            self.start[b + 1] += 1;
+        }
+        for b in 0..total {
+            self.start[b + 1] += self.start[b];
+        }
+        self.items.clear();
+        self.items.resize(n, 0);
+        let mut fill: Vec<u32> = self.start[..total].to_vec();
+        for (i, &b) in self.bucket_of.iter().enumerate() {
+            let slot = &mut fill[b as usize];
+            self.items[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+    }
+
+    #[inline]
+    fn coord(&self, a: usize, v: f64) -> usize {
+        let d = self.dims[a];
+        let t = ((v - self.origin[a]) * self.inv_width[a]).floor();
+        if self.periodic[a] {
+            (t as i64).rem_euclid(d as i64) as usize
+        } else {
+            (t.max(0.0) as usize).min(d - 1)
+        }
+    }
+
+    /// The bucket holding position `p`.
+    #[inline]
+    pub fn bucket_index(&self, p: [f64; 3]) -> usize {
+        let (i, j, k) = (
+            self.coord(0, p[0]),
+            self.coord(1, p[1]),
+            self.coord(2, p[2]),
+        );
+        (k * self.dims[1] + j) * self.dims[0] + i
+    }
+
+    /// The bucket of node `i` as binned at the last rebuild.
+    #[inline]
+    pub fn bucket_of(&self, i: usize) -> usize {
+        self.bucket_of[i] as usize
+    }
+
+    /// The buckets within one bucket of `bucket` (wrapping on periodic axes), each once, in
+    /// increasing z, y, x order.
+    pub fn neighbourhood(&self, bucket: usize) -> Neighbourhood {
+        let [dx, dy, _] = self.dims;
+        let i = bucket % dx;
+        let j = (bucket / dx) % dy;
+        let k = bucket / (dx * dy);
+        let range = |a: usize, c: usize| -> ([usize; 3], usize) {
+            let d = self.dims[a];
+            if d == 1 {
+                ([0, 0, 0], 1)
+            } else if self.periodic[a] {
+                if d == 2 {
+                    ([0, 1, 0], 2)
+                } else {
+                    ([(c + d - 1) % d, c, (c + 1) % d], 3)
+                }
+            } else {
+                let lo = c.saturating_sub(1);
+                let hi = (c + 1).min(d - 1);
+                let mut r = [0; 3];
+                let mut n = 0;
+                for v in lo..=hi {
+                    r[n] = v;
+                    n += 1;
+                }
+                (r, n)
+            }
+        };
+        let (ri, ni) = range(0, i);
+        let (rj, nj) = range(1, j);
+        let (rk, nk) = range(2, k);
+        let mut out = Neighbourhood {
+            buckets: [0; 27],
+            len: 0,
+        };
+        for &kk in &rk[..nk] {
+            for &jj in &rj[..nj] {
+                for &ii in &ri[..ni] {
+                    out.buckets[out.len] = ((kk * dy + jj) * dx + ii) as u32;
+                    out.len += 1;
+                }
+            }
+        }
+        out
+    }
+
+    /// The node indices in one bucket, in increasing order.
+    #[inline]
+    pub fn bucket(&self, bucket: u32) -> &[u32] {
+        let b = bucket as usize;
+        &self.items[self.start[b] as usize..self.start[b + 1] as usize]
+    }
+
+    /// Bytes held by the grid.
+    pub fn heap_bytes(&self) -> usize {
+        4 * (self.start.capacity() + self.items.capacity() + self.bucket_of.capacity())
+    }
+}

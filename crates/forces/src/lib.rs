@@ -1,0 +1,653 @@
+//! The CellSim3D force field over structure-of-arrays node data, in f64.
+//!
+//! Nodes of all cells live in one set of coordinate arrays, cell after cell, 180 nodes each
+//! ([`Nodes`]). Every term of the model is a small struct behind one of three traits
+//! ([`ConservativeTerm`], [`DissipativeTerm`], [`DrivingTerm`]) evaluated one cell at a time on a
+//! [`CellContext`]; [`CellSim3dField`] composes them and evaluates all cells in parallel. Each
+//! node's force is computed by its own cell, in a fixed order, so results never depend on the
+//! number of threads.
+//!
+//! Contacts between nodes of different cells are found exactly by a uniform node grid
+//! ([`grid::NodeGrid`]) whose buckets are at least the adhesion range wide: no pair within the
+//! cutoff is ever missed.
+//!
+//! ```
+//! use cellsim_forces::{CellSim3dField, Domain, ForceBuffer, ForceField, ForceParams, Nodes};
+//! use cellsim_mesh::CellMesh;
+//! use std::sync::Arc;
+//!
+//! let mesh = Arc::new(CellMesh::c180());
+//! let mut nodes = Nodes::default();
+//! nodes.push_cell(&mesh, [0.0, 0.0, 0.0], 1.0);
+//! let centres = vec![[0.0; 3]];
+//! let pressures = vec![50.0];
+//! let mut field = CellSim3dField::new(mesh, ForceParams::default(), Domain::open());
+//! field.prepare(&nodes, &centres);
+//! let mut f = ForceBuffer::zeros(nodes.len());
+//! field.conservative(&nodes, &centres, &pressures, &mut f);
+//! // At the rest shape only the pressure acts: 3 P = 150 outwards on every node.
+//! for i in 0..nodes.len() {
+//!     let radial = f.fx[i] * nodes.x[i] + f.fy[i] * nodes.y[i] + f.fz[i] * nodes.z[i];
+//!     let r = (nodes.x[i].powi(2) + nodes.y[i].powi(2) + nodes.z[i].powi(2)).sqrt();
+//!     assert!((radial / r - 150.0).abs() < 1e-6);
+//! }
+//! ```
+
+mod boundary;
+pub mod grid;
+pub mod terms;
+
+use std::sync::Arc;
+
+use cellsim_mesh::{CellMesh, NODES, Vec3};
+use rayon::prelude::*;
+
+pub use boundary::{Axis, Domain, minimum_image};
+pub use terms::{
+    AngleSpring, BondSpring, ConservativeTerm, Contact, DissipativeTerm, DrivingTerm,
+    InternalDamping, MediumDrag, MembraneFriction, RadialPressure, SurfacePressure, Walls,
+};
+
+/// Marker in [`Pair::other`] for a partner node that belongs to a pinned (immobile) cell.
+pub const PINNED: u32 = u32::MAX;
+
+/// Positions and velocities of all nodes, structure of arrays, cell after cell.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Nodes {
+    /// x positions.
+    pub x: Vec<f64>,
+    /// y positions.
+    pub y: Vec<f64>,
+    /// z positions.
+    pub z: Vec<f64>,
+    /// x velocities.
+    pub vx: Vec<f64>,
+    /// y velocities.
+    pub vy: Vec<f64>,
+    /// z velocities.
+    pub vz: Vec<f64>,
+}
+
+impl Nodes {
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when there are no nodes.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.x.len() / NODES
+    }
+
+    /// Appends a cell: the rest shape scaled by `scale` and centred at `centre`, at rest.
+    pub fn push_cell(&mut self, mesh: &CellMesh, centre: Vec3, scale: f64) {
+        for p in mesh.rest().positions() {
+            self.x.push(centre[0] + scale * p[0]);
+            self.y.push(centre[1] + scale * p[1]);
+            self.z.push(centre[2] + scale * p[2]);
+        }
+        self.vx.extend(std::iter::repeat_n(0.0, NODES));
+        self.vy.extend(std::iter::repeat_n(0.0, NODES));
+        self.vz.extend(std::iter::repeat_n(0.0, NODES));
+    }
+
+    /// The node range of cell `c`.
+    #[inline]
+    pub fn range(c: usize) -> std::ops::Range<usize> {
+        c * NODES..(c + 1) * NODES
+    }
+
+    /// Centre of mass of every cell.
+    pub fn centres(&self) -> Vec<Vec3> {
+        (0..self.cells())
+            .map(|c| {
+                let r = Nodes::range(c);
+                cellsim_mesh::geometry::centre_of_mass(
+                    &self.x[r.clone()],
+                    &self.y[r.clone()],
+                    &self.z[r],
+                )
+            })
+            .collect()
+    }
+}
+
+/// A force per node, structure of arrays.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ForceBuffer {
+    /// x components.
+    pub fx: Vec<f64>,
+    /// y components.
+    pub fy: Vec<f64>,
+    /// z components.
+    pub fz: Vec<f64>,
+}
+
+impl ForceBuffer {
+    /// A zero force on `n` nodes.
+    pub fn zeros(n: usize) -> ForceBuffer {
+        ForceBuffer {
+            fx: vec![0.0; n],
+            fy: vec![0.0; n],
+            fz: vec![0.0; n],
+        }
+    }
+
+    /// Resizes to `n` nodes and sets every component to zero.
+    pub fn reset(&mut self, n: usize) {
+        for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+    }
+
+    /// The force slices of cell `c`.
+    pub fn cell_mut(&mut self, c: usize) -> CellForces<'_> {
+        let r = Nodes::range(c);
+        CellForces {
+            fx: &mut self.fx[r.clone()],
+            fy: &mut self.fy[r.clone()],
+            fz: &mut self.fz[r],
+        }
+    }
+}
+
+/// The force slices of one cell (180 entries each).
+#[derive(Debug)]
+pub struct CellForces<'a> {
+    /// x components.
+    pub fx: &'a mut [f64],
+    /// y components.
+    pub fy: &'a mut [f64],
+    /// z components.
+    pub fz: &'a mut [f64],
+}
+
+/// A contact: node `node` of this cell within the adhesion range of node `other` (a global node
+/// index, or [`PINNED`]) of another cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pair {
+    /// Local index (0..180) of the node in this cell.
+    pub node: u16,
+    /// Global index of the partner node, or [`PINNED`].
+    pub other: u32,
+    /// Minimum-image displacement `x_node - x_other`.
+    pub d: Vec3,
+    /// Its length.
+    pub r: f64,
+}
+
+/// Everything a term may read about one cell.
+#[derive(Clone, Copy, Debug)]
+pub struct CellContext<'a> {
+    /// The shared mesh (topology and rest shape).
+    pub mesh: &'a CellMesh,
+    /// The domain.
+    pub domain: &'a Domain,
+    /// This cell's node positions.
+    pub x: &'a [f64],
+    /// y positions.
+    pub y: &'a [f64],
+    /// z positions.
+    pub z: &'a [f64],
+    /// This cell's node velocities.
+    pub vx: &'a [f64],
+    /// y velocities.
+    pub vy: &'a [f64],
+    /// z velocities.
+    pub vz: &'a [f64],
+    /// Velocities of all nodes (for contact partners).
+    pub all_vx: &'a [f64],
+    /// y velocities of all nodes.
+    pub all_vy: &'a [f64],
+    /// z velocities of all nodes.
+    pub all_vz: &'a [f64],
+    /// Centre of mass of the cell.
+    pub centre: Vec3,
+    /// Internal pressure of the cell.
+    pub pressure: f64,
+    /// Outward unit normal of each node.
+    pub normals: &'a [Vec3],
+    /// Contacts of this cell's nodes with nodes of other cells.
+    pub pairs: &'a [Pair],
+}
+
+/// Which pressure model drives growth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PressureModel {
+    /// CellSim3D's `3 P r_hat` from the centre of mass (the default).
+    #[default]
+    Radial,
+    /// `P dV/dx_i`, the paper's `P S n_hat`.
+    Surface,
+}
+
+/// All parameters of the force field, in simulation units, with the paper's values as default
+/// (weak adhesion).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceParams {
+    /// k_B, bond stiffness (strain form). Paper: 1000.
+    pub bond_stiffness: f64,
+    /// k_theta, angle stiffness. Paper/CellSim3D: 1000.
+    pub angle_stiffness: f64,
+    /// Regularisation under the square root of the angle gradient. CellSim3D: 1e-3.
+    pub angle_epsilon: f64,
+    /// Clamp of cos(theta). CellSim3D: 0.995.
+    pub angle_clamp: f64,
+    /// Pressure model.
+    pub pressure_model: PressureModel,
+    /// Factor of the radial pressure force. CellSim3D: 3.
+    pub pressure_factor: f64,
+    /// k_A, adhesion stiffness. Paper: 10 (weak) or 2000 (strong).
+    pub attraction_stiffness: f64,
+    /// r_A, adhesion range and contact cutoff. Paper: 0.3.
+    pub attraction_range: f64,
+    /// k_R, repulsion stiffness. Paper: 1e5.
+    pub repulsion_stiffness: f64,
+    /// r_R, repulsion range. Paper: 0.2.
+    pub repulsion_range: f64,
+    /// gamma_int, internal damping. Paper: 100.
+    pub internal_damping: f64,
+    /// gamma_ext, inter-membrane friction. Paper: 1.
+    pub membrane_friction: f64,
+    /// gamma_m, medium drag. Paper: 0.4.
+    pub medium_drag: f64,
+    /// Wall stiffness. CellSim3D: 100 E = 1e5.
+    pub wall_stiffness: f64,
+    /// Wall range. CellSim3D: 0.01.
+    pub wall_threshold: f64,
+}
+
+impl Default for ForceParams {
+    fn default() -> Self {
+        ForceParams {
+            bond_stiffness: 1000.0,
+            angle_stiffness: 1000.0,
+            angle_epsilon: 1e-3,
+            angle_clamp: 0.995,
+            pressure_model: PressureModel::Radial,
+            pressure_factor: 3.0,
+            attraction_stiffness: 10.0,
+            attraction_range: 0.3,
+            repulsion_stiffness: 1e5,
+            repulsion_range: 0.2,
+            internal_damping: 100.0,
+            membrane_friction: 1.0,
+            medium_drag: 0.4,
+            wall_stiffness: 1e5,
+            wall_threshold: 0.01,
+        }
+    }
+}
+
+/// A force field the integrator can drive: conservative (with driving) forces from positions,
+/// dissipative forces from velocities.
+pub trait ForceField: Sync {
+    /// Refreshes position-dependent caches (contact pairs, normals) after positions changed.
+    /// `centres` are the cells' centres of mass.
+    fn prepare(&mut self, nodes: &Nodes, centres: &[Vec3]);
+    /// Writes (overwrites) the conservative and driving force on every node.
+    fn conservative(
+        &self,
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        out: &mut ForceBuffer,
+    );
+    /// Writes (overwrites) the dissipative force on every node from the current velocities.
+    fn dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer);
+    /// Recomputes both forces for the listed cells only (after a local change such as a division),
+    /// leaving other cells' entries as they are.
+    fn refresh_cells(
+        &self,
+        cells: &[usize],
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        conservative: &mut ForceBuffer,
+        dissipative: &mut ForceBuffer,
+    );
+}
+
+/// The CellSim3D force field: every term of the model composed in a fixed order.
+#[derive(Clone, Debug)]
+pub struct CellSim3dField {
+    mesh: Arc<CellMesh>,
+    params: ForceParams,
+    domain: Domain,
+    bonds: BondSpring,
+    angles: AngleSpring,
+    radial: RadialPressure,
+    contact: Contact,
+    walls: Walls,
+    damping: InternalDamping,
+    drag: MediumDrag,
+    friction: MembraneFriction,
+    grid: grid::NodeGrid,
+    pairs: Vec<Vec<Pair>>,
+    normals: Vec<Vec3>,
+    static_contacts: Option<Arc<dyn StaticContacts>>,
+}
+
+/// Immobile interaction partners (pinned cells): a source of contact pairs for a node.
+pub trait StaticContacts: Send + Sync + std::fmt::Debug {
+    /// Appends to `out` a [`Pair`] (with `other = PINNED`) for every static node within `cutoff`
+    /// of the node at `p` (local index `node`), in a deterministic order.
+    fn pairs_near(&self, node: u16, p: Vec3, cutoff: f64, domain: &Domain, out: &mut Vec<Pair>);
+}
+
+impl CellSim3dField {
+    /// Builds the field.
+    pub fn new(mesh: Arc<CellMesh>, params: ForceParams, domain: Domain) -> CellSim3dField {
+        CellSim3dField {
+            bonds: BondSpring {
+                stiffness: params.bond_stiffness,
+            },
+            angles: AngleSpring {
+                stiffness: params.angle_stiffness,
+                epsilon: params.angle_epsilon,
+                clamp: params.angle_clamp,
+            },
+            radial: RadialPressure {
+                factor: params.pressure_factor,
+            },
+            contact: Contact {
+                attraction_stiffness: params.attraction_stiffness,
+                attraction_range: params.attraction_range,
+                repulsion_stiffness: params.repulsion_stiffness,
+                repulsion_range: params.repulsion_range,
+            },
+            walls: Walls {
+                stiffness: params.wall_stiffness,
+                threshold: params.wall_threshold,
+            },
+            damping: InternalDamping {
+                coefficient: params.internal_damping,
+            },
+            drag: MediumDrag {
+                coefficient: params.medium_drag,
+            },
+            friction: MembraneFriction {
+                coefficient: params.membrane_friction,
+            },
+            mesh,
+            params,
+            domain,
+            grid: grid::NodeGrid::new(),
+            pairs: Vec::new(),
+            normals: Vec::new(),
+            static_contacts: None,
+        }
+    }
+
+    /// Adds immobile contact partners (pinned cells).
+    pub fn with_static_contacts(mut self, s: Arc<dyn StaticContacts>) -> CellSim3dField {
+        self.static_contacts = Some(s);
+        self
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ForceParams {
+        &self.params
+    }
+
+    /// The domain.
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &Arc<CellMesh> {
+        &self.mesh
+    }
+
+    /// The contact pairs of each cell found by the last [`ForceField::prepare`].
+    pub fn pairs(&self) -> &[Vec<Pair>] {
+        &self.pairs
+    }
+
+    /// The node grid of the last [`ForceField::prepare`].
+    pub fn grid(&self) -> &grid::NodeGrid {
+        &self.grid
+    }
+
+    /// Bytes held by caches (grid, pairs, normals).
+    pub fn heap_bytes(&self) -> usize {
+        self.grid.heap_bytes()
+            + self
+                .pairs
+                .iter()
+                .map(|p| p.capacity() * std::mem::size_of::<Pair>())
+                .sum::<usize>()
+            + self.pairs.capacity() * std::mem::size_of::<Vec<Pair>>()
+            + self.normals.capacity() * 24
+    }
+
+    /// The context of cell `c` as seen by the terms (valid after [`ForceField::prepare`]).
+    pub fn context<'a>(
+        &'a self,
+        c: usize,
+        nodes: &'a Nodes,
+        centres: &[Vec3],
+        pressure: f64,
+    ) -> CellContext<'a> {
+        let r = Nodes::range(c);
+        CellContext {
+            mesh: &self.mesh,
+            domain: &self.domain,
+            x: &nodes.x[r.clone()],
+            y: &nodes.y[r.clone()],
+            z: &nodes.z[r.clone()],
+            vx: &nodes.vx[r.clone()],
+            vy: &nodes.vy[r.clone()],
+            vz: &nodes.vz[r.clone()],
+            all_vx: &nodes.vx,
+            all_vy: &nodes.vy,
+            all_vz: &nodes.vz,
+            centre: centres[c],
+            pressure,
+            normals: &self.normals[r],
+            pairs: &self.pairs[c],
+        }
+    }
+
+    fn conservative_cell(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        self.bonds.add_forces(c, f);
+        if self.params.angle_stiffness != 0.0 {
+            self.angles.add_forces(c, f);
+        }
+        match self.params.pressure_model {
+            PressureModel::Radial => self.radial.add_forces(c, f),
+            PressureModel::Surface => SurfacePressure.add_forces(c, f),
+        }
+        self.contact.add_forces(c, f);
+        self.walls.add_forces(c, f);
+    }
+
+    fn dissipative_cell(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        self.damping.add_forces(c, f);
+        self.drag.add_forces(c, f);
+        self.friction.add_forces(c, f);
+    }
+
+    /// Conservative energies of all cells, by term, summed in cell order:
+    /// `[bonds, angles, surface pressure (-PV; 0 for the radial model), contacts, walls]`.
+    pub fn energies(&self, nodes: &Nodes, centres: &[Vec3], pressures: &[f64]) -> [f64; 5] {
+        let per_cell: Vec<[f64; 5]> = (0..nodes.cells())
+            .into_par_iter()
+            .map(|c| {
+                let ctx = self.context(c, nodes, centres, pressures[c]);
+                [
+                    self.bonds.energy(&ctx),
+                    self.angles.energy(&ctx),
+                    match self.params.pressure_model {
+                        PressureModel::Radial => 0.0,
+                        PressureModel::Surface => SurfacePressure.energy(&ctx),
+                    },
+                    self.contact.energy(&ctx),
+                    self.walls.energy(&ctx),
+                ]
+            })
+            .collect();
+        let mut total = [0.0; 5];
+        for e in per_cell {
+            for k in 0..5 {
+                total[k] += e[k];
+            }
+        }
+        total
+    }
+
+    fn find_pairs(&self, c: usize, nodes: &Nodes, out: &mut Vec<Pair>) {
+        out.clear();
+        let periods = self.domain.periods();
+        let cut = self.params.attraction_range;
+        let cut2 = cut * cut;
+        let own = Nodes::range(c);
+        for i in own.clone() {
+            let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
+            let local = (i - own.start) as u16;
+            let hood = self.grid.neighbourhood(self.grid.bucket_of(i));
+            for &b in hood.as_slice() {
+                for &j in self.grid.bucket(b) {
+                    let j = j as usize;
+                    if own.contains(&j) {
+                        continue;
+                    }
+                    let dx = minimum_image(xi - nodes.x[j], periods[0]);
+                    let dy = minimum_image(yi - nodes.y[j], periods[1]);
+                    let dz = minimum_image(zi - nodes.z[j], periods[2]);
+                    let r2 = dx * dx + dy * dy + dz * dz;
+                    if r2 < cut2 {
+                        out.push(Pair {
+                            node: local,
+                            other: j as u32,
+                            d: [dx, dy, dz],
+                            r: r2.sqrt(),
+                        });
+                    }
+                }
+            }
+            if let Some(s) = &self.static_contacts {
+                s.pairs_near(local, [xi, yi, zi], cut, &self.domain, out);
+            }
+        }
+    }
+}
+
+impl ForceField for CellSim3dField {
+    fn prepare(&mut self, nodes: &Nodes, _centres: &[Vec3]) {
+        let cells = nodes.cells();
+        self.grid.rebuild(
+            &self.domain,
+            self.params.attraction_range,
+            &nodes.x,
+            &nodes.y,
+            &nodes.z,
+        );
+        self.pairs.resize_with(cells, Vec::new);
+        self.normals.resize(nodes.len(), [0.0; 3]);
+        let mut pairs = std::mem::take(&mut self.pairs);
+        let mut normals = std::mem::take(&mut self.normals);
+        let topology = self.mesh.topology();
+        pairs
+            .par_iter_mut()
+            .zip(normals.par_chunks_mut(NODES))
+            .enumerate()
+            .for_each(|(c, (p, n))| {
+                let r = Nodes::range(c);
+                cellsim_mesh::geometry::node_normals(
+                    topology,
+                    &nodes.x[r.clone()],
+                    &nodes.y[r.clone()],
+                    &nodes.z[r],
+                    n,
+                );
+                self.find_pairs(c, nodes, p);
+            });
+        self.pairs = pairs;
+        self.normals = normals;
+    }
+
+    fn conservative(
+        &self,
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        out: &mut ForceBuffer,
+    ) {
+        out.reset(nodes.len());
+        out.fx
+            .par_chunks_mut(NODES)
+            .zip(out.fy.par_chunks_mut(NODES))
+            .zip(out.fz.par_chunks_mut(NODES))
+            .enumerate()
+            .for_each(|(c, ((fx, fy), fz))| {
+                let ctx = self.context(c, nodes, centres, pressures[c]);
+                self.conservative_cell(&ctx, &mut CellForces { fx, fy, fz });
+            });
+    }
+
+    fn dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer) {
+        out.reset(nodes.len());
+        out.fx
+            .par_chunks_mut(NODES)
+            .zip(out.fy.par_chunks_mut(NODES))
+            .zip(out.fz.par_chunks_mut(NODES))
+            .enumerate()
+            .for_each(|(c, ((fx, fy), fz))| {
+                let ctx = self.context(c, nodes, centres, 0.0);
+                self.dissipative_cell(&ctx, &mut CellForces { fx, fy, fz });
+            });
+    }
+
+    fn refresh_cells(
+        &self,
+        cells: &[usize],
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        conservative: &mut ForceBuffer,
+        dissipative: &mut ForceBuffer,
+    ) {
+        let fresh: Vec<[[f64; NODES]; 6]> = cells
+            .par_iter()
+            .map(|&c| {
+                let ctx = self.context(c, nodes, centres, pressures[c]);
+                let mut b = [[0.0; NODES]; 6];
+                let [b0, b1, b2, b3, b4, b5] = &mut b;
+                self.conservative_cell(
+                    &ctx,
+                    &mut CellForces {
+                        fx: b0,
+                        fy: b1,
+                        fz: b2,
+                    },
+                );
+                self.dissipative_cell(
+                    &ctx,
+                    &mut CellForces {
+                        fx: b3,
+                        fy: b4,
+                        fz: b5,
+                    },
+                );
+                b
+            })
+            .collect();
+        for (&c, b) in cells.iter().zip(&fresh) {
+            let r = Nodes::range(c);
+            conservative.fx[r.clone()].copy_from_slice(&b[0]);
+            conservative.fy[r.clone()].copy_from_slice(&b[1]);
+            conservative.fz[r.clone()].copy_from_slice(&b[2]);
+            dissipative.fx[r.clone()].copy_from_slice(&b[3]);
+            dissipative.fy[r.clone()].copy_from_slice(&b[4]);
+            dissipative.fz[r].copy_from_slice(&b[5]);
+        }
+    }
+}

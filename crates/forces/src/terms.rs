@@ -1,0 +1,464 @@
+//! The force terms of the CellSim3D model, each on one cell at a time.
+//!
+//! Conservative terms implement [`ConservativeTerm`] (force and, on request, energy); dissipative
+//! terms implement [`DissipativeTerm`] and have no energy. Every term adds into the cell's force
+//! slices; contact terms gather over the cell's precomputed contact pairs, so each node's force is
+//! computed by its own cell only and the sum order is fixed.
+
+use cellsim_mesh::NODES;
+
+use crate::{CellContext, CellForces};
+
+/// A conservative force term: `F = -grad E`.
+pub trait ConservativeTerm: Sync {
+    /// A short name for reports.
+    fn name(&self) -> &'static str;
+    /// Adds this term's force on every node of the cell.
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>);
+    /// This term's energy attributed to the cell (pair terms count half of each pair).
+    fn energy(&self, c: &CellContext<'_>) -> f64;
+}
+
+/// A dissipative (velocity-dependent) force term. It has no energy.
+pub trait DissipativeTerm: Sync {
+    /// A short name for reports.
+    fn name(&self) -> &'static str;
+    /// Adds this term's force on every node of the cell, from the current velocities.
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>);
+}
+
+/// A driving force that is neither conservative nor dissipative (no energy whose gradient it is).
+pub trait DrivingTerm: Sync {
+    /// A short name for reports.
+    fn name(&self) -> &'static str;
+    /// Adds this term's force on every node of the cell.
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>);
+}
+
+/// Bond spring in strain form (CellSim3D §5.1): `F_i = k_B (R - R0)/R0 * (x_j - x_i)/R` for both
+/// ends of every bond; energy `k_B (R - R0)^2 / (2 R0)` per bond.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BondSpring {
+    /// k_B (force units; 1000 in the paper).
+    pub stiffness: f64,
+}
+
+impl ConservativeTerm for BondSpring {
+    fn name(&self) -> &'static str {
+        "bond spring"
+    }
+
+    #[inline]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        let bonds = c.mesh.topology().bonds();
+        let rest = c.mesh.rest().bond_lengths();
+        for (b, &l0) in bonds.iter().zip(rest) {
+            let (i, j) = (b[0] as usize, b[1] as usize);
+            let dx = c.x[j] - c.x[i];
+            let dy = c.y[j] - c.y[i];
+            let dz = c.z[j] - c.z[i];
+            let r = (dx * dx + dy * dy + dz * dz).sqrt();
+            let s = self.stiffness * (r - l0) / (l0 * r);
+            f.fx[i] += s * dx;
+            f.fy[i] += s * dy;
+            f.fz[i] += s * dz;
+            f.fx[j] -= s * dx;
+            f.fy[j] -= s * dy;
+            f.fz[j] -= s * dz;
+        }
+    }
+
+    fn energy(&self, c: &CellContext<'_>) -> f64 {
+        let bonds = c.mesh.topology().bonds();
+        let rest = c.mesh.rest().bond_lengths();
+        bonds
+            .iter()
+            .zip(rest)
+            .map(|(b, &l0)| {
+                let (i, j) = (b[0] as usize, b[1] as usize);
+                let r = ((c.x[j] - c.x[i]).powi(2)
+                    + (c.y[j] - c.y[i]).powi(2)
+                    + (c.z[j] - c.z[i]).powi(2))
+                .sqrt();
+                0.5 * self.stiffness * (r - l0).powi(2) / l0
+            })
+            .sum()
+    }
+}
+
+/// Harmonic bond-angle term (CellSim3D §5.3): energy `(k/2)(theta - theta0)^2` over the 540 angles.
+///
+/// The force on an end node `p` of the angle at vertex `v` with arms `a = x_p - x_v`,
+/// `b = x_q - x_v` is `k (theta - theta0) (b - (a.b/|a|^2) a) / D` with
+/// `D = sqrt(|a|^2 |b|^2 - (a.b)^2 + epsilon)`, and `cos(theta)` clamped to `[-clamp, clamp]`; the
+/// vertex takes minus the sum of the two end forces. With `epsilon = 0` (and angles inside the
+/// clamp) this is exactly `-grad` of the energy; CellSim3D uses `epsilon = 1e-3`, which softens
+/// the term.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AngleSpring {
+    /// k_theta (energy units per rad^2; 1000 in the paper).
+    pub stiffness: f64,
+    /// Regularisation under the square root of the gradient denominator (CellSim3D: 1e-3).
+    pub epsilon: f64,
+    /// Clamp of cos(theta) (CellSim3D: 0.995).
+    pub clamp: f64,
+}
+
+impl AngleSpring {
+    #[inline(always)]
+    fn angle_force(&self, a: [f64; 3], b: [f64; 3], theta0: f64) -> ([f64; 3], [f64; 3]) {
+        let aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+        let bb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+        let ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let cos = (ab / (aa * bb).sqrt()).clamp(-self.clamp, self.clamp);
+        let theta = cos.acos();
+        let d = (aa * bb - ab * ab + self.epsilon).sqrt();
+        let s = self.stiffness * (theta - theta0) / d;
+        let ca = ab / aa;
+        let cb = ab / bb;
+        (
+            [
+                s * (b[0] - ca * a[0]),
+                s * (b[1] - ca * a[1]),
+                s * (b[2] - ca * a[2]),
+            ],
+            [
+                s * (a[0] - cb * b[0]),
+                s * (a[1] - cb * b[1]),
+                s * (a[2] - cb * b[2]),
+            ],
+        )
+    }
+}
+
+impl ConservativeTerm for AngleSpring {
+    fn name(&self) -> &'static str {
+        "bond angle"
+    }
+
+    #[inline]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        let angles = c.mesh.topology().angles();
+        let rest = c.mesh.rest().angle_values();
+        for (an, &t0) in angles.iter().zip(rest) {
+            let v = an.vertex as usize;
+            let (p, q) = (an.ends[0] as usize, an.ends[1] as usize);
+            let a = [c.x[p] - c.x[v], c.y[p] - c.y[v], c.z[p] - c.z[v]];
+            let b = [c.x[q] - c.x[v], c.y[q] - c.y[v], c.z[q] - c.z[v]];
+            let (fp, fq) = self.angle_force(a, b, t0);
+            f.fx[p] += fp[0];
+            f.fy[p] += fp[1];
+            f.fz[p] += fp[2];
+            f.fx[q] += fq[0];
+            f.fy[q] += fq[1];
+            f.fz[q] += fq[2];
+            f.fx[v] -= fp[0] + fq[0];
+            f.fy[v] -= fp[1] + fq[1];
+            f.fz[v] -= fp[2] + fq[2];
+        }
+    }
+
+    fn energy(&self, c: &CellContext<'_>) -> f64 {
+        let angles = c.mesh.topology().angles();
+        let rest = c.mesh.rest().angle_values();
+        angles
+            .iter()
+            .zip(rest)
+            .map(|(an, &t0)| {
+                let v = an.vertex as usize;
+                let (p, q) = (an.ends[0] as usize, an.ends[1] as usize);
+                let a = [c.x[p] - c.x[v], c.y[p] - c.y[v], c.z[p] - c.z[v]];
+                let b = [c.x[q] - c.x[v], c.y[q] - c.y[v], c.z[q] - c.z[v]];
+                let ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                let aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+                let bb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+                let theta = (ab / (aa * bb).sqrt()).clamp(-1.0, 1.0).acos();
+                0.5 * self.stiffness * (theta - t0).powi(2)
+            })
+            .sum()
+    }
+}
+
+/// CellSim3D's pressure force (§5.4, the "radial" model): `F_i = 3 P r_hat_i` with `r_hat_i` the
+/// unit vector from the cell's centre of mass to node `i`.
+///
+/// It is not the gradient of an energy (the gradient of `-3P sum_i |x_i - c|` differs from it by
+/// `3P` times the mean of the unit vectors) and its net force vanishes only for symmetric cells;
+/// its net torque about the centre of mass is always zero.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct RadialPressure {
+    /// The factor in front of `P` (CellSim3D: 3).
+    pub factor: f64,
+}
+
+impl DrivingTerm for RadialPressure {
+    fn name(&self) -> &'static str {
+        "radial pressure"
+    }
+
+    #[inline]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        let s = self.factor * c.pressure;
+        let [cx, cy, cz] = c.centre;
+        for i in 0..NODES {
+            let dx = c.x[i] - cx;
+            let dy = c.y[i] - cy;
+            let dz = c.z[i] - cz;
+            let k = s / (dx * dx + dy * dy + dz * dz).sqrt();
+            f.fx[i] += k * dx;
+            f.fy[i] += k * dy;
+            f.fz[i] += k * dz;
+        }
+    }
+}
+
+/// Pressure acting on the surface (the paper's `P S n_hat` form): `F_i = P dV/dx_i`, the node's
+/// share of the outward area vector; energy `-P V`. Conservative and free of net force and torque.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct SurfacePressure;
+
+impl ConservativeTerm for SurfacePressure {
+    fn name(&self) -> &'static str {
+        "surface pressure"
+    }
+
+    #[inline]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        cellsim_mesh::geometry::add_volume_gradient(
+            c.mesh.topology(),
+            c.x,
+            c.y,
+            c.z,
+            c.pressure,
+            f.fx,
+            f.fy,
+            f.fz,
+        );
+    }
+
+    fn energy(&self, c: &CellContext<'_>) -> f64 {
+        -c.pressure * cellsim_mesh::geometry::shape(c.mesh.topology(), c.x, c.y, c.z).volume
+    }
+}
+
+/// Repulsion and adhesion between nodes of different cells (§5.5): for `r < r_A`,
+/// `F_i = -k_A (r_A - r) r_hat_ij`, plus `+k_R (r_R - r) r_hat_ij` for `r <= r_R`.
+/// Pair energy `-k_A (r_A - r)^2 / 2 + k_R (r_R - r)^2 / 2` (second part only inside `r_R`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// k_A: adhesion stiffness (10 weak, 2000 strong in the paper).
+    pub attraction_stiffness: f64,
+    /// r_A: adhesion range, also the contact cutoff (0.3).
+    pub attraction_range: f64,
+    /// k_R: repulsion stiffness (1e5).
+    pub repulsion_stiffness: f64,
+    /// r_R: repulsion range (0.2).
+    pub repulsion_range: f64,
+}
+
+impl Contact {
+    /// Scalar force along `r_hat_ij` at distance `r < r_A`.
+    #[inline(always)]
+    pub fn magnitude(&self, r: f64) -> f64 {
+        let mut m = -self.attraction_stiffness * (self.attraction_range - r);
+        if r <= self.repulsion_range {
+            m += self.repulsion_stiffness * (self.repulsion_range - r);
+        }
+        m
+    }
+
+    /// Pair energy at distance `r` (zero beyond `r_A`).
+    pub fn pair_energy(&self, r: f64) -> f64 {
+        if r >= self.attraction_range {
+            return 0.0;
+        }
+        let mut e = -0.5 * self.attraction_stiffness * (self.attraction_range - r).powi(2);
+        if r <= self.repulsion_range {
+            e += 0.5 * self.repulsion_stiffness * (self.repulsion_range - r).powi(2);
+        }
+        e
+    }
+
+    /// Distance at which adhesion and repulsion balance.
+    pub fn zero_force_distance(&self) -> f64 {
+        (self.repulsion_stiffness * self.repulsion_range
+            - self.attraction_stiffness * self.attraction_range)
+            / (self.repulsion_stiffness - self.attraction_stiffness)
+    }
+}
+
+impl ConservativeTerm for Contact {
+    fn name(&self) -> &'static str {
+        "contact"
+    }
+
+    #[inline]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        for p in c.pairs {
+            let i = p.node as usize;
+            let s = self.magnitude(p.r) / p.r;
+            f.fx[i] += s * p.d[0];
+            f.fy[i] += s * p.d[1];
+            f.fz[i] += s * p.d[2];
+        }
+    }
+
+    fn energy(&self, c: &CellContext<'_>) -> f64 {
+        c.pairs.iter().map(|p| 0.5 * self.pair_energy(p.r)).sum()
+    }
+}
+
+/// Penalty walls (§5.9): on every wall axis, a node closer than `threshold` to a wall is pushed
+/// back by `stiffness (threshold - gap)`; energy `stiffness (threshold - gap)^2 / 2`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Walls {
+    /// Wall stiffness (CellSim3D: 100 E = 1e5).
+    pub stiffness: f64,
+    /// Range of the wall force (CellSim3D's threshDist: 0.01).
+    pub threshold: f64,
+}
+
+impl Walls {
+    #[inline(always)]
+    fn axis(&self, v: &[f64], out: &mut [f64], lo: f64, hi: f64) {
+        let t = self.threshold;
+        for (vi, fi) in v.iter().zip(out.iter_mut()) {
+            let g = *vi - lo;
+            if g < t {
+                *fi += self.stiffness * (t - g);
+            }
+            let g = hi - *vi;
+            if g < t {
+                *fi -= self.stiffness * (t - g);
+            }
+        }
+    }
+}
+
+impl ConservativeTerm for Walls {
+    fn name(&self) -> &'static str {
+        "walls"
+    }
+
+    #[inline]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        for a in 0..3 {
+            if let crate::Axis::Wall { lo, hi } = c.domain.axes[a] {
+                let (v, out) = match a {
+                    0 => (c.x, &mut *f.fx),
+                    1 => (c.y, &mut *f.fy),
+                    _ => (c.z, &mut *f.fz),
+                };
+                self.axis(v, out, lo, hi);
+            }
+        }
+    }
+
+    fn energy(&self, c: &CellContext<'_>) -> f64 {
+        let mut e = 0.0;
+        for a in 0..3 {
+            if let crate::Axis::Wall { lo, hi } = c.domain.axes[a] {
+                let v = [c.x, c.y, c.z][a];
+                for &vi in v {
+                    for g in [vi - lo, hi - vi] {
+                        if g < self.threshold {
+                            e += 0.5 * self.stiffness * (self.threshold - g).powi(2);
+                        }
+                    }
+                }
+            }
+        }
+        e
+    }
+}
+
+/// Internal damping (§5.2): `F_i = -gamma_int sum_j (v_i - v_j)` over the three bonded neighbours,
+/// with the full relative velocity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InternalDamping {
+    /// gamma_int (100 in the paper).
+    pub coefficient: f64,
+}
+
+impl DissipativeTerm for InternalDamping {
+    fn name(&self) -> &'static str {
+        "internal damping"
+    }
+
+    #[inline]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        let g = self.coefficient;
+        for b in c.mesh.topology().bonds() {
+            let (i, j) = (b[0] as usize, b[1] as usize);
+            let dx = g * (c.vx[i] - c.vx[j]);
+            let dy = g * (c.vy[i] - c.vy[j]);
+            let dz = g * (c.vz[i] - c.vz[j]);
+            f.fx[i] -= dx;
+            f.fy[i] -= dy;
+            f.fz[i] -= dz;
+            f.fx[j] += dx;
+            f.fy[j] += dy;
+            f.fz[j] += dz;
+        }
+    }
+}
+
+/// Medium drag (§5.7): `F_i = -gamma_m v_i`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MediumDrag {
+    /// gamma_m (0.4 in the paper).
+    pub coefficient: f64,
+}
+
+impl DissipativeTerm for MediumDrag {
+    fn name(&self) -> &'static str {
+        "medium drag"
+    }
+
+    #[inline]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        let g = self.coefficient;
+        for i in 0..NODES {
+            f.fx[i] -= g * c.vx[i];
+            f.fy[i] -= g * c.vy[i];
+            f.fz[i] -= g * c.vz[i];
+        }
+    }
+}
+
+/// Inter-membrane friction (§5.6): for every contact pair within `r_A`,
+/// `F_i = -gamma_ext (v_ij - (v_ij . n_i) n_i)`, tangential to node `i`'s own outward normal.
+/// Partners that are pinned have zero velocity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MembraneFriction {
+    /// gamma_ext (1 in the paper).
+    pub coefficient: f64,
+}
+
+impl DissipativeTerm for MembraneFriction {
+    fn name(&self) -> &'static str {
+        "inter-membrane friction"
+    }
+
+    #[inline]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        let g = self.coefficient;
+        for p in c.pairs {
+            let i = p.node as usize;
+            let j = p.other as usize;
+            let (wx, wy, wz) = if p.other == crate::PINNED {
+                (0.0, 0.0, 0.0)
+            } else {
+                (c.all_vx[j], c.all_vy[j], c.all_vz[j])
+            };
+            let vx = c.vx[i] - wx;
+            let vy = c.vy[i] - wy;
+            let vz = c.vz[i] - wz;
+            let n = c.normals[i];
+            let vn = vx * n[0] + vy * n[1] + vz * n[2];
+            f.fx[i] -= g * (vx - vn * n[0]);
+            f.fy[i] -= g * (vy - vn * n[1]);
+            f.fz[i] -= g * (vz - vn * n[2]);
+        }
+    }
+}

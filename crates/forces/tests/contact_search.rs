@@ -1,0 +1,115 @@
+//! The node grid finds exactly the pairs a brute-force search finds.
+
+use std::sync::Arc;
+
+use cellsim_forces::*;
+use cellsim_mesh::{CellMesh, NODES};
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+
+fn uniform(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn brute_force(nodes: &Nodes, domain: &Domain, cut: f64) -> Vec<(u32, u32)> {
+    let p = domain.periods();
+    let mut out = Vec::new();
+    for i in 0..nodes.len() {
+        for j in 0..nodes.len() {
+            if i / NODES == j / NODES {
+                continue;
+            }
+            let dx = minimum_image(nodes.x[i] - nodes.x[j], p[0]);
+            let dy = minimum_image(nodes.y[i] - nodes.y[j], p[1]);
+            let dz = minimum_image(nodes.z[i] - nodes.z[j], p[2]);
+            if dx * dx + dy * dy + dz * dz < cut * cut {
+                out.push((i as u32, j as u32));
+            }
+        }
+    }
+    out
+}
+
+fn grid_pairs(field: &CellSim3dField) -> Vec<(u32, u32)> {
+    let mut out: Vec<(u32, u32)> = field
+        .pairs()
+        .iter()
+        .enumerate()
+        .flat_map(|(c, ps)| {
+            ps.iter()
+                .map(move |p| ((c * NODES) as u32 + p.node as u32, p.other))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// Random clusters of deformed, randomly placed cells, in open and periodic domains.
+#[test]
+fn grid_contacts_equal_brute_force_on_random_configurations() {
+    let mesh = Arc::new(CellMesh::c180());
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let domains = [
+        Domain::open(),
+        Domain::slab(1.8),
+        Domain {
+            axes: [
+                Axis::Periodic { lo: 0.0, hi: 4.0 },
+                Axis::Open,
+                Axis::Periodic { lo: -1.0, hi: 2.5 },
+            ],
+        },
+        Domain {
+            axes: [
+                Axis::Periodic { lo: 0.0, hi: 5.3 },
+                Axis::Periodic { lo: 0.0, hi: 4.1 },
+                Axis::Periodic { lo: 0.0, hi: 3.7 },
+            ],
+        },
+    ];
+    let mut total = 0;
+    for (trial, domain) in domains.iter().cycle().take(12).enumerate() {
+        let cells = 3 + trial % 4;
+        let mut nodes = Nodes::default();
+        for _ in 0..cells {
+            let c = [
+                4.0 * uniform(&mut rng),
+                4.0 * uniform(&mut rng),
+                3.0 * uniform(&mut rng),
+            ];
+            nodes.push_cell(&mesh, c, 1.2 + 0.6 * uniform(&mut rng));
+        }
+        // Deform every node, including displacements that cross periodic faces.
+        for i in 0..nodes.len() {
+            nodes.x[i] += 0.3 * (uniform(&mut rng) - 0.5);
+            nodes.y[i] += 0.3 * (uniform(&mut rng) - 0.5);
+            nodes.z[i] += 0.3 * (uniform(&mut rng) - 0.5);
+        }
+        let mut field = CellSim3dField::new(mesh.clone(), ForceParams::default(), *domain);
+        field.prepare(&nodes, &nodes.centres());
+        let mut expect = brute_force(&nodes, domain, 0.3);
+        expect.sort();
+        let got = grid_pairs(&field);
+        assert_eq!(got, expect, "trial {trial} in {domain:?}");
+        total += got.len();
+        // Cached displacements and distances are the minimum-image ones.
+        for (c, ps) in field.pairs().iter().enumerate() {
+            for p in ps {
+                let i = c * NODES + p.node as usize;
+                let j = p.other as usize;
+                let per = domain.periods();
+                let d = [
+                    minimum_image(nodes.x[i] - nodes.x[j], per[0]),
+                    minimum_image(nodes.y[i] - nodes.y[j], per[1]),
+                    minimum_image(nodes.z[i] - nodes.z[j], per[2]),
+                ];
+                assert_eq!(p.d, d);
+                assert!(p.r < 0.3);
+            }
+        }
+    }
+    assert!(
+        total > 1000,
+        "the configurations have contacts to find ({total})"
+    );
+}
