@@ -35,6 +35,7 @@
 
 mod boundary;
 pub mod grid;
+pub mod random;
 pub mod terms;
 
 use std::sync::Arc;

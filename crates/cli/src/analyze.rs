@@ -1,0 +1,208 @@
+//! `cellsim analyze`: kinetic-roughening analysis of front or point-set CSV files.
+
+use cellsim_roughness::io::{self, CsvInput, CsvOptions, Layout};
+use cellsim_roughness::{
+    AnalysisOptions, ClassifyOptions, CurveTimes, Detrend, ExtractOptions, FitWindows, Geometry, analyze, extract_fronts,
+};
+use std::path::PathBuf;
+
+/// Geometry of the fronts.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GeometryArg {
+    /// Height profiles over a straight substrate.
+    Linear,
+    /// Radius about the colony's centre of mass.
+    Radial,
+}
+
+/// CSV layout.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LayoutArg {
+    /// `run,t,x,h` linear height profiles.
+    Profiles,
+    /// `run,t,theta,r` radial fronts (theta in radians).
+    Radial,
+    /// `run,t,x,y` point sets (cell centres, mesh nodes).
+    Points,
+}
+
+/// Local-width detrending.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DetrendArg {
+    /// Subtract the window mean (default, as in the paper).
+    Mean,
+    /// Subtract a straight line fitted in each window.
+    Linear,
+}
+
+fn parse_window(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s.split_once(':').ok_or_else(|| format!("'{s}' is not a window; expected A:B, e.g. 50:2000"))?;
+    let a: f64 = a.trim().parse().map_err(|_| format!("'{a}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
+    let b: f64 = b.trim().parse().map_err(|_| format!("'{b}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
+    if !(a.is_finite() && b.is_finite() && a < b) {
+        return Err(format!("window '{s}' needs finite A < B"));
+    }
+    Ok((a, b))
+}
+
+/// Arguments of `cellsim analyze`.
+#[derive(clap::Args, Debug)]
+pub struct AnalyzeArgs {
+    /// Input CSV with a header: `run,t,x,h`, `run,t,theta,r` or `run,t,x,y` (any column order, extra columns ignored).
+    pub input: PathBuf,
+    /// Geometry: linear or radial (default: radial for `run,t,theta,r`, linear for `run,t,x,h`; required for point sets).
+    #[arg(long, value_enum)]
+    pub geometry: Option<GeometryArg>,
+    /// Force the CSV layout instead of detecting it from the header.
+    #[arg(long, value_enum)]
+    pub layout: Option<LayoutArg>,
+    /// Output directory for exponents.json, curve CSVs and plots.
+    #[arg(long, default_value = "roughness")]
+    pub out: PathBuf,
+    /// Column width for linear front extraction from point sets.
+    #[arg(long)]
+    pub dx: Option<f64>,
+    /// Lateral domain A:B for linear extraction (default: the points' x range).
+    #[arg(long, value_parser = parse_window)]
+    pub x_range: Option<(f64, f64)>,
+    /// Number of angular bins for radial extraction (default: per time, a power of two near 2 sqrt(points)).
+    #[arg(long)]
+    pub bins: Option<usize>,
+    /// Largest allowed fraction of empty columns/bins in one extracted front.
+    #[arg(long, default_value_t = 0.1)]
+    pub max_empty: f64,
+    /// Treat linear fronts as open (non-periodic) instead of periodic.
+    #[arg(long)]
+    pub open: bool,
+    /// Time window A:B of the velocity fit.
+    #[arg(long, value_parser = parse_window)]
+    pub velocity_window: Option<(f64, f64)>,
+    /// Time window A:B of the beta fit (W ~ t^beta).
+    #[arg(long, value_parser = parse_window)]
+    pub beta_window: Option<(f64, f64)>,
+    /// Length window A:B of the alpha_loc fit (w ~ l^alpha_loc).
+    #[arg(long, value_parser = parse_window)]
+    pub alpha_loc_window: Option<(f64, f64)>,
+    /// Length window A:B of the zeta fit (C ~ l^(2 zeta)).
+    #[arg(long, value_parser = parse_window)]
+    pub zeta_window: Option<(f64, f64)>,
+    /// Length range A:B of the two-regime C(l) fit.
+    #[arg(long, value_parser = parse_window)]
+    pub crossover_window: Option<(f64, f64)>,
+    /// Time window A:B of the lambda fit (C(1,t) ~ t^(2 lambda)).
+    #[arg(long, value_parser = parse_window)]
+    pub lambda_window: Option<(f64, f64)>,
+    /// Wavenumber window A:B of the alpha fit (S ~ k^-(2 alpha + 1)).
+    #[arg(long, value_parser = parse_window)]
+    pub k_window: Option<(f64, f64)>,
+    /// Box-size window A:B of the front's box counting.
+    #[arg(long, value_parser = parse_window)]
+    pub df_window: Option<(f64, f64)>,
+    /// Box-size window A:B of the colony's box counting.
+    #[arg(long, value_parser = parse_window)]
+    pub df_colony_window: Option<(f64, f64)>,
+    /// Local-width detrending.
+    #[arg(long, value_enum, default_value_t = DetrendArg::Mean)]
+    pub detrend: DetrendArg,
+    /// Time of the l-, k- and box-count fits (nearest snapshot; default the last).
+    #[arg(long)]
+    pub time: Option<f64>,
+    /// Write w(l), C(l) and S(k) at every time (default: early, middle, late).
+    #[arg(long)]
+    pub all_times: bool,
+    /// Agreement with a class: |x - c| <= SIGMA * error + TOLERANCE.
+    #[arg(long, default_value_t = 2.0)]
+    pub class_sigma: f64,
+    /// Absolute allowance for finite-size corrections in the classification.
+    #[arg(long, default_value_t = 0.0)]
+    pub class_tolerance: f64,
+    /// Points per decade of window sizes, k bins and box sizes.
+    #[arg(long, default_value_t = 10)]
+    pub per_decade: usize,
+    /// Skip the SVG/PNG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// Runs the analysis; the error is the full message for the user.
+pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
+    let layout = args.layout.map(|l| match l {
+        LayoutArg::Profiles => Layout::Profiles,
+        LayoutArg::Radial => Layout::Radial,
+        LayoutArg::Points => Layout::Points,
+    });
+    if !(0.0..=1.0).contains(&args.max_empty) {
+        return Err(format!("--max-empty {} is not a fraction; expected a number in [0, 1]", args.max_empty));
+    }
+    if args.per_decade == 0 {
+        return Err("--per-decade must be at least 1".into());
+    }
+    let input = io::read_csv_path(&args.input, &CsvOptions { layout, open: args.open }).map_err(|e| e.to_string())?;
+    let (fronts, points) = match input {
+        CsvInput::Fronts(f) => {
+            let want = match f.geometry() {
+                Geometry::Linear => GeometryArg::Linear,
+                Geometry::Radial => GeometryArg::Radial,
+            };
+            if let Some(g) = args.geometry {
+                if g != want {
+                    return Err(format!(
+                        "{}: --geometry {:?} does not match the file's layout ({} fronts); use --geometry {} or a point-set file 'run,t,x,y'",
+                        args.input.display(),
+                        g,
+                        f.geometry(),
+                        f.geometry()
+                    )
+                    .to_lowercase());
+                }
+            }
+            (f, None)
+        }
+        CsvInput::Points(p) => {
+            let geometry = match args.geometry {
+                Some(GeometryArg::Linear) => Geometry::Linear,
+                Some(GeometryArg::Radial) => Geometry::Radial,
+                None => {
+                    return Err(format!(
+                        "{}: point-set input ('run,t,x,y') needs --geometry linear (with --dx) or --geometry radial to extract the front",
+                        args.input.display()
+                    ));
+                }
+            };
+            let opts = ExtractOptions { dx: args.dx, x_range: args.x_range, periodic: !args.open, bins: args.bins, max_empty_fraction: args.max_empty };
+            let f = extract_fronts(&p, geometry, &opts).map_err(|e| format!("{}: {e}", args.input.display()))?;
+            (f, Some(p))
+        }
+    };
+    let opts = AnalysisOptions {
+        windows: FitWindows {
+            velocity: args.velocity_window,
+            beta: args.beta_window,
+            alpha_loc: args.alpha_loc_window,
+            zeta: args.zeta_window,
+            two_regime: args.crossover_window,
+            lambda: args.lambda_window,
+            k: args.k_window,
+            df_front: args.df_window,
+            df_colony: args.df_colony_window,
+        },
+        detrend: match args.detrend {
+            DetrendArg::Mean => Detrend::WindowMean,
+            DetrendArg::Linear => Detrend::LocalLinear,
+        },
+        analysis_time: args.time,
+        curve_times: if args.all_times { CurveTimes::All } else { CurveTimes::EarlyMiddleLate },
+        per_decade: args.per_decade,
+        classify: ClassifyOptions { n_sigma: args.class_sigma, tolerance: args.class_tolerance },
+    };
+    let analysis = analyze(&fronts, points.as_ref(), &opts).map_err(|e| e.to_string())?;
+    let name = args.input.display().to_string();
+    let mut files = vec![io::write_exponents_json(&analysis, &name, &args.out).map_err(|e| e.to_string())?];
+    files.extend(io::write_curves(&analysis, &args.out).map_err(|e| e.to_string())?);
+    if !args.no_plots {
+        files.extend(io::write_plots(&analysis, &args.out).map_err(|e| e.to_string())?);
+    }
+    print!("{}", analysis.summary_table());
+    println!("wrote {} files to {}", files.len(), args.out.display());
+    Ok(())
+}

@@ -1,0 +1,414 @@
+//! The CellSim3D time step: velocity Verlet for conservative and random forces with explicit
+//! dissipative half-kicks, generic over the force field.
+//!
+//! One step (CellSim3D §6.2, with `Fc`, `Fd`, `Fr` the stored conservative, dissipative and
+//! random forces of the previous step):
+//!
+//! 1. kick and drift: `v += (dt Fc + dt Fd + sqrt(dt) Fr) / 2m`, then `x += dt v`;
+//! 2. centres of mass from the new positions; the field refreshes its contact caches;
+//! 3. pressure growth `P += g` while `P < P_max`;
+//! 4. `Fc = Fc(x)`, `Fd' = Fd(x, v_half)`, `Fr` = a fresh draw;
+//! 5. conservative kick `v += (dt Fc + sqrt(dt) Fr) / 2m`;
+//! 6. dissipative kick `v += dt Fd' / 2m`;
+//! 7. `Fd = Fd(x, v)` stored for the next step.
+//!
+//! Random forces come from [`cellsim_forces::random::node_noise`], keyed by (seed, step, stable
+//! cell id, node), and all loops are partitioned by cell, so a step is bit-for-bit identical on any
+//! number of threads.
+//!
+//! ```
+//! use cellsim_forces::{CellSim3dField, Domain, ForceParams};
+//! use cellsim_integrator::{Dynamics, Noise, StepParams};
+//! use cellsim_mesh::CellMesh;
+//! use std::sync::Arc;
+//!
+//! let mesh = Arc::new(CellMesh::c180());
+//! let mut field = CellSim3dField::new(mesh.clone(), ForceParams::default(), Domain::open());
+//! let mut d = Dynamics::new();
+//! d.push_cell(&mesh, [0.0; 3], 1.0, 0, 50.0);
+//! let params = StepParams { noise: Noise::None, ..StepParams::default() };
+//! d.initialise(&mut field, &params);
+//! for _ in 0..100 {
+//!     d.step(&mut field, &params);
+//! }
+//! // The pressure inflates the cell.
+//! let r = cellsim_mesh::geometry::mean_radius(&d.nodes.x, &d.nodes.y, &d.nodes.z);
+//! assert!(r > cellsim_mesh::REST_RADIUS);
+//! ```
+
+use cellsim_forces::{ForceBuffer, ForceField, Nodes, random};
+use cellsim_mesh::{CellMesh, NODES, Vec3};
+use rayon::prelude::*;
+
+/// The random force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Noise {
+    /// No random force.
+    None,
+    /// CellSim3D's noise: `sigma N(0,1)` per component, per node, per step (its
+    /// `rand_scale_factor`), entering the velocity as `sqrt(dt) F / m`.
+    Gaussian {
+        /// Standard deviation of each component (force units times sqrt(time)).
+        sigma: f64,
+    },
+    /// A Langevin thermostat consistent with the medium drag: the same form with
+    /// `sigma = sqrt(2 gamma_m k_B T)`, so that isolated nodes equilibrate at `k_B T`.
+    Thermal {
+        /// k_B T in simulation energy units.
+        temperature: f64,
+        /// The medium drag gamma_m the noise balances.
+        drag: f64,
+    },
+}
+
+impl Noise {
+    /// The standard deviation per component (0 without noise).
+    pub fn sigma(&self) -> f64 {
+        match *self {
+            Noise::None => 0.0,
+            Noise::Gaussian { sigma } => sigma,
+            Noise::Thermal { temperature, drag } => (2.0 * drag * temperature).sqrt(),
+        }
+    }
+}
+
+/// Time-step parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepParams {
+    /// Time step dt. Paper: 1e-4.
+    pub dt: f64,
+    /// Node mass m. Paper: 0.04.
+    pub mass: f64,
+    /// Pressure increment per step. Paper: 0.002.
+    pub pressure_growth: f64,
+    /// Pressure cap (growth stops once P >= this). Paper: 65.
+    pub pressure_max: f64,
+    /// The random force.
+    pub noise: Noise,
+    /// Master seed of every random stream.
+    pub seed: u64,
+}
+
+impl Default for StepParams {
+    fn default() -> Self {
+        StepParams {
+            dt: 1e-4,
+            mass: 0.04,
+            pressure_growth: 0.002,
+            pressure_max: 65.0,
+            noise: Noise::Gaussian { sigma: 1e-3 },
+            seed: 1,
+        }
+    }
+}
+
+/// The dynamic state of all cells: nodes, per-cell centres, pressures and stable ids, and the
+/// stored forces of the last evaluation.
+#[derive(Clone, Debug, Default)]
+pub struct Dynamics {
+    /// Node positions and velocities.
+    pub nodes: Nodes,
+    /// Centre of mass of each cell.
+    pub centres: Vec<Vec3>,
+    /// Internal pressure of each cell.
+    pub pressures: Vec<f64>,
+    /// Stable id of each cell (keys its random numbers).
+    pub ids: Vec<u64>,
+    /// Stored conservative (and driving) forces.
+    pub conservative: ForceBuffer,
+    /// Stored dissipative forces.
+    pub dissipative: ForceBuffer,
+    /// Stored random forces.
+    pub random: ForceBuffer,
+    /// Steps taken so far.
+    pub step: u64,
+    scratch: ForceBuffer,
+}
+
+impl Dynamics {
+    /// An empty state.
+    pub fn new() -> Dynamics {
+        Dynamics::default()
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Appends a cell at rest with the rest shape scaled by `scale` about `centre`.
+    pub fn push_cell(&mut self, mesh: &CellMesh, centre: Vec3, scale: f64, id: u64, pressure: f64) {
+        self.nodes.push_cell(mesh, centre, scale);
+        self.centres.push(centre);
+        self.pressures.push(pressure);
+        self.ids.push(id);
+        let n = self.nodes.len();
+        for b in [
+            &mut self.conservative,
+            &mut self.dissipative,
+            &mut self.random,
+        ] {
+            b.fx.resize(n, 0.0);
+            b.fy.resize(n, 0.0);
+            b.fz.resize(n, 0.0);
+        }
+    }
+
+    /// Appends a cell with given node positions and velocities (180 each, structure of arrays).
+    pub fn push_nodes(&mut self, pos: [&[f64]; 3], vel: [&[f64]; 3], id: u64, pressure: f64) {
+        self.nodes.x.extend_from_slice(pos[0]);
+        self.nodes.y.extend_from_slice(pos[1]);
+        self.nodes.z.extend_from_slice(pos[2]);
+        self.nodes.vx.extend_from_slice(vel[0]);
+        self.nodes.vy.extend_from_slice(vel[1]);
+        self.nodes.vz.extend_from_slice(vel[2]);
+        self.centres.push(cellsim_mesh::geometry::centre_of_mass(
+            pos[0], pos[1], pos[2],
+        ));
+        self.pressures.push(pressure);
+        self.ids.push(id);
+        let n = self.nodes.len();
+        for b in [
+            &mut self.conservative,
+            &mut self.dissipative,
+            &mut self.random,
+        ] {
+            b.fx.resize(n, 0.0);
+            b.fy.resize(n, 0.0);
+            b.fz.resize(n, 0.0);
+        }
+    }
+
+    /// Recomputes every cell's centre of mass.
+    pub fn update_centres(&mut self) {
+        let nodes = &self.nodes;
+        self.centres = (0..nodes.cells())
+            .into_par_iter()
+            .map(|c| {
+                let r = Nodes::range(c);
+                cellsim_mesh::geometry::centre_of_mass(
+                    &nodes.x[r.clone()],
+                    &nodes.y[r.clone()],
+                    &nodes.z[r],
+                )
+            })
+            .collect();
+    }
+
+    /// Initial evaluation (CellSim3D §6.1): centres, contact caches, `Fc(x0)`, `Fd(x0, v0)`, and
+    /// `Fr = 0`.
+    pub fn initialise<F: ForceField>(&mut self, field: &mut F, _params: &StepParams) {
+        self.update_centres();
+        field.prepare(&self.nodes, &self.centres);
+        field.conservative(
+            &self.nodes,
+            &self.centres,
+            &self.pressures,
+            &mut self.conservative,
+        );
+        field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
+        self.random.reset(self.nodes.len());
+    }
+
+    /// Draws the random force of the cells `cells` for the current step into the stored buffer.
+    pub fn draw_noise(&mut self, cells: &[usize], params: &StepParams) {
+        let sigma = params.noise.sigma();
+        for &c in cells {
+            let r = Nodes::range(c);
+            if sigma == 0.0 {
+                self.random.fx[r.clone()].fill(0.0);
+                self.random.fy[r.clone()].fill(0.0);
+                self.random.fz[r].fill(0.0);
+            } else {
+                random::node_noise(
+                    params.seed,
+                    self.step,
+                    self.ids[c],
+                    sigma,
+                    &mut self.random.fx[r.clone()],
+                    &mut self.random.fy[r.clone()],
+                    &mut self.random.fz[r],
+                );
+            }
+        }
+    }
+
+    /// Advances one time step.
+    pub fn step<F: ForceField>(&mut self, field: &mut F, params: &StepParams) {
+        let dt = params.dt;
+        let half = 0.5 / params.mass;
+        let sdt = dt.sqrt();
+        self.step += 1;
+        // 1. Kick with stored forces, drift.
+        {
+            let (fc, fd, fr) = (&self.conservative, &self.dissipative, &self.random);
+            let n = &mut self.nodes;
+            per_cell_mut6(
+                [
+                    &mut n.x, &mut n.y, &mut n.z, &mut n.vx, &mut n.vy, &mut n.vz,
+                ],
+                |c, [x, y, z, vx, vy, vz]| {
+                    let r = Nodes::range(c);
+                    kick_drift(
+                        x,
+                        vx,
+                        &fc.fx[r.clone()],
+                        &fd.fx[r.clone()],
+                        &fr.fx[r.clone()],
+                        dt,
+                        sdt,
+                        half,
+                    );
+                    kick_drift(
+                        y,
+                        vy,
+                        &fc.fy[r.clone()],
+                        &fd.fy[r.clone()],
+                        &fr.fy[r.clone()],
+                        dt,
+                        sdt,
+                        half,
+                    );
+                    kick_drift(
+                        z,
+                        vz,
+                        &fc.fz[r.clone()],
+                        &fd.fz[r.clone()],
+                        &fr.fz[r],
+                        dt,
+                        sdt,
+                        half,
+                    );
+                },
+            );
+        }
+        // 2. Centres and contact caches.
+        self.update_centres();
+        field.prepare(&self.nodes, &self.centres);
+        // 3. Pressure growth.
+        for p in &mut self.pressures {
+            if *p < params.pressure_max {
+                *p += params.pressure_growth;
+            }
+        }
+        // 4. Forces at x_{n+1}; dissipative with v_half; fresh noise.
+        field.conservative(
+            &self.nodes,
+            &self.centres,
+            &self.pressures,
+            &mut self.conservative,
+        );
+        field.dissipative(&self.nodes, &self.centres, &mut self.scratch);
+        let sigma = params.noise.sigma();
+        if sigma == 0.0 {
+            self.random.reset(self.nodes.len());
+        } else {
+            let (seed, step, ids) = (params.seed, self.step, &self.ids);
+            let r = &mut self.random;
+            r.fx.par_chunks_mut(NODES)
+                .zip(r.fy.par_chunks_mut(NODES))
+                .zip(r.fz.par_chunks_mut(NODES))
+                .enumerate()
+                .for_each(|(c, ((fx, fy), fz))| {
+                    random::node_noise(seed, step, ids[c], sigma, fx, fy, fz);
+                });
+        }
+        // 5.-6. Conservative + random kick, then the dissipative kick with Fd(x, v_half).
+        {
+            let (fc, fd, fr) = (&self.conservative, &self.scratch, &self.random);
+            let n = &mut self.nodes;
+            per_cell_mut3([&mut n.vx, &mut n.vy, &mut n.vz], |c, [vx, vy, vz]| {
+                let r = Nodes::range(c);
+                kick(
+                    vx,
+                    &fc.fx[r.clone()],
+                    &fd.fx[r.clone()],
+                    &fr.fx[r.clone()],
+                    dt,
+                    sdt,
+                    half,
+                );
+                kick(
+                    vy,
+                    &fc.fy[r.clone()],
+                    &fd.fy[r.clone()],
+                    &fr.fy[r.clone()],
+                    dt,
+                    sdt,
+                    half,
+                );
+                kick(
+                    vz,
+                    &fc.fz[r.clone()],
+                    &fd.fz[r.clone()],
+                    &fr.fz[r],
+                    dt,
+                    sdt,
+                    half,
+                );
+            });
+        }
+        // 7. Dissipative forces with v_{n+1}.
+        field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
+    }
+
+    /// Bytes held per node by the state (positions, velocities, three stored forces, scratch).
+    pub fn heap_bytes(&self) -> usize {
+        8 * (self.nodes.x.capacity() * 6
+            + self.conservative.fx.capacity() * 3
+            + self.dissipative.fx.capacity() * 3
+            + self.random.fx.capacity() * 3
+            + self.scratch.fx.capacity() * 3)
+            + self.centres.capacity() * 24
+            + self.pressures.capacity() * 8
+            + self.ids.capacity() * 8
+    }
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn kick_drift(
+    x: &mut [f64],
+    v: &mut [f64],
+    fc: &[f64],
+    fd: &[f64],
+    fr: &[f64],
+    dt: f64,
+    sdt: f64,
+    half: f64,
+) {
+    for i in 0..x.len() {
+        v[i] += (dt * fc[i] + dt * fd[i] + sdt * fr[i]) * half;
+        x[i] += dt * v[i];
+    }
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn kick(v: &mut [f64], fc: &[f64], fd: &[f64], fr: &[f64], dt: f64, sdt: f64, half: f64) {
+    for i in 0..v.len() {
+        v[i] += (dt * fc[i] + sdt * fr[i]) * half;
+        v[i] += dt * fd[i] * half;
+    }
+}
+
+fn per_cell_mut6(arrays: [&mut Vec<f64>; 6], f: impl Fn(usize, [&mut [f64]; 6]) + Sync) {
+    let [a, b, c, d, e, g] = arrays;
+    a.par_chunks_mut(NODES)
+        .zip(b.par_chunks_mut(NODES))
+        .zip(c.par_chunks_mut(NODES))
+        .zip(d.par_chunks_mut(NODES))
+        .zip(e.par_chunks_mut(NODES))
+        .zip(g.par_chunks_mut(NODES))
+        .enumerate()
+        .for_each(|(k, (((((a, b), c), d), e), g))| f(k, [a, b, c, d, e, g]));
+}
+
+fn per_cell_mut3(arrays: [&mut Vec<f64>; 3], f: impl Fn(usize, [&mut [f64]; 3]) + Sync) {
+    let [a, b, c] = arrays;
+    a.par_chunks_mut(NODES)
+        .zip(b.par_chunks_mut(NODES))
+        .zip(c.par_chunks_mut(NODES))
+        .enumerate()
+        .for_each(|(k, ((a, b), c))| f(k, [a, b, c]));
+}

@@ -1,0 +1,754 @@
+//! The typed configuration of a run, read from TOML.
+//!
+//! Every parameter has a name, a unit and the paper's value as its default; unknown keys are
+//! rejected with a suggestion, and [`Config::validate`] checks ranges and the stability of the
+//! time step. `Config::default()` is the built-in scenario: one cell grown into a colony in the
+//! 1.8-thick epithelial slab.
+
+use serde::{Deserialize, Serialize};
+
+use cellsim_division::{DivisionParams, PlaneMode};
+use cellsim_forces::{Axis, Domain, ForceParams, PressureModel};
+use cellsim_integrator::{Noise, StepParams};
+
+/// A configuration error: which key, what is wrong, what would be valid.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// The TOML could not be parsed or a key is unknown or of the wrong type.
+    #[error("{source_name}: {message}")]
+    Parse {
+        /// The file name (or "built-in configuration").
+        source_name: String,
+        /// The parser's message, with line, column and suggestion.
+        message: String,
+    },
+    /// A value is out of its valid range.
+    #[error("{source_name}: `{key}` = {value}: {expected}")]
+    Invalid {
+        /// The file name.
+        source_name: String,
+        /// Dotted key, e.g. `mechanics.bond_stiffness`.
+        key: String,
+        /// The offending value.
+        value: String,
+        /// What would be valid.
+        expected: String,
+    },
+}
+
+/// How long to run and how often to record.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunSection {
+    /// Number of time steps.
+    pub steps: u64,
+    /// Time step dt (simulation time units). Paper: 1e-4.
+    pub dt: f64,
+    /// Master seed of every random stream.
+    pub seed: u64,
+    /// Steps between rows of the time series (and observer calls).
+    pub output_every: u64,
+    /// Stop dividing once the colony has this many cells (0: no limit).
+    pub max_cells: usize,
+}
+
+impl Default for RunSection {
+    fn default() -> Self {
+        RunSection {
+            steps: 40_000,
+            dt: 1e-4,
+            seed: 1,
+            output_every: 1_000,
+            max_cells: 0,
+        }
+    }
+}
+
+/// Mechanics of a cell shell.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MechanicsSection {
+    /// k_B, bond stiffness, strain form F = k_B (R - R0)/R0 (force). Paper: 1000.
+    pub bond_stiffness: f64,
+    /// k_theta, bond-angle stiffness (energy / rad^2). Paper: 1000.
+    pub angle_stiffness: f64,
+    /// Regularisation under the square root of the angle gradient (length^4). CellSim3D: 1e-3.
+    pub angle_epsilon: f64,
+    /// Clamp of cos(theta) in the angle term (dimensionless). CellSim3D: 0.995.
+    pub angle_clamp: f64,
+    /// gamma_int, internal bond damping (mass / time). Paper: 100.
+    pub internal_damping: f64,
+    /// Node mass m. Paper: 0.04.
+    pub node_mass: f64,
+}
+
+impl Default for MechanicsSection {
+    fn default() -> Self {
+        MechanicsSection {
+            bond_stiffness: 1000.0,
+            angle_stiffness: 1000.0,
+            angle_epsilon: 1e-3,
+            angle_clamp: 0.995,
+            internal_damping: 100.0,
+            node_mass: 0.04,
+        }
+    }
+}
+
+/// Pressure growth.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GrowthSection {
+    /// "radial" (CellSim3D's 3 P r_hat) or "surface" (P dV/dx, the paper's P S n_hat).
+    pub pressure_model: String,
+    /// Factor of the radial pressure force (dimensionless). CellSim3D: 3.
+    pub pressure_factor: f64,
+    /// Initial and post-division pressure (force / area). Paper: 50.
+    pub min_pressure: f64,
+    /// Pressure cap. Paper: 65.
+    pub max_pressure: f64,
+    /// Pressure increment per time step. Paper: 0.002.
+    pub pressure_growth: f64,
+}
+
+impl Default for GrowthSection {
+    fn default() -> Self {
+        GrowthSection {
+            pressure_model: "radial".into(),
+            pressure_factor: 3.0,
+            min_pressure: 50.0,
+            max_pressure: 65.0,
+            pressure_growth: 0.002,
+        }
+    }
+}
+
+/// Interactions between nodes of different cells.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactSection {
+    /// k_A, adhesion stiffness (force / length). Paper: 10 (weak) or 2000 (strong).
+    pub attraction_stiffness: f64,
+    /// r_A, adhesion range and contact cutoff (length). Paper: 0.3.
+    pub attraction_range: f64,
+    /// k_R, repulsion stiffness (force / length). Paper: "10 x 10^5", taken as 1e5 (CellSim3D's default).
+    pub repulsion_stiffness: f64,
+    /// r_R, repulsion range (length). Paper: 0.2.
+    pub repulsion_range: f64,
+    /// gamma_ext, inter-membrane friction (mass / time). Paper: 1.
+    pub membrane_friction: f64,
+}
+
+impl Default for ContactSection {
+    fn default() -> Self {
+        ContactSection {
+            attraction_stiffness: 10.0,
+            attraction_range: 0.3,
+            repulsion_stiffness: 1e5,
+            repulsion_range: 0.2,
+            membrane_friction: 1.0,
+        }
+    }
+}
+
+/// The surrounding medium: drag and noise.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MediumSection {
+    /// gamma_m, medium drag (mass / time). Paper: 0.4.
+    pub drag: f64,
+    /// "gaussian" (CellSim3D's sigma N(0,1) per component), "thermal" (Langevin, sigma from the
+    /// temperature and the drag) or "none".
+    pub noise: String,
+    /// sigma of the gaussian noise (force sqrt(time)). The paper does not state it; CellSim3D's 0.001.
+    pub noise_sigma: f64,
+    /// k_B T of the thermal noise (energy).
+    pub temperature: f64,
+}
+
+impl Default for MediumSection {
+    fn default() -> Self {
+        MediumSection {
+            drag: 0.4,
+            noise: "gaussian".into(),
+            noise_sigma: 1e-3,
+            temperature: 0.0,
+        }
+    }
+}
+
+/// Division.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DivisionSection {
+    /// Whether cells divide.
+    pub enabled: bool,
+    /// V_div (volume). Paper: 2.9.
+    pub volume_threshold: f64,
+    /// Maximum |1 - sphericity| for division; a negative value disables the test. CellSim3D: 0.05.
+    pub sphericity_tolerance: f64,
+    /// Half gap between the daughters' flat faces (length). CellSim3D: r_R / 2 = 0.1.
+    pub half_gap: f64,
+    /// "epithelial" (plane contains z), "isotropic", or "containing" (plane contains `plane_vector`).
+    pub plane: String,
+    /// The vector the plane contains when `plane = "containing"`.
+    pub plane_vector: [f64; 3],
+}
+
+impl Default for DivisionSection {
+    fn default() -> Self {
+        DivisionSection {
+            enabled: true,
+            volume_threshold: 2.9,
+            sphericity_tolerance: 0.05,
+            half_gap: 0.1,
+            plane: "epithelial".into(),
+            plane_vector: [0.0, 0.0, 1.0],
+        }
+    }
+}
+
+/// One axis of the domain.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSection {
+    /// "open", "wall" or "periodic".
+    pub boundary: String,
+    /// Lower bound (wall position or start of the period).
+    #[serde(default)]
+    pub lo: f64,
+    /// Upper bound.
+    #[serde(default)]
+    pub hi: f64,
+}
+
+impl AxisSection {
+    fn open() -> AxisSection {
+        AxisSection {
+            boundary: "open".into(),
+            lo: 0.0,
+            hi: 0.0,
+        }
+    }
+}
+
+/// The domain: a boundary per axis and the wall penalty.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DomainSection {
+    /// x axis.
+    pub x: AxisSection,
+    /// y axis.
+    pub y: AxisSection,
+    /// z axis. Default: walls at 0 and 1.8 (the epithelial slab).
+    pub z: AxisSection,
+    /// Wall stiffness (force / length). CellSim3D: 100 E = 1e5.
+    pub wall_stiffness: f64,
+    /// Wall range (length). CellSim3D: 0.01.
+    pub wall_threshold: f64,
+}
+
+impl Default for DomainSection {
+    fn default() -> Self {
+        DomainSection {
+            x: AxisSection::open(),
+            y: AxisSection::open(),
+            z: AxisSection {
+                boundary: "wall".into(),
+                lo: 0.0,
+                hi: 1.8,
+            },
+            wall_stiffness: 1e5,
+            wall_threshold: 0.01,
+        }
+    }
+}
+
+/// The initial cells.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LayoutSection {
+    /// "single" (one cell at `origin`), "line" (`count` cells from `origin` along `axis` at `spacing`)
+    /// or "grid" (`nx` x `ny` cells from `origin` at `spacing`).
+    pub kind: String,
+    /// Centre of the first cell.
+    pub origin: [f64; 3],
+    /// Number of cells of a line.
+    pub count: usize,
+    /// Axis of a line: "x" or "y".
+    pub axis: String,
+    /// Distance between neighbouring cell centres (length). CellSim3D's line: 2.5.
+    pub spacing: f64,
+    /// Cells along x of a grid.
+    pub nx: usize,
+    /// Cells along y of a grid.
+    pub ny: usize,
+    /// Scale of the initial cells relative to the rest shape (1 = radius 0.58).
+    pub scale: f64,
+}
+
+impl Default for LayoutSection {
+    fn default() -> Self {
+        LayoutSection {
+            kind: "single".into(),
+            origin: [0.0, 0.0, 0.9],
+            count: 1,
+            axis: "y".into(),
+            spacing: 2.5,
+            nx: 1,
+            ny: 1,
+            scale: 1.0,
+        }
+    }
+}
+
+/// A whole run configuration.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// Duration, time step, seed, output interval.
+    pub run: RunSection,
+    /// Shell mechanics.
+    pub mechanics: MechanicsSection,
+    /// Pressure growth.
+    pub growth: GrowthSection,
+    /// Cell–cell contacts.
+    pub contact: ContactSection,
+    /// Medium drag and noise.
+    pub medium: MediumSection,
+    /// Division.
+    pub division: DivisionSection,
+    /// Boundaries.
+    pub domain: DomainSection,
+    /// Initial cells.
+    pub layout: LayoutSection,
+}
+
+/// The keys of every section, for suggestions.
+const SECTIONS: &[(&str, &[&str])] = &[
+    ("run", &["steps", "dt", "seed", "output_every", "max_cells"]),
+    (
+        "mechanics",
+        &[
+            "bond_stiffness",
+            "angle_stiffness",
+            "angle_epsilon",
+            "angle_clamp",
+            "internal_damping",
+            "node_mass",
+        ],
+    ),
+    (
+        "growth",
+        &[
+            "pressure_model",
+            "pressure_factor",
+            "min_pressure",
+            "max_pressure",
+            "pressure_growth",
+        ],
+    ),
+    (
+        "contact",
+        &[
+            "attraction_stiffness",
+            "attraction_range",
+            "repulsion_stiffness",
+            "repulsion_range",
+            "membrane_friction",
+        ],
+    ),
+    ("medium", &["drag", "noise", "noise_sigma", "temperature"]),
+    (
+        "division",
+        &[
+            "enabled",
+            "volume_threshold",
+            "sphericity_tolerance",
+            "half_gap",
+            "plane",
+            "plane_vector",
+        ],
+    ),
+    (
+        "domain",
+        &["x", "y", "z", "wall_stiffness", "wall_threshold"],
+    ),
+    (
+        "layout",
+        &[
+            "kind", "origin", "count", "axis", "spacing", "nx", "ny", "scale",
+        ],
+    ),
+];
+
+fn suggest(unknown: &str) -> Option<String> {
+    let mut best: Option<(f64, String)> = None;
+    let mut consider = |name: String| {
+        let score = strsim::jaro_winkler(unknown, name.rsplit('.').next().unwrap_or(&name));
+        if best.as_ref().is_none_or(|(s, _)| score > *s) {
+            best = Some((score, name));
+        }
+    };
+    for (section, keys) in SECTIONS {
+        consider((*section).to_string());
+        for k in *keys {
+            consider(format!("{section}.{k}"));
+        }
+    }
+    for k in ["boundary", "lo", "hi"] {
+        consider(format!("domain.x.{k}"));
+    }
+    best.filter(|(s, _)| *s > 0.7).map(|(_, n)| n)
+}
+
+fn with_suggestion(message: String) -> String {
+    // serde's wording: "unknown field `name`, expected one of ..."
+    let Some(start) = message.find("unknown field `") else {
+        return message;
+    };
+    let rest = &message[start + "unknown field `".len()..];
+    let Some(end) = rest.find('`') else {
+        return message;
+    };
+    let unknown = &rest[..end];
+    match suggest(unknown) {
+        Some(s) => format!("{}\n  did you mean `{s}`?", message.trim_end()),
+        None => message,
+    }
+}
+
+impl Config {
+    /// Parses a TOML text. `source_name` names the file in error messages.
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Config, ConfigError> {
+        let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            source_name: source_name.to_string(),
+            message: with_suggestion(e.to_string()),
+        })?;
+        config.validate(source_name)?;
+        Ok(config)
+    }
+
+    /// The configuration as TOML (every key, with its current value).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a config always serialises")
+    }
+
+    /// Checks every value's range and the stability of the time step.
+    pub fn validate(&self, source_name: &str) -> Result<(), ConfigError> {
+        let bad = |key: &str, value: String, expected: &str| {
+            Err(ConfigError::Invalid {
+                source_name: source_name.to_string(),
+                key: key.to_string(),
+                value,
+                expected: expected.to_string(),
+            })
+        };
+        let positive = [
+            ("run.dt", self.run.dt),
+            ("mechanics.bond_stiffness", self.mechanics.bond_stiffness),
+            ("mechanics.node_mass", self.mechanics.node_mass),
+            ("contact.attraction_range", self.contact.attraction_range),
+            ("contact.repulsion_range", self.contact.repulsion_range),
+            ("division.volume_threshold", self.division.volume_threshold),
+        ];
+        for (k, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(k, v.to_string(), "must be a finite number greater than 0");
+            }
+        }
+        let non_negative = [
+            ("mechanics.angle_stiffness", self.mechanics.angle_stiffness),
+            ("mechanics.angle_epsilon", self.mechanics.angle_epsilon),
+            (
+                "mechanics.internal_damping",
+                self.mechanics.internal_damping,
+            ),
+            ("growth.pressure_factor", self.growth.pressure_factor),
+            ("growth.min_pressure", self.growth.min_pressure),
+            ("growth.max_pressure", self.growth.max_pressure),
+            ("growth.pressure_growth", self.growth.pressure_growth),
+            (
+                "contact.attraction_stiffness",
+                self.contact.attraction_stiffness,
+            ),
+            (
+                "contact.repulsion_stiffness",
+                self.contact.repulsion_stiffness,
+            ),
+            ("contact.membrane_friction", self.contact.membrane_friction),
+            ("medium.drag", self.medium.drag),
+            ("medium.noise_sigma", self.medium.noise_sigma),
+            ("medium.temperature", self.medium.temperature),
+            ("division.half_gap", self.division.half_gap),
+            ("domain.wall_stiffness", self.domain.wall_stiffness),
+            ("domain.wall_threshold", self.domain.wall_threshold),
+            ("layout.spacing", self.layout.spacing),
+        ];
+        for (k, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(k, v.to_string(), "must be a finite number of at least 0");
+            }
+        }
+        if !(self.mechanics.angle_clamp > 0.0 && self.mechanics.angle_clamp <= 1.0) {
+            return bad(
+                "mechanics.angle_clamp",
+                self.mechanics.angle_clamp.to_string(),
+                "must be in (0, 1]",
+            );
+        }
+        if !(self.layout.scale.is_finite() && self.layout.scale > 0.0) {
+            return bad(
+                "layout.scale",
+                self.layout.scale.to_string(),
+                "must be a finite number greater than 0",
+            );
+        }
+        if self.run.output_every == 0 {
+            return bad("run.output_every", "0".into(), "must be at least 1");
+        }
+        if self.growth.max_pressure < self.growth.min_pressure {
+            return bad(
+                "growth.max_pressure",
+                self.growth.max_pressure.to_string(),
+                &format!(
+                    "must be at least growth.min_pressure = {}",
+                    self.growth.min_pressure
+                ),
+            );
+        }
+        if !matches!(self.growth.pressure_model.as_str(), "radial" | "surface") {
+            return bad(
+                "growth.pressure_model",
+                format!("{:?}", self.growth.pressure_model),
+                "must be \"radial\" or \"surface\"",
+            );
+        }
+        if !matches!(self.medium.noise.as_str(), "gaussian" | "thermal" | "none") {
+            return bad(
+                "medium.noise",
+                format!("{:?}", self.medium.noise),
+                "must be \"gaussian\", \"thermal\" or \"none\"",
+            );
+        }
+        if !matches!(
+            self.division.plane.as_str(),
+            "epithelial" | "isotropic" | "containing"
+        ) {
+            return bad(
+                "division.plane",
+                format!("{:?}", self.division.plane),
+                "must be \"epithelial\", \"isotropic\" or \"containing\"",
+            );
+        }
+        if self.division.plane == "containing" {
+            let v = self.division.plane_vector;
+            if !(v.iter().all(|c| c.is_finite()) && v.iter().any(|&c| c != 0.0)) {
+                return bad(
+                    "division.plane_vector",
+                    format!("{v:?}"),
+                    "must be a finite, non-zero vector",
+                );
+            }
+        }
+        for (name, a) in [
+            ("domain.x", &self.domain.x),
+            ("domain.y", &self.domain.y),
+            ("domain.z", &self.domain.z),
+        ] {
+            match a.boundary.as_str() {
+                "open" => {}
+                "wall" | "periodic" => {
+                    if !(a.lo.is_finite() && a.hi.is_finite() && a.hi > a.lo) {
+                        return bad(
+                            &format!("{name}.hi"),
+                            a.hi.to_string(),
+                            &format!("must be finite and greater than {name}.lo = {}", a.lo),
+                        );
+                    }
+                    if a.boundary == "periodic" && a.hi - a.lo < 3.0 * self.contact.attraction_range
+                    {
+                        return bad(
+                            &format!("{name}.hi"),
+                            a.hi.to_string(),
+                            "a periodic axis must be at least 3 attraction ranges long",
+                        );
+                    }
+                }
+                other => {
+                    return bad(
+                        &format!("{name}.boundary"),
+                        format!("{other:?}"),
+                        "must be \"open\", \"wall\" or \"periodic\"",
+                    );
+                }
+            }
+        }
+        match self.layout.kind.as_str() {
+            "single" => {}
+            "line" => {
+                if self.layout.count == 0 {
+                    return bad("layout.count", "0".into(), "a line needs at least 1 cell");
+                }
+                if !matches!(self.layout.axis.as_str(), "x" | "y") {
+                    return bad(
+                        "layout.axis",
+                        format!("{:?}", self.layout.axis),
+                        "must be \"x\" or \"y\"",
+                    );
+                }
+            }
+            "grid" => {
+                if self.layout.nx == 0 || self.layout.ny == 0 {
+                    return bad(
+                        "layout.nx",
+                        format!("{} x {}", self.layout.nx, self.layout.ny),
+                        "a grid needs nx >= 1 and ny >= 1",
+                    );
+                }
+            }
+            other => {
+                return bad(
+                    "layout.kind",
+                    format!("{other:?}"),
+                    "must be \"single\", \"line\" or \"grid\"",
+                );
+            }
+        }
+        // Stability of the explicit scheme.
+        let dt = self.run.dt;
+        let m = self.mechanics.node_mass;
+        let damping = dt * 6.0 * self.mechanics.internal_damping / m;
+        if damping >= 2.0 {
+            let max = 2.0 * m / (6.0 * self.mechanics.internal_damping);
+            return bad(
+                "run.dt",
+                dt.to_string(),
+                &format!(
+                    "too large for stable integration: dt * 6 * internal_damping / node_mass = {damping:.3} must stay below 2, so dt < {max:.3e}"
+                ),
+            );
+        }
+        let stiffest = self
+            .contact
+            .repulsion_stiffness
+            .max(self.domain.wall_stiffness)
+            .max(self.mechanics.bond_stiffness / 0.13);
+        let omega_dt = (stiffest / m).sqrt() * dt;
+        if omega_dt >= 1.0 {
+            let max = (m / stiffest).sqrt();
+            return bad(
+                "run.dt",
+                dt.to_string(),
+                &format!(
+                    "too large for stable integration: sqrt(k_max / node_mass) * dt = {omega_dt:.3} must stay below 1 (k_max = {stiffest:.3e}), so dt < {max:.3e}"
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    /// The force-field parameters.
+    pub fn force_params(&self) -> ForceParams {
+        ForceParams {
+            bond_stiffness: self.mechanics.bond_stiffness,
+            angle_stiffness: self.mechanics.angle_stiffness,
+            angle_epsilon: self.mechanics.angle_epsilon,
+            angle_clamp: self.mechanics.angle_clamp,
+            pressure_model: if self.growth.pressure_model == "surface" {
+                PressureModel::Surface
+            } else {
+                PressureModel::Radial
+            },
+            pressure_factor: self.growth.pressure_factor,
+            attraction_stiffness: self.contact.attraction_stiffness,
+            attraction_range: self.contact.attraction_range,
+            repulsion_stiffness: self.contact.repulsion_stiffness,
+            repulsion_range: self.contact.repulsion_range,
+            internal_damping: self.mechanics.internal_damping,
+            membrane_friction: self.contact.membrane_friction,
+            medium_drag: self.medium.drag,
+            wall_stiffness: self.domain.wall_stiffness,
+            wall_threshold: self.domain.wall_threshold,
+        }
+    }
+
+    /// The domain.
+    pub fn domain(&self) -> Domain {
+        let axis = |a: &AxisSection| match a.boundary.as_str() {
+            "wall" => Axis::Wall { lo: a.lo, hi: a.hi },
+            "periodic" => Axis::Periodic { lo: a.lo, hi: a.hi },
+            _ => Axis::Open,
+        };
+        Domain {
+            axes: [
+                axis(&self.domain.x),
+                axis(&self.domain.y),
+                axis(&self.domain.z),
+            ],
+        }
+    }
+
+    /// The time-step parameters.
+    pub fn step_params(&self) -> StepParams {
+        StepParams {
+            dt: self.run.dt,
+            mass: self.mechanics.node_mass,
+            pressure_growth: self.growth.pressure_growth,
+            pressure_max: self.growth.max_pressure,
+            noise: match self.medium.noise.as_str() {
+                "none" => Noise::None,
+                "thermal" => Noise::Thermal {
+                    temperature: self.medium.temperature,
+                    drag: self.medium.drag,
+                },
+                _ => Noise::Gaussian {
+                    sigma: self.medium.noise_sigma,
+                },
+            },
+            seed: self.run.seed,
+        }
+    }
+
+    /// The division parameters.
+    pub fn division_params(&self) -> DivisionParams {
+        DivisionParams {
+            volume_threshold: self.division.volume_threshold,
+            sphericity_tolerance: (self.division.sphericity_tolerance >= 0.0)
+                .then_some(self.division.sphericity_tolerance),
+            half_gap: self.division.half_gap,
+            plane: match self.division.plane.as_str() {
+                "isotropic" => PlaneMode::Isotropic,
+                "containing" => PlaneMode::Containing(self.division.plane_vector),
+                _ => PlaneMode::Containing([0.0, 0.0, 1.0]),
+            },
+        }
+    }
+
+    /// Centres of the initial cells.
+    pub fn initial_centres(&self) -> Vec<[f64; 3]> {
+        let l = &self.layout;
+        match l.kind.as_str() {
+            "line" => (0..l.count)
+                .map(|k| {
+                    let mut c = l.origin;
+                    let a = if l.axis == "x" { 0 } else { 1 };
+                    c[a] += k as f64 * l.spacing;
+                    c
+                })
+                .collect(),
+            "grid" => (0..l.ny)
+                .flat_map(|j| {
+                    (0..l.nx).map(move |i| {
+                        [
+                            l.origin[0] + i as f64 * l.spacing,
+                            l.origin[1] + j as f64 * l.spacing,
+                            l.origin[2],
+                        ]
+                    })
+                })
+                .collect(),
+            _ => vec![l.origin],
+        }
+    }
+}
