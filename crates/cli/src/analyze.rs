@@ -2,7 +2,8 @@
 
 use cellsim_roughness::io::{self, CsvInput, CsvOptions, Layout};
 use cellsim_roughness::{
-    AnalysisOptions, ClassifyOptions, CurveTimes, Detrend, ExtractOptions, FitWindows, Geometry, analyze, extract_fronts,
+    AnalysisOptions, ClassifyOptions, CurveTimes, Detrend, ExtractOptions, FitWindows, Geometry,
+    analyze, extract_fronts,
 };
 use std::path::PathBuf;
 
@@ -36,9 +37,17 @@ pub enum DetrendArg {
 }
 
 fn parse_window(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s.split_once(':').ok_or_else(|| format!("'{s}' is not a window; expected A:B, e.g. 50:2000"))?;
-    let a: f64 = a.trim().parse().map_err(|_| format!("'{a}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
-    let b: f64 = b.trim().parse().map_err(|_| format!("'{b}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("'{s}' is not a window; expected A:B, e.g. 50:2000"))?;
+    let a: f64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{a}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
+    let b: f64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{b}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
     if !(a.is_finite() && b.is_finite() && a < b) {
         return Err(format!("window '{s}' needs finite A < B"));
     }
@@ -132,12 +141,22 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
         LayoutArg::Points => Layout::Points,
     });
     if !(0.0..=1.0).contains(&args.max_empty) {
-        return Err(format!("--max-empty {} is not a fraction; expected a number in [0, 1]", args.max_empty));
+        return Err(format!(
+            "--max-empty {} is not a fraction; expected a number in [0, 1]",
+            args.max_empty
+        ));
     }
     if args.per_decade == 0 {
         return Err("--per-decade must be at least 1".into());
     }
-    let input = io::read_csv_path(&args.input, &CsvOptions { layout, open: args.open }).map_err(|e| e.to_string())?;
+    let input = io::read_csv_path(
+        &args.input,
+        &CsvOptions {
+            layout,
+            open: args.open,
+        },
+    )
+    .map_err(|e| e.to_string())?;
     let (fronts, points) = match input {
         CsvInput::Fronts(f) => {
             let want = match f.geometry() {
@@ -169,8 +188,15 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
                     ));
                 }
             };
-            let opts = ExtractOptions { dx: args.dx, x_range: args.x_range, periodic: !args.open, bins: args.bins, max_empty_fraction: args.max_empty };
-            let f = extract_fronts(&p, geometry, &opts).map_err(|e| format!("{}: {e}", args.input.display()))?;
+            let opts = ExtractOptions {
+                dx: args.dx,
+                x_range: args.x_range,
+                periodic: !args.open,
+                bins: args.bins,
+                max_empty_fraction: args.max_empty,
+            };
+            let f = extract_fronts(&p, geometry, &opts)
+                .map_err(|e| format!("{}: {e}", args.input.display()))?;
             (f, Some(p))
         }
     };
@@ -191,13 +217,21 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
             DetrendArg::Linear => Detrend::LocalLinear,
         },
         analysis_time: args.time,
-        curve_times: if args.all_times { CurveTimes::All } else { CurveTimes::EarlyMiddleLate },
+        curve_times: if args.all_times {
+            CurveTimes::All
+        } else {
+            CurveTimes::EarlyMiddleLate
+        },
         per_decade: args.per_decade,
-        classify: ClassifyOptions { n_sigma: args.class_sigma, tolerance: args.class_tolerance },
+        classify: ClassifyOptions {
+            n_sigma: args.class_sigma,
+            tolerance: args.class_tolerance,
+        },
     };
     let analysis = analyze(&fronts, points.as_ref(), &opts).map_err(|e| e.to_string())?;
     let name = args.input.display().to_string();
-    let mut files = vec![io::write_exponents_json(&analysis, &name, &args.out).map_err(|e| e.to_string())?];
+    let mut files =
+        vec![io::write_exponents_json(&analysis, &name, &args.out).map_err(|e| e.to_string())?];
     files.extend(io::write_curves(&analysis, &args.out).map_err(|e| e.to_string())?);
     if !args.no_plots {
         files.extend(io::write_plots(&analysis, &args.out).map_err(|e| e.to_string())?);

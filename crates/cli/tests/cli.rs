@@ -1,0 +1,201 @@
+//! The `cellsim` binary as a user runs it.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn cellsim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_cellsim"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cellsim-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn run_writes_every_output_and_says_where() {
+    let dir = temp_dir("run");
+    let out = dir.join("out");
+    let o = cellsim()
+        .args([
+            "run",
+            "--steps",
+            "300",
+            "--output-every",
+            "100",
+            "-q",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("output in"), "{stderr}");
+    for f in [
+        "timeseries.csv",
+        "snapshot.csv",
+        "colony.png",
+        "config.toml",
+        "run.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+        assert!(stderr.contains(f), "{f} not announced");
+        assert!(!out.join(format!("{f}.partial")).exists());
+    }
+    let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = ts.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "run,t,step,cell,parent,x,y,z,volume,pressure"
+    );
+    // Steps 0, 100, 200, 300 with one cell each.
+    let steps: Vec<&str> = lines.map(|l| l.split(',').nth(2).unwrap()).collect();
+    assert_eq!(steps, ["0", "100", "200", "300"]);
+    let png = std::fs::read(out.join("colony.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // The written configuration reproduces the run's parameters.
+    let cfg = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(cfg.contains("steps = 300"), "{cfg}");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["steps_done"], 300);
+    assert_eq!(run["ended"], "completed");
+}
+
+#[test]
+fn missing_config_file_is_a_clear_error() {
+    let o = cellsim()
+        .args(["run", "/no/such/config.toml", "-q"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.starts_with("error: cannot read the configuration file /no/such/config.toml"),
+        "{e}"
+    );
+}
+
+#[test]
+fn config_errors_reach_the_user_with_file_key_and_suggestion() {
+    let dir = temp_dir("cfg");
+    let f = dir.join("bad.toml");
+    std::fs::write(&f, "[run]\nstepz = 10\n").unwrap();
+    let o = cellsim()
+        .arg("run")
+        .arg(&f)
+        .args(["-q", "--out"])
+        .arg(dir.join("o"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("bad.toml")
+            && e.contains("unknown field `stepz`")
+            && e.contains("did you mean `run.steps`?"),
+        "{e}"
+    );
+    assert!(
+        !dir.join("o").join("timeseries.csv").exists(),
+        "nothing written for a bad config"
+    );
+}
+
+#[test]
+fn unwritable_output_directory_is_reported_before_running() {
+    let dir = temp_dir("ro");
+    let blocker = dir.join("file");
+    std::fs::write(&blocker, "x").unwrap();
+    let o = cellsim()
+        .args(["run", "-q", "--out"])
+        .arg(blocker.join("sub"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("cannot create the output directory"), "{e}");
+}
+
+#[test]
+fn help_documents_every_run_option() {
+    let o = cellsim().args(["run", "--help"]).output().unwrap();
+    let h = String::from_utf8_lossy(&o.stdout);
+    for opt in [
+        "--out",
+        "--steps",
+        "--seed",
+        "--output-every",
+        "--threads",
+        "--run-id",
+        "--quiet",
+        "[CONFIG]",
+    ] {
+        assert!(h.contains(opt), "{opt} missing from:\n{h}");
+    }
+}
+
+#[test]
+fn config_prints_the_builtin_scenario_which_parses_back() {
+    let o = cellsim().arg("config").output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("[contact]") && text.contains("attraction_stiffness = 10.0"),
+        "{text}"
+    );
+    let back = cellsim_sim::Config::from_toml(&text, "printed").unwrap();
+    assert_eq!(back, cellsim_sim::Config::default());
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_with_every_output_written() {
+    let dir = temp_dir("sigint");
+    let out = dir.join("out");
+    let mut child = cellsim()
+        .args(["run", "--steps", "10000000", "-q", "--out"])
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the run is under way.
+    let partial = out.join("timeseries.csv.partial");
+    for _ in 0..200 {
+        if partial.exists() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(25));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let o = child.wait_with_output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{e}");
+    assert!(e.contains("interrupted"), "{e}");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["ended"], "interrupted");
+    let done = run["steps_done"].as_u64().unwrap();
+    assert!(done > 0 && done < 10_000_000);
+    // The time series ends with the state at the step where the run stopped.
+    let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let last_step: u64 = ts
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(2)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(last_step, done);
+    assert!(!partial.exists());
+    assert!(out.join("snapshot.csv").is_file() && out.join("colony.png").is_file());
+}

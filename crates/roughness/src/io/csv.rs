@@ -1,0 +1,416 @@
+//! CSV readers of the three layouts.
+
+use crate::error::{Location, Result, RoughnessError};
+use crate::front::{
+    FrontEnsemble, Geometry, MIN_FRONT_POINTS, PointEnsemble, PointSnapshot, Snapshot,
+};
+use std::collections::HashMap;
+use std::f64::consts::TAU;
+use std::io::Read;
+use std::path::Path;
+
+/// The three CSV layouts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// `run,t,x,h`: linear height profiles.
+    Profiles,
+    /// `run,t,theta,r`: radial fronts (theta in radians about the centre of mass).
+    Radial,
+    /// `run,t,x,y`: point sets.
+    Points,
+}
+
+impl Layout {
+    /// The columns this layout needs.
+    pub fn columns(self) -> [&'static str; 4] {
+        match self {
+            Layout::Profiles => ["run", "t", "x", "h"],
+            Layout::Radial => ["run", "t", "theta", "r"],
+            Layout::Points => ["run", "t", "x", "y"],
+        }
+    }
+}
+
+impl std::fmt::Display for Layout {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.columns().join(","))
+    }
+}
+
+/// What a CSV file held.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CsvInput {
+    /// Linear profiles or radial fronts.
+    Fronts(FrontEnsemble),
+    /// Point sets.
+    Points(PointEnsemble),
+}
+
+/// Options of the readers.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CsvOptions {
+    /// Force a layout instead of detecting it from the header.
+    pub layout: Option<Layout>,
+    /// Treat linear profiles as open (non-periodic) instead of periodic.
+    pub open: bool,
+}
+
+/// Detects the layout from header names (lower-case, trimmed): `theta` and
+/// `r` give [`Layout::Radial`], else `x` and `h` give [`Layout::Profiles`],
+/// else `x` and `y` give [`Layout::Points`].
+pub fn detect_layout(names: &[String]) -> Option<Layout> {
+    let has = |n: &str| names.iter().any(|c| c == n);
+    if has("theta") && has("r") {
+        Some(Layout::Radial)
+    } else if has("x") && has("h") {
+        Some(Layout::Profiles)
+    } else if has("x") && has("y") {
+        Some(Layout::Points)
+    } else {
+        None
+    }
+}
+
+/// Reads a CSV file from a path (see [`read_csv`]).
+pub fn read_csv_path(path: impl AsRef<Path>, opts: &CsvOptions) -> Result<CsvInput> {
+    let p = path.as_ref();
+    let name = p.display().to_string();
+    let f = std::fs::File::open(p).map_err(|e| RoughnessError::Io {
+        path: name.clone(),
+        source: e,
+    })?;
+    read_csv(std::io::BufReader::new(f), &name, opts)
+}
+
+struct Row {
+    run: usize,
+    t: f64,
+    a: f64,
+    b: f64,
+    line: usize,
+}
+
+fn loc(source: &str, line: usize, col: Option<(usize, &str)>) -> Location {
+    Location {
+        source: source.to_string(),
+        line,
+        column: col.map(|(c, n)| (c, n.to_string())),
+    }
+}
+
+fn short(s: &str) -> String {
+    if s.chars().count() > 40 {
+        format!("{}…", s.chars().take(40).collect::<String>())
+    } else {
+        s.to_string()
+    }
+}
+
+fn unquote(s: &str) -> &str {
+    let s = s.trim();
+    if s.len() >= 2 && s.starts_with('"') && s.ends_with('"') {
+        s[1..s.len() - 1].trim()
+    } else {
+        s
+    }
+}
+
+fn parse_num(field: &str, source: &str, line: usize, col: usize, name: &str) -> Result<f64> {
+    let f = unquote(field);
+    match f.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(RoughnessError::NotFinite {
+            location: loc(source, line, Some((col, name))),
+            value: short(f),
+        }),
+        Err(_) => Err(RoughnessError::NotANumber {
+            location: loc(source, line, Some((col, name))),
+            value: short(f),
+        }),
+    }
+}
+
+/// Reads a CSV with a header line: any column order, extra columns ignored,
+/// blank lines and lines starting with `#` skipped, fields optionally in
+/// double quotes. `source` names the input in error messages.
+///
+/// Linear profiles and radial fronts must form, at every time, the same
+/// uniform grid for every run (radial: theta in radians covering the full
+/// circle); every run must have data at every time. Errors name the
+/// source, line and column and say what would be valid.
+pub fn read_csv(mut reader: impl Read, source: &str, opts: &CsvOptions) -> Result<CsvInput> {
+    let mut bytes = Vec::new();
+    reader
+        .read_to_end(&mut bytes)
+        .map_err(|e| RoughnessError::Io {
+            path: source.to_string(),
+            source: e,
+        })?;
+    let text = match std::str::from_utf8(&bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let line = bytes[..e.valid_up_to()]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count()
+                + 1;
+            return Err(RoughnessError::Grid {
+                location: loc(source, line, None),
+                message: "the file is not valid UTF-8 text; expected a plain-text CSV file".into(),
+            });
+        }
+    };
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .filter(|(_, l)| {
+            let t = l.trim();
+            !t.is_empty() && !t.starts_with('#')
+        });
+    let Some((hline, header)) = lines.next() else {
+        return Err(RoughnessError::EmptyInput {
+            source_name: source.to_string(),
+        });
+    };
+    let names: Vec<String> = header
+        .split(',')
+        .map(|s| unquote(s).to_ascii_lowercase())
+        .collect();
+    for (i, n) in names.iter().enumerate() {
+        if !n.is_empty() && names[..i].contains(n) {
+            return Err(RoughnessError::DuplicateColumn {
+                location: loc(source, hline, Some((i + 1, n))),
+                name: n.clone(),
+            });
+        }
+    }
+    let layout = match opts.layout.or_else(|| detect_layout(&names)) {
+        Some(l) => l,
+        None => {
+            let mut missing: Vec<&str> = ["run", "t"]
+                .into_iter()
+                .filter(|c| !names.iter().any(|n| n == c))
+                .collect();
+            missing.push("one of the pairs (x,h), (theta,r), (x,y)");
+            return Err(RoughnessError::MissingColumns {
+                location: loc(source, hline, None),
+                missing: missing.join(", "),
+                found: names.join(","),
+            });
+        }
+    };
+    let cols = layout.columns();
+    let mut idx = [0usize; 4];
+    let mut missing = Vec::new();
+    for (k, c) in cols.iter().enumerate() {
+        match names.iter().position(|n| n == c) {
+            Some(i) => idx[k] = i,
+            None => missing.push(*c),
+        }
+    }
+    if !missing.is_empty() {
+        return Err(RoughnessError::MissingColumns {
+            location: loc(source, hline, None),
+            missing: format!("{} (layout {layout})", missing.join(", ")),
+            found: names.join(","),
+        });
+    }
+    let mut runs: Vec<String> = Vec::new();
+    let mut run_ix: HashMap<String, usize> = HashMap::new();
+    let mut rows = Vec::new();
+    for (ln, l) in lines {
+        let fields: Vec<&str> = l.split(',').collect();
+        if fields.len() != names.len() {
+            return Err(RoughnessError::FieldCount {
+                location: loc(source, ln, None),
+                found: fields.len(),
+                expected: names.len(),
+            });
+        }
+        let run = unquote(fields[idx[0]]);
+        if run.is_empty() {
+            return Err(RoughnessError::Grid {
+                location: loc(source, ln, Some((idx[0] + 1, "run"))),
+                message:
+                    "the run id is empty; expected a replicate label such as 0, 1, 2 or a name"
+                        .into(),
+            });
+        }
+        let r = match run_ix.get(run) {
+            Some(&r) => r,
+            None => {
+                runs.push(run.to_string());
+                run_ix.insert(run.to_string(), runs.len() - 1);
+                runs.len() - 1
+            }
+        };
+        let t = parse_num(fields[idx[1]], source, ln, idx[1] + 1, cols[1])? + 0.0;
+        let a = parse_num(fields[idx[2]], source, ln, idx[2] + 1, cols[2])?;
+        let b = parse_num(fields[idx[3]], source, ln, idx[3] + 1, cols[3])?;
+        rows.push(Row {
+            run: r,
+            t,
+            a,
+            b,
+            line: ln,
+        });
+    }
+    if rows.is_empty() {
+        return Err(RoughnessError::NoData {
+            source_name: source.to_string(),
+        });
+    }
+    // group by (time, run)
+    let mut times: Vec<f64> = rows.iter().map(|r| r.t).collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let tix: HashMap<u64, usize> = times
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (t.to_bits(), i))
+        .collect();
+    let mut groups: Vec<Vec<Vec<usize>>> = vec![vec![Vec::new(); runs.len()]; times.len()];
+    for (i, r) in rows.iter().enumerate() {
+        groups[tix[&r.t.to_bits()]][r.run].push(i);
+    }
+    for (ti, g) in groups.iter().enumerate() {
+        if let Some(have) = g.iter().position(|v| !v.is_empty()) {
+            if let Some(miss) = g.iter().position(Vec::is_empty) {
+                return Err(RoughnessError::Grid {
+                    location: loc(source, rows[g[have][0]].line, None),
+                    message: format!(
+                        "ragged input: run '{}' has data at t = {} (from this line on) but run '{}' has none; every run needs data at every time",
+                        runs[have], times[ti], runs[miss]
+                    ),
+                });
+            }
+        }
+    }
+    match layout {
+        Layout::Points => {
+            let snapshots = groups
+                .iter()
+                .zip(&times)
+                .map(|(g, &t)| PointSnapshot {
+                    t,
+                    points: g
+                        .iter()
+                        .map(|v| v.iter().map(|&i| [rows[i].a, rows[i].b]).collect())
+                        .collect(),
+                })
+                .collect();
+            Ok(CsvInput::Points(PointEnsemble { runs, snapshots }))
+        }
+        Layout::Profiles | Layout::Radial => {
+            let geometry = if layout == Layout::Radial {
+                Geometry::Radial
+            } else {
+                Geometry::Linear
+            };
+            let mut snaps = Vec::with_capacity(times.len());
+            for (g, &t) in groups.iter_mut().zip(&times) {
+                let mut grid: Option<(usize, f64, f64, usize)> = None; // n, x0, dx, run
+                let mut fronts = Vec::with_capacity(runs.len());
+                for (r, v) in g.iter_mut().enumerate() {
+                    v.sort_by(|&i, &j| rows[i].a.total_cmp(&rows[j].a));
+                    let n = v.len();
+                    let first = &rows[v[0]];
+                    if n < MIN_FRONT_POINTS {
+                        return Err(RoughnessError::Grid {
+                            location: loc(source, first.line, None),
+                            message: format!(
+                                "run '{}', t = {t}: {n} point(s) in the front; at least {MIN_FRONT_POINTS} are needed",
+                                runs[r]
+                            ),
+                        });
+                    }
+                    for w in v.windows(2) {
+                        if rows[w[0]].a == rows[w[1]].a {
+                            return Err(RoughnessError::Grid {
+                                location: loc(source, rows[w[1]].line, Some((idx[2] + 1, cols[2]))),
+                                message: format!(
+                                    "duplicate {} = {} for run '{}', t = {} (also on line {}); a front is single-valued: one row per grid point",
+                                    cols[2], rows[w[1]].a, runs[r], t, rows[w[0]].line
+                                ),
+                            });
+                        }
+                    }
+                    let x0 = first.a;
+                    let dx = (rows[v[n - 1]].a - x0) / (n - 1) as f64;
+                    let tol = 1e-6 * dx.abs() + 1e-12 * x0.abs();
+                    for w in v.windows(2) {
+                        let gap = rows[w[1]].a - rows[w[0]].a;
+                        if (gap - dx).abs() > tol {
+                            return Err(RoughnessError::Grid {
+                                location: loc(source, rows[w[1]].line, Some((idx[2] + 1, cols[2]))),
+                                message: format!(
+                                    "{} is not uniformly spaced for run '{}', t = {}: gap {} between {} = {} (line {}) and {}, expected {} (a uniform grid is required)",
+                                    cols[2],
+                                    runs[r],
+                                    t,
+                                    gap,
+                                    cols[2],
+                                    rows[w[0]].a,
+                                    rows[w[0]].line,
+                                    rows[w[1]].a,
+                                    dx
+                                ),
+                            });
+                        }
+                    }
+                    match grid {
+                        None => grid = Some((n, x0, dx, r)),
+                        Some((n0, x00, dx0, r0)) => {
+                            if n != n0
+                                || (x0 - x00).abs() > tol.max(1e-6 * dx0)
+                                || (dx - dx0).abs() > 1e-6 * dx0
+                            {
+                                return Err(RoughnessError::Grid {
+                                    location: loc(source, first.line, None),
+                                    message: format!(
+                                        "ragged grid at t = {t}: run '{}' has {n} points from {} = {x0} with step {dx}, run '{}' has {n0} points from {x00} with step {dx0}; all runs need the same grid at each time",
+                                        runs[r], cols[2], runs[r0]
+                                    ),
+                                });
+                            }
+                        }
+                    }
+                    if geometry == Geometry::Radial {
+                        let cover = n as f64 * dx;
+                        if (cover / TAU - 1.0).abs() > 1e-6 {
+                            return Err(RoughnessError::Grid {
+                                location: loc(source, first.line, Some((idx[2] + 1, "theta"))),
+                                message: format!(
+                                    "radial front of run '{}', t = {t}: {n} angles with step {dx} cover {cover}; theta must be a uniform grid in radians covering the full circle (n * dtheta = 2 pi = {TAU})",
+                                    runs[r]
+                                ),
+                            });
+                        }
+                        if let Some(&i) = v.iter().find(|&&i| rows[i].b < 0.0) {
+                            return Err(RoughnessError::Grid {
+                                location: loc(source, rows[i].line, Some((idx[3] + 1, "r"))),
+                                message: format!(
+                                    "negative radius {}; r is a distance from the centre and must be >= 0",
+                                    rows[i].b
+                                ),
+                            });
+                        }
+                    }
+                    fronts.push(v.iter().map(|&i| rows[i].b).collect::<Vec<f64>>());
+                }
+                let (_, x0, dx, _) = grid.unwrap_or((0, 0.0, 1.0, 0));
+                snaps.push(Snapshot {
+                    t,
+                    origin: x0,
+                    step: dx,
+                    fronts,
+                });
+            }
+            Ok(CsvInput::Fronts(FrontEnsemble::new(
+                geometry, !opts.open, runs, snaps,
+            )?))
+        }
+    }
+}

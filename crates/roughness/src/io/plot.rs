@@ -1,0 +1,447 @@
+//! SVG and PNG plots of the curves with their fitted lines.
+//!
+//! Text is drawn with the DejaVu Sans font embedded in the crate
+//! (`assets/DejaVuSans.ttf`, Bitstream Vera / DejaVu licence beside it), so
+//! the PNGs render on machines without any system font.
+
+use crate::analysis::{Analysis, Curve, Estimate, TwoRegime};
+use crate::error::{Result, RoughnessError};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static FONT_OK: OnceLock<bool> = OnceLock::new();
+
+fn ensure_font() -> bool {
+    *FONT_OK.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
+    })
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
+
+/// One data series of a plot: points (x, y, standard error).
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// Points (x, y, se); se = 0 draws no error bar.
+    pub points: Vec<(f64, f64, f64)>,
+    /// Join the points with a line.
+    pub line: bool,
+}
+
+/// A fitted straight line in plot variables (log10 of x and y on log axes).
+#[derive(Debug, Clone)]
+pub struct FitLine {
+    /// Legend label.
+    pub label: String,
+    /// Start and end of the line in data units of x.
+    pub x_range: (f64, f64),
+    /// Slope in plot variables.
+    pub slope: f64,
+    /// Intercept in plot variables.
+    pub intercept: f64,
+    /// Break point (data units) and second slope for a broken line.
+    pub broken: Option<(f64, f64)>,
+}
+
+/// A plot description.
+#[derive(Debug, Clone)]
+pub struct Plot {
+    /// Title.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// log10 x axis.
+    pub log_x: bool,
+    /// log10 y axis.
+    pub log_y: bool,
+    /// Data series.
+    pub series: Vec<Series>,
+    /// Fitted lines.
+    pub fits: Vec<FitLine>,
+}
+
+fn fmt_tick(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if (1e-3..1e4).contains(&a) {
+        let s = format!("{:.3}", v);
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        format!("{:.1e}", v)
+    }
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    p: &Plot,
+) -> std::result::Result<(), String> {
+    let tx = |v: f64| if p.log_x { v.log10() } else { v };
+    let ty = |v: f64| if p.log_y { v.log10() } else { v };
+    let okx = |v: f64| v.is_finite() && (!p.log_x || v > 0.0);
+    let oky = |v: f64| v.is_finite() && (!p.log_y || v > 0.0);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for s in &p.series {
+        for &(x, y, _) in &s.points {
+            if okx(x) && oky(y) {
+                x0 = x0.min(tx(x));
+                x1 = x1.max(tx(x));
+                y0 = y0.min(ty(y));
+                y1 = y1.max(ty(y));
+            }
+        }
+    }
+    if !(x0.is_finite() && y0.is_finite()) {
+        return Err("no positive finite data to plot".into());
+    }
+    let pad = |a: f64, b: f64| {
+        let d = if b > a {
+            0.05 * (b - a)
+        } else {
+            0.5_f64.max(0.05 * a.abs())
+        };
+        (a - d, b + d)
+    };
+    let (x0, x1) = pad(x0, x1);
+    let (y0, y1) = pad(y0, y1);
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let font = ("sans-serif", 22).into_font();
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&p.title, font)
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(e)?;
+    let lx = p.log_x;
+    let ly = p.log_y;
+    let fx = move |v: &f64| fmt_tick(if lx { 10f64.powf(*v) } else { *v });
+    let fy = move |v: &f64| fmt_tick(if ly { 10f64.powf(*v) } else { *v });
+    let xl = format!("{}{}", p.x_label, if lx { " (log scale)" } else { "" });
+    let yl = format!("{}{}", p.y_label, if ly { " (log scale)" } else { "" });
+    chart
+        .configure_mesh()
+        .x_desc(xl)
+        .y_desc(yl)
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(e)?;
+    for (i, s) in p.series.iter().enumerate() {
+        let c = COLORS[i % COLORS.len()];
+        let pts: Vec<(f64, f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|&(x, y, _)| okx(x) && oky(y))
+            .collect();
+        let xy: Vec<(f64, f64)> = pts.iter().map(|&(x, y, _)| (tx(x), ty(y))).collect();
+        if s.line {
+            chart
+                .draw_series(LineSeries::new(xy.clone(), c.stroke_width(1)))
+                .map_err(e)?;
+        }
+        chart
+            .draw_series(xy.iter().map(|&q| Circle::new(q, 3, c.filled())))
+            .map_err(e)?
+            .label(s.label.clone())
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+        let bars: Vec<PathElement<(f64, f64)>> = pts
+            .iter()
+            .filter(|q| q.2 > 0.0)
+            .map(|&(x, y, se)| {
+                let lo = if p.log_y {
+                    if y - se > 0.0 { (y - se).log10() } else { y0 }
+                } else {
+                    y - se
+                };
+                PathElement::new(vec![(tx(x), lo), (tx(x), ty(y + se))], c.stroke_width(1))
+            })
+            .collect();
+        chart.draw_series(bars).map_err(e)?;
+    }
+    for f in &p.fits {
+        let (a, b) = (f.x_range.0, f.x_range.1);
+        if !(okx(a) && okx(b)) {
+            continue;
+        }
+        let pts: Vec<(f64, f64)> = match f.broken {
+            None => vec![
+                (tx(a), f.intercept + f.slope * tx(a)),
+                (tx(b), f.intercept + f.slope * tx(b)),
+            ],
+            Some((xc, s2)) => {
+                let c = tx(xc);
+                vec![
+                    (tx(a), f.intercept + f.slope * (tx(a) - c)),
+                    (c, f.intercept),
+                    (tx(b), f.intercept + s2 * (tx(b) - c)),
+                ]
+            }
+        };
+        chart
+            .draw_series(LineSeries::new(pts, BLACK.stroke_width(2)))
+            .map_err(e)?
+            .label(f.label.clone())
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Renders `p` to `stem.svg` and `stem.png` (900 x 650 pixels).
+pub fn render(p: &Plot, stem: &Path) -> Result<Vec<PathBuf>> {
+    ensure_font();
+    let svg = stem.with_extension("svg");
+    let png = stem.with_extension("png");
+    fn perr(path: &Path) -> impl Fn(String) -> RoughnessError + '_ {
+        move |m| RoughnessError::Plot {
+            path: path.display().to_string(),
+            message: m,
+        }
+    }
+    draw(SVGBackend::new(&svg, (900, 650)).into_drawing_area(), p).map_err(perr(&svg))?;
+    draw(BitMapBackend::new(&png, (900, 650)).into_drawing_area(), p).map_err(perr(&png))?;
+    Ok(vec![svg, png])
+}
+
+fn series_of(c: &Curve, label: String, line: bool) -> Series {
+    Series {
+        label,
+        points: (0..c.x.len())
+            .map(|i| (c.x[i], c.y[i], c.se.as_ref().map_or(0.0, |s| s[i])))
+            .collect(),
+        line,
+    }
+}
+
+fn fit_of(e: &Estimate, label: &str) -> Option<FitLine> {
+    let m = e.measured()?;
+    Some(FitLine {
+        label: format!("{label} = {:.3} ± {:.3}", m.value, m.error),
+        x_range: (m.window.lo, m.window.hi),
+        slope: m.fit.slope,
+        intercept: m.fit.intercept,
+        broken: None,
+    })
+}
+
+fn pick_times(a: &Analysis) -> Vec<usize> {
+    // at most 4 curves: early, middle, late and the analysis time
+    let n = a.curves.len();
+    if n <= 4 {
+        return (0..n).collect();
+    }
+    let mut v = vec![0, n / 2, n - 1];
+    if let Some(i) = a.curves.iter().position(|c| c.t == a.analysis_time) {
+        v.push(i);
+    }
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
+/// Writes every plot of an analysis into `dir` (SVG and PNG each):
+/// `width` (W(t), beta), `mean_height` (velocity), `step_height` (lambda),
+/// `local_width` (alpha_loc), `correlation` (zeta and the two-regime fit),
+/// `structure_factor` (alpha) and `box_counts` (d_f).
+pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(|e| RoughnessError::Io {
+        path: dir.display().to_string(),
+        source: e,
+    })?;
+    let h = if a.geometry == crate::Geometry::Radial {
+        "<R>"
+    } else {
+        "<h>"
+    };
+    let lat = if a.geometry == crate::Geometry::Radial {
+        "arc length l"
+    } else {
+        "l"
+    };
+    let mut plots = Vec::new();
+    plots.push((
+        "width",
+        Plot {
+            title: "Global width W(L,t)".into(),
+            x_label: "t".into(),
+            y_label: "W".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![series_of(&a.series.width, "W(L,t)".into(), false)],
+            fits: fit_of(&a.exponents.beta, "beta").into_iter().collect(),
+        },
+    ));
+    plots.push((
+        "mean_height",
+        Plot {
+            title: format!("Mean front position {h}(t)"),
+            x_label: "t".into(),
+            y_label: h.into(),
+            log_x: false,
+            log_y: false,
+            series: vec![series_of(&a.series.mean_height, format!("{h}(t)"), false)],
+            fits: fit_of(&a.exponents.velocity, "v").into_iter().collect(),
+        },
+    ));
+    plots.push((
+        "step_height",
+        Plot {
+            title: "Step height C(1,t)".into(),
+            x_label: "t".into(),
+            y_label: "C(1,t)".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![series_of(&a.series.step_height, "C(1,t)".into(), false)],
+            fits: fit_of(&a.exponents.lambda, "lambda").into_iter().collect(),
+        },
+    ));
+    let times = pick_times(a);
+    let mk = |pick: fn(&crate::analysis::TimeCurves) -> &Curve| -> Vec<Series> {
+        times
+            .iter()
+            .map(|&i| {
+                series_of(
+                    pick(&a.curves[i]),
+                    format!("t = {}", fmt_tick(a.curves[i].t)),
+                    true,
+                )
+            })
+            .collect()
+    };
+    plots.push((
+        "local_width",
+        Plot {
+            title: "Local width w(l,t)".into(),
+            x_label: lat.into(),
+            y_label: "w(l,t)".into(),
+            log_x: true,
+            log_y: true,
+            series: mk(|c| &c.local_width),
+            fits: fit_of(&a.exponents.alpha_loc, "alpha_loc")
+                .into_iter()
+                .collect(),
+        },
+    ));
+    let mut cf: Vec<FitLine> = fit_of(&a.exponents.zeta, "zeta").into_iter().collect();
+    if let TwoRegime::Measured {
+        fit,
+        window,
+        zeta_small,
+        zeta_large,
+        crossover,
+        ..
+    } = &a.exponents.zeta_two_regime
+    {
+        cf.push(FitLine {
+            label: format!(
+                "two regimes: zeta {:.2} / {:.2}, l_c = {}",
+                zeta_small,
+                zeta_large,
+                fmt_tick(*crossover)
+            ),
+            x_range: (window.lo, window.hi),
+            slope: fit.slope1,
+            intercept: fit.y_cross,
+            broken: Some((*crossover, fit.slope2)),
+        });
+    }
+    plots.push((
+        "correlation",
+        Plot {
+            title: "Height-height correlation C(l,t)".into(),
+            x_label: lat.into(),
+            y_label: "C(l,t)".into(),
+            log_x: true,
+            log_y: true,
+            series: mk(|c| &c.correlation),
+            fits: cf,
+        },
+    ));
+    plots.push((
+        "structure_factor",
+        Plot {
+            title: "Structure factor S(k,t) (log-binned)".into(),
+            x_label: "k".into(),
+            y_label: "S(k,t)".into(),
+            log_x: true,
+            log_y: true,
+            series: mk(|c| &c.structure_binned),
+            fits: fit_of(&a.exponents.alpha, "alpha")
+                .map(|mut f| {
+                    f.label = format!("{} (slope {:.3})", f.label, f.slope);
+                    f
+                })
+                .into_iter()
+                .collect(),
+        },
+    ));
+    let mut bs = Vec::new();
+    let mut bf = Vec::new();
+    if let Some(b) = &a.box_counts_front {
+        bs.push(series_of(&b.counts, "front curve".into(), true));
+        bf.extend(fit_of(&a.exponents.df_front, "d_f front"));
+    }
+    if let Some(b) = &a.box_counts_colony {
+        bs.push(series_of(&b.counts, "colony".into(), true));
+        bf.extend(fit_of(&a.exponents.df_colony, "d_f colony"));
+    }
+    if !bs.is_empty() {
+        plots.push((
+            "box_counts",
+            Plot {
+                title: "Box counting N(eps)".into(),
+                x_label: "box size eps".into(),
+                y_label: "N(eps)".into(),
+                log_x: true,
+                log_y: true,
+                series: bs,
+                fits: bf,
+            },
+        ));
+    }
+    let mut out = Vec::new();
+    for (name, p) in plots {
+        match render(&p, &dir.join(name)) {
+            Ok(v) => out.extend(v),
+            // a curve that is zero everywhere (flat front) has nothing to show on log axes
+            Err(RoughnessError::Plot { message, .. })
+                if message.contains("no positive finite data") => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(out)
+}

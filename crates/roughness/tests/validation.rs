@@ -1,0 +1,376 @@
+//! Validation against growth models with known exponents (fixed seeds).
+//! Each tolerance is stated beside its assertion.
+
+mod common;
+use cellsim_roughness::*;
+use std::f64::consts::TAU;
+
+fn val(e: &Estimate, what: &str) -> (f64, f64) {
+    e.value()
+        .unwrap_or_else(|| panic!("{what} should be measured, got {e:?}"))
+}
+
+#[test]
+fn random_deposition_beta_is_one_half() {
+    let a = analyze(
+        &common::random_deposition(256, 1000, 10, 11),
+        None,
+        &AnalysisOptions::default(),
+    )
+    .unwrap();
+    let (b, e) = val(&a.exponents.beta, "beta");
+    // exact beta = 1/2; tolerance 0.02 (statistical error ~0.002)
+    assert!((b - 0.5).abs() < 0.02, "beta = {b} ± {e}");
+    // RD columns are independent: C(1,t) = 2 W^2 grows like t, lambda = 1/2 (tol 0.03)
+    let (l, _) = val(&a.exponents.lambda, "lambda");
+    assert!((l - 0.5).abs() < 0.03, "lambda = {l}");
+    // one deposit per column per unit time: v = 1 exactly (tol 1e-3)
+    let (v, _) = val(&a.exponents.velocity, "velocity");
+    assert!((v - 1.0).abs() < 1e-3, "v = {v}");
+    let m = a.exponents.beta.measured().unwrap();
+    assert!(m.fit.weighted && m.fit.p_value.is_some() && m.window.automatic);
+}
+
+#[test]
+fn edwards_wilkinson_beta_is_one_quarter() {
+    let a = analyze(
+        &common::edwards_wilkinson(1024, 300, 10, 21),
+        None,
+        &AnalysisOptions::default(),
+    )
+    .unwrap();
+    eprintln!("{:?}", a.exponents.beta.measured().map(|m| &m.window));
+    let (b, e) = val(&a.exponents.beta, "beta");
+    // beta = 1/4; tolerance 0.03 (early-time lattice corrections push it up)
+    assert!((b - 0.25).abs() < 0.03, "beta = {b} ± {e}");
+}
+
+#[test]
+fn rsos_growth_is_kpz() {
+    let a = analyze(
+        &common::rsos(1024, 1000, 10, 31),
+        None,
+        &AnalysisOptions::default(),
+    )
+    .unwrap();
+    let (b, e) = val(&a.exponents.beta, "beta");
+    // KPZ beta = 1/3, approached from below in RSOS; finite-time tolerance 0.04
+    assert!((b - 1.0 / 3.0).abs() < 0.04, "beta = {b} ± {e}");
+    assert!(
+        b < 1.0 / 3.0 + 0.01,
+        "effective beta approaches 1/3 from below, got {b}"
+    );
+    // velocity of RSOS (Kim-Kosterlitz) in 1+1 d is about 0.42 per attempt per site (tol 0.02)
+    let (v, _) = val(&a.exponents.velocity, "velocity");
+    assert!((v - 0.42).abs() < 0.02, "v = {v}");
+}
+
+#[test]
+fn rsos_saturated_roughness_is_one_half() {
+    let a = analyze(
+        &common::rsos(128, 8000, 10, 41),
+        None,
+        &AnalysisOptions::default(),
+    )
+    .unwrap();
+    // KPZ alpha = alpha_loc = zeta = 1/2 in the saturated regime; L = 128 tolerance 0.1
+    for (name, e) in [
+        ("alpha", &a.exponents.alpha),
+        ("alpha_loc", &a.exponents.alpha_loc),
+        ("zeta", &a.exponents.zeta),
+    ] {
+        let (x, s) = val(e, name);
+        assert!((x - 0.5).abs() < 0.1, "{name} = {x} ± {s}");
+    }
+    // no anomaly: alpha and alpha_loc agree
+    assert_eq!(a.classification.intrinsic_anomalous, Some(false));
+    assert_eq!(a.classification.super_roughening, Some(false));
+}
+
+#[test]
+fn self_affine_profiles_recover_h() {
+    for (h, seed) in [(0.3, 51), (0.7, 52)] {
+        let a = analyze(
+            &common::self_affine(4096, h, 10, seed),
+            None,
+            &AnalysisOptions::default(),
+        )
+        .unwrap();
+        let (al, _) = val(&a.exponents.alpha, "alpha");
+        // spectral fit of an exact power law: tolerance 0.03
+        assert!((al - h).abs() < 0.03, "H = {h}: alpha = {al}");
+        // real-space estimators have known finite-window bias (strongest at small H): tolerance 0.07
+        let (aloc, _) = val(&a.exponents.alpha_loc, "alpha_loc");
+        assert!((aloc - h).abs() < 0.07, "H = {h}: alpha_loc = {aloc}");
+        let (z, _) = val(&a.exponents.zeta, "zeta");
+        assert!((z - h).abs() < 0.07, "H = {h}: zeta = {z}");
+        // W for a single time: beta undefined, with a reason, not NaN
+        assert!(matches!(a.exponents.beta, Estimate::Undefined { .. }));
+    }
+}
+
+fn assert_flat_undefined(a: &Analysis) {
+    let e = &a.exponents;
+    for (name, x) in [
+        ("beta", &e.beta),
+        ("alpha_loc", &e.alpha_loc),
+        ("zeta", &e.zeta),
+        ("alpha", &e.alpha),
+        ("lambda", &e.lambda),
+    ] {
+        match x {
+            Estimate::Undefined { reason } => assert!(reason.contains("zero"), "{name}: {reason}"),
+            Estimate::Measured(m) => panic!(
+                "{name} should be undefined for a flat front, got {}",
+                m.value
+            ),
+        }
+    }
+    assert!(matches!(e.zeta_two_regime, TwoRegime::Undefined { .. }));
+    let json = serde_json::to_string(&a.exponents_json("test")).unwrap();
+    assert!(!json.contains("NaN") && json.contains("undefined"));
+    assert_eq!(a.classification.class, "unclassified");
+}
+
+#[test]
+fn straight_line_has_zero_width_and_no_exponents() {
+    let snaps = (0..20)
+        .map(|t| Snapshot {
+            t: t as f64,
+            origin: 0.0,
+            step: 1.0,
+            fronts: vec![vec![3.0 * t as f64; 1024]; 3],
+        })
+        .collect();
+    let ens = FrontEnsemble::new(
+        Geometry::Linear,
+        true,
+        vec!["a".into(), "b".into(), "c".into()],
+        snaps,
+    )
+    .unwrap();
+    let a = analyze(&ens, None, &AnalysisOptions::default()).unwrap();
+    assert_flat_undefined(&a);
+    assert!(a.series.width.y.iter().all(|w| *w == 0.0));
+    // velocity 3 exactly (tol 1e-12); identical runs give an unweighted fit, stated in the notes
+    let (v, _) = val(&a.exponents.velocity, "velocity");
+    assert!((v - 3.0).abs() < 1e-12);
+    assert!(
+        a.notes
+            .iter()
+            .any(|n| n.contains("velocity") && n.contains("unweighted"))
+    );
+    // a straight line has d_f = 1; box counting of a finite segment counts
+    // L/eps + 1 boxes, which lowers the slope slightly: tolerance 0.03
+    let (d, _) = val(&a.exponents.df_front, "d_f");
+    assert!((d - 1.0).abs() < 0.03, "d_f = {d}");
+}
+
+#[test]
+fn perfect_circle_front_and_point_set() {
+    // radial fronts r(theta) = R(t) = 10 + 2t
+    let n = 1024;
+    let snaps = (1..=12)
+        .map(|t| Snapshot {
+            t: t as f64,
+            origin: 0.0,
+            step: TAU / n as f64,
+            fronts: vec![vec![100.0 + 2.0 * t as f64; n]; 2],
+        })
+        .collect();
+    let ens =
+        FrontEnsemble::new(Geometry::Radial, true, vec!["0".into(), "1".into()], snaps).unwrap();
+    let a = analyze(&ens, None, &AnalysisOptions::default()).unwrap();
+    assert_flat_undefined(&a);
+    let (v, _) = val(&a.exponents.velocity, "velocity");
+    assert!((v - 2.0).abs() < 1e-9);
+    // the circle's curve has d_f = 1 (tol 0.03)
+    let (d, _) = val(&a.exponents.df_front, "d_f front");
+    assert!((d - 1.0).abs() < 0.03, "d_f = {d}");
+    // the same circle as a point set off the origin: roundoff-level radii are zero width
+    let pts: Vec<[f64; 2]> = (0..4096)
+        .map(|i| {
+            let th = TAU * i as f64 / 4096.0;
+            [7.5 + 100.0 * th.cos(), -3.25 + 100.0 * th.sin()]
+        })
+        .collect();
+    let pe = PointEnsemble {
+        runs: vec!["0".into(), "1".into()],
+        snapshots: (1..=5)
+            .map(|t| PointSnapshot {
+                t: t as f64,
+                points: vec![pts.clone(), pts.clone()],
+            })
+            .collect(),
+    };
+    let fe = extract_fronts(&pe, Geometry::Radial, &ExtractOptions::default()).unwrap();
+    let a = analyze(&fe, Some(&pe), &AnalysisOptions::default()).unwrap();
+    assert_flat_undefined(&a);
+    // mean radius 100 (tol 1e-9)
+    assert!((a.series.mean_height.y[0] - 100.0).abs() < 1e-9);
+}
+
+#[test]
+fn filled_disk_has_dimension_two() {
+    let pe = common::single_time_points(
+        vec![
+            common::disk(300.0, [0.0, 0.0]),
+            common::disk(300.0, [0.4, 0.2]),
+            common::disk(300.0, [0.1, 0.7]),
+        ],
+        1.0,
+    );
+    let fe = extract_fronts(&pe, Geometry::Radial, &ExtractOptions::default()).unwrap();
+    let a = analyze(&fe, Some(&pe), &AnalysisOptions::default()).unwrap();
+    let (d, e) = val(&a.exponents.df_colony, "d_f colony");
+    // d_f = 2; the disk boundary lowers box counting at the largest boxes: tolerance 0.06
+    assert!((d - 2.0).abs() < 0.06, "d_f = {d} ± {e}");
+    let (df, _) = val(&a.exponents.df_front, "d_f front");
+    // its front is a (lattice) circle: d_f = 1, tolerance 0.05
+    assert!((df - 1.0).abs() < 0.05, "front d_f = {df}");
+}
+
+#[test]
+fn dla_cluster_dimension_in_literature_range() {
+    let clusters: Vec<Vec<[f64; 2]>> = (0..2).map(|s| common::dla(6000, 61 + s)).collect();
+    let pe = common::single_time_points(clusters, 1.0);
+    let fe = extract_fronts(
+        &pe,
+        Geometry::Radial,
+        &ExtractOptions {
+            max_empty_fraction: 0.9,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let a = analyze(&fe, Some(&pe), &AnalysisOptions::default()).unwrap();
+    let (d, e) = val(&a.exponents.df_colony, "d_f colony");
+    // DLA: 1.71 asymptotically; box counting of on-lattice clusters of a few
+    // thousand particles gives lower effective values, about 1.55–1.70
+    assert!((1.5..=1.78).contains(&d), "d_f = {d} ± {e}");
+}
+
+#[test]
+fn single_run_gives_unweighted_fits_and_says_so() {
+    let a = analyze(
+        &common::random_deposition(128, 300, 1, 71),
+        None,
+        &AnalysisOptions::default(),
+    )
+    .unwrap();
+    assert!(!a.weighted);
+    let m = a.exponents.beta.measured().unwrap();
+    assert!(!m.fit.weighted && m.fit.p_value.is_none() && m.fit.chi2.is_none());
+    assert!(m.error > 0.0);
+    assert!(a.notes.iter().any(|n| n.starts_with("single run")));
+    assert!(a.summary_table().contains("SINGLE RUN"));
+    let j = a.exponents_json("x");
+    assert_eq!(j["weighted_fits"], serde_json::Value::Bool(false));
+    // still beta = 1/2 (tol 0.05, one run)
+    assert!((m.value - 0.5).abs() < 0.05, "beta = {}", m.value);
+}
+
+#[test]
+fn explicit_windows_are_used_and_reported() {
+    let ens = common::random_deposition(128, 1000, 4, 81);
+    let opts = AnalysisOptions {
+        windows: FitWindows {
+            beta: Some((10.0, 100.0)),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let a = analyze(&ens, None, &opts).unwrap();
+    let m = a.exponents.beta.measured().unwrap();
+    assert_eq!(
+        (m.window.lo, m.window.hi, m.window.automatic),
+        (10.0, 100.0, false)
+    );
+    // times 10..100 at 8 per decade: 9 points
+    assert_eq!(m.fit.n_points, 9);
+    let opts = AnalysisOptions {
+        windows: FitWindows {
+            beta: Some((10.0, 11.0)),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let a = analyze(&ens, None, &opts).unwrap();
+    match &a.exponents.beta {
+        Estimate::Undefined { reason } => assert!(reason.contains("at least 3"), "{reason}"),
+        other => panic!("expected undefined, got {other:?}"),
+    }
+    let bad = AnalysisOptions {
+        windows: FitWindows {
+            zeta: Some((5.0, 1.0)),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let err = analyze(&ens, None, &bad).unwrap_err().to_string();
+    assert!(
+        err.contains("zeta window") && err.contains("A < B"),
+        "{err}"
+    );
+}
+
+#[test]
+fn local_linear_detrending_option() {
+    let ens = common::self_affine(2048, 0.7, 4, 91);
+    let opts = AnalysisOptions {
+        detrend: Detrend::LocalLinear,
+        ..Default::default()
+    };
+    let a = analyze(&ens, None, &opts).unwrap();
+    let b = analyze(&ens, None, &AnalysisOptions::default()).unwrap();
+    // detrending removes part of the variance: w is smaller at every l > 2
+    let (wl, wm) = (&a.curves[0].local_width.y, &b.curves[0].local_width.y);
+    assert!(wl.iter().zip(wm).skip(1).all(|(x, y)| x < y));
+    let (al, _) = val(&a.exponents.alpha_loc, "alpha_loc");
+    // still near H = 0.7 (tolerance 0.1)
+    assert!((al - 0.7).abs() < 0.1, "alpha_loc (detrended) = {al}");
+}
+
+#[test]
+fn outputs_are_written() {
+    let a = analyze(
+        &common::rsos(128, 300, 3, 101),
+        None,
+        &AnalysisOptions::default(),
+    )
+    .unwrap();
+    let dir = std::env::temp_dir().join(format!("cellsim-roughness-out-{}", std::process::id()));
+    let files = io::write_all(&a, "rsos", &dir).unwrap();
+    for name in [
+        "exponents.json",
+        "timeseries.csv",
+        "local_width.csv",
+        "correlation.csv",
+        "structure_factor.csv",
+        "width.svg",
+        "width.png",
+        "local_width.png",
+        "correlation.png",
+        "structure_factor.png",
+        "box_counts.png",
+    ] {
+        assert!(
+            files.iter().any(|f| f.ends_with(name)),
+            "{name} missing from {files:?}"
+        );
+        assert!(
+            std::fs::metadata(dir.join(name)).unwrap().len() > 100,
+            "{name} is empty"
+        );
+    }
+    let png = std::fs::read(dir.join("width.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("exponents.json")).unwrap())
+            .unwrap();
+    assert_eq!(j["n_runs"], 3);
+    assert_eq!(j["exponents"]["beta"]["status"], "measured");
+    assert!(j["exponents"]["beta"]["window"]["lo"].is_number());
+    assert!(j["exponents"]["beta"]["fit"]["p_value"].is_number());
+    std::fs::remove_dir_all(&dir).ok();
+}

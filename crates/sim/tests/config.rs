@@ -1,0 +1,90 @@
+//! Configuration errors name the key and what would be valid.
+
+use cellsim_sim::{Config, ConfigError};
+
+fn err(text: &str) -> String {
+    Config::from_toml(text, "my.toml").unwrap_err().to_string()
+}
+
+#[test]
+fn default_configuration_round_trips_through_toml() {
+    let c = Config::default();
+    let back = Config::from_toml(&c.to_toml(), "default").unwrap();
+    assert_eq!(back, c);
+    c.validate("default").unwrap();
+}
+
+#[test]
+fn unknown_key_is_rejected_with_a_suggestion() {
+    let e = err("[contact]\nattraction_stifness = 10.0\n");
+    assert!(e.starts_with("my.toml: "), "{e}");
+    assert!(e.contains("unknown field `attraction_stifness`"), "{e}");
+    assert!(e.contains("line 2"), "{e}");
+    assert!(
+        e.contains("did you mean `contact.attraction_stiffness`?"),
+        "{e}"
+    );
+    let e = err("[contacts]\n");
+    assert!(
+        e.contains("unknown field `contacts`") && e.contains("did you mean `contact`?"),
+        "{e}"
+    );
+}
+
+#[test]
+fn wrong_type_names_the_key_and_line() {
+    let e = err("[run]\nsteps = \"many\"\n");
+    assert!(e.contains("line 2") && e.contains("steps"), "{e}");
+    assert!(e.contains("invalid type") || e.contains("expected"), "{e}");
+}
+
+#[test]
+fn negative_stiffness_is_rejected() {
+    let e = Config::from_toml("[mechanics]\nbond_stiffness = -5.0\n", "my.toml").unwrap_err();
+    assert_eq!(
+        e,
+        ConfigError::Invalid {
+            source_name: "my.toml".into(),
+            key: "mechanics.bond_stiffness".into(),
+            value: "-5".into(),
+            expected: "must be a finite number greater than 0".into(),
+        }
+    );
+    let e = err("[contact]\nrepulsion_stiffness = -1.0\n");
+    assert!(
+        e.contains("`contact.repulsion_stiffness` = -1: must be a finite number of at least 0"),
+        "{e}"
+    );
+}
+
+#[test]
+fn too_large_time_step_is_rejected_with_the_limit() {
+    let e = err("[run]\ndt = 5e-4\n");
+    assert!(
+        e.contains("`run.dt` = 0.0005: too large for stable integration"),
+        "{e}"
+    );
+    assert!(e.contains("dt <"), "{e}");
+    // The paper's dt passes.
+    Config::from_toml("[run]\ndt = 1e-4\n", "ok.toml").unwrap();
+}
+
+#[test]
+fn bad_choices_list_the_valid_ones() {
+    let e = err("[domain.x]\nboundary = \"bouncy\"\n");
+    assert!(
+        e.contains("domain.x.boundary") && e.contains("\"open\", \"wall\" or \"periodic\""),
+        "{e}"
+    );
+    let e = err("[domain.y]\nboundary = \"periodic\"\nlo = 0.0\nhi = -1.0\n");
+    assert!(
+        e.contains("domain.y.hi") && e.contains("greater than domain.y.lo"),
+        "{e}"
+    );
+    let e = err("[growth]\npressure_model = \"magic\"\n");
+    assert!(e.contains("\"radial\" or \"surface\""), "{e}");
+    let e = err("[layout]\nkind = \"line\"\ncount = 0\n");
+    assert!(e.contains("layout.count"), "{e}");
+    let e = err("[run]\noutput_every = 0\n");
+    assert!(e.contains("run.output_every"), "{e}");
+}

@@ -1,0 +1,163 @@
+//! Dynamics: rest, determinism, thread-count independence, confinement, epithelial division.
+
+use cellsim_sim::{Config, Simulation};
+
+fn bits(sim: &Simulation) -> Vec<u64> {
+    let n = &sim.dynamics.nodes;
+    n.x.iter()
+        .chain(&n.y)
+        .chain(&n.z)
+        .chain(&n.vx)
+        .chain(&n.vy)
+        .chain(&n.vz)
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+#[test]
+fn cell_at_rest_stays_at_rest_without_noise() {
+    let mut c = Config::default();
+    c.medium.noise = "none".into();
+    c.growth.min_pressure = 0.0;
+    c.growth.max_pressure = 0.0;
+    c.domain.z.boundary = "open".into();
+    c.layout.origin = [3.0, -2.0, 1.0];
+    let mut sim = Simulation::new(c);
+    let start = sim.dynamics.nodes.clone();
+    for _ in 0..1000 {
+        sim.step();
+    }
+    let n = &sim.dynamics.nodes;
+    let moved = (0..n.len())
+        .map(|i| {
+            (n.x[i] - start.x[i])
+                .abs()
+                .max((n.y[i] - start.y[i]).abs())
+                .max((n.z[i] - start.z[i]).abs())
+        })
+        .fold(0.0f64, f64::max);
+    assert!(moved < 1e-12, "a cell at rest moved by {moved}");
+}
+
+/// Four inflated cells in the slab that divide at once, then grow with noise.
+fn dividing_grid() -> Config {
+    let mut c = Config::default();
+    c.layout.kind = "grid".into();
+    c.layout.nx = 2;
+    c.layout.ny = 2;
+    c.layout.spacing = 2.0;
+    c.layout.scale = 1.56;
+    c.medium.noise_sigma = 0.05;
+    c
+}
+
+#[test]
+fn without_noise_runs_are_deterministic() {
+    let mut c = dividing_grid();
+    c.medium.noise = "none".into();
+    let run = || {
+        let mut s = Simulation::new(c.clone());
+        for _ in 0..200 {
+            s.step();
+        }
+        s
+    };
+    let (a, b) = (run(), run());
+    assert!(a.cells() > 4, "divisions happened");
+    assert_eq!(bits(&a), bits(&b));
+}
+
+#[test]
+fn with_noise_one_two_and_eight_threads_give_identical_bits() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = Simulation::new(dividing_grid());
+            for _ in 0..300 {
+                s.step();
+            }
+            (bits(&s), s.cells(), s.ids().to_vec())
+        })
+    };
+    let one = run(1);
+    assert_eq!(one.1, 8, "every cell divided");
+    for t in [2, 8] {
+        let other = run(t);
+        assert_eq!(other.1, one.1);
+        assert_eq!(other.2, one.2);
+        assert!(other.0 == one.0, "{t} threads differ from 1 thread");
+    }
+    // A different seed gives a different trajectory.
+    let mut c = dividing_grid();
+    c.run.seed = 2;
+    let mut s = Simulation::new(c);
+    for _ in 0..300 {
+        s.step();
+    }
+    assert_ne!(bits(&s), one.0);
+}
+
+#[test]
+fn colony_from_one_cell_in_the_slab_reaches_sixteen_cells_side_by_side() {
+    let c = Config::default();
+    let mut sim = Simulation::new(c);
+    let mut steps = 0;
+    let mut zmin = f64::INFINITY;
+    let mut zmax = f64::NEG_INFINITY;
+    while sim.cells() < 16 {
+        sim.step();
+        steps += 1;
+        assert!(
+            steps < 45_000,
+            "only {} cells after {steps} steps",
+            sim.cells()
+        );
+        if steps % 50 == 0 {
+            for &z in &sim.dynamics.nodes.z {
+                zmin = zmin.min(z);
+                zmax = zmax.max(z);
+            }
+        }
+        // Daughters of the divisions of this step lie side by side in the plane.
+        let evs: Vec<_> = sim
+            .events()
+            .iter()
+            .filter(|e| e.step == sim.step_count())
+            .copied()
+            .collect();
+        for e in evs {
+            assert_eq!(e.normal[2], 0.0, "division plane contains z");
+            let idx: Vec<usize> = e
+                .daughters
+                .iter()
+                .map(|d| sim.ids().iter().position(|i| i == d).unwrap())
+                .collect();
+            let (a, b) = (sim.dynamics.centres[idx[0]], sim.dynamics.centres[idx[1]]);
+            let lateral = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+            assert!(
+                (a[2] - b[2]).abs() < 0.05 && lateral > 0.5,
+                "daughters {a:?} {b:?}"
+            );
+        }
+    }
+    for &z in &sim.dynamics.nodes.z {
+        zmin = zmin.min(z);
+        zmax = zmax.max(z);
+    }
+    println!("16 cells after {steps} steps; node z in [{zmin:.4}, {zmax:.4}]");
+    // Penalty walls (stiffness 1e5, range 0.01) let loaded nodes sink slightly into the wall:
+    // the bound is five wall ranges, 3 % of the slab thickness.
+    assert!(
+        zmin > -0.05 && zmax < 1.85,
+        "nodes left the slab: [{zmin}, {zmax}]"
+    );
+    for c in &sim.dynamics.centres {
+        assert!(
+            (c[2] - 0.9).abs() < 0.05,
+            "cell centre off the mid-plane: {c:?}"
+        );
+    }
+}
