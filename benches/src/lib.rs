@@ -1,1 +1,36 @@
-//! Criterion benchmarks live in `benches/`; this library is empty.
+//! Shared set-ups of the criterion benchmarks in `benches/`.
+
+use cellsim_sim::{Config, Simulation};
+
+/// A confluent monolayer of `n x n` inflated cells on a square grid of spacing 1.8 in the
+/// 1.8-thick slab. The pressure is held at 65 (free radius about 0.91), so neighbours press into
+/// each other, and strong adhesion (k_A = 2000) keeps the sheet together: every cell touches its
+/// four neighbours. Division is off so the state stays comparable; every other term of the model
+/// (bonds, angles, pressure, contacts, friction, drag, walls, noise) is on.
+pub fn monolayer(n: usize) -> Config {
+    let mut c = Config::default();
+    c.layout.kind = "grid".into();
+    c.layout.nx = n;
+    c.layout.ny = n;
+    c.layout.spacing = 1.8;
+    c.layout.scale = 1.5;
+    c.division.enabled = false;
+    c.growth.min_pressure = 65.0;
+    c.growth.pressure_growth = 0.0;
+    c.contact.attraction_stiffness = 2000.0;
+    c
+}
+
+/// A monolayer after `settle` steps, ready to be timed.
+pub fn settled_monolayer(n: usize, settle: u64) -> Simulation {
+    let mut s = Simulation::new(monolayer(n));
+    for _ in 0..settle {
+        s.step();
+    }
+    s
+}
+
+/// Heap bytes per node held by the state and the force field's caches.
+pub fn bytes_per_node(sim: &Simulation) -> f64 {
+    (sim.dynamics.heap_bytes() + sim.field().heap_bytes()) as f64 / sim.dynamics.nodes.len() as f64
+}

@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
+mod analyze;
 mod run;
 
 /// Simulate growing epithelial colonies with the CellSim3D model and analyse their fronts.
@@ -20,6 +21,9 @@ struct Cli {
 enum Command {
     /// Grow a colony (the built-in scenario without a CONFIG).
     Run(run::RunArgs),
+    /// Measure the roughening of growing fronts: velocity, widths, correlations, structure
+    /// factor, fractal dimensions, exponents with errors and p-values, and the nearest class.
+    Analyze(Box<analyze::AnalyzeArgs>),
     /// Print a configuration (the built-in one, or CONFIG after validation) as TOML.
     Config {
         /// A configuration file to validate and print in full.
@@ -53,6 +57,7 @@ fn main() -> ExitCode {
             }
             run::run(args, stop)
         }
+        Command::Analyze(args) => analyze::run(args),
         Command::Config { config } => {
             run::load_config(config.as_deref()).map(|c| print!("{}", c.to_toml()))
         }

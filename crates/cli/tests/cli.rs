@@ -155,7 +155,7 @@ fn config_prints_the_builtin_scenario_which_parses_back() {
 fn ctrl_c_stops_cleanly_with_every_output_written() {
     let dir = temp_dir("sigint");
     let out = dir.join("out");
-    let mut child = cellsim()
+    let child = cellsim()
         .args(["run", "--steps", "10000000", "-q", "--out"])
         .arg(&out)
         .stderr(std::process::Stdio::piped())

@@ -201,9 +201,9 @@ proptest! {
         let pairs = field.pairs();
         assert!(!pairs[0].is_empty(), "the cells touch");
         let mut from1: Vec<(u32, u32, [f64; 3])> = pairs[1].iter().map(|p| (p.other, p.node as u32 + NODES as u32, p.d)).collect();
-        from1.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        from1.sort_by_key(|a| (a.0, a.1));
         let mut from0: Vec<(u32, u32, [f64; 3])> = pairs[0].iter().map(|p| (p.node as u32, p.other, p.d)).collect();
-        from0.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        from0.sort_by_key(|a| (a.0, a.1));
         assert_eq!(from0.len(), from1.len());
         for (a, b) in from0.iter().zip(&from1) {
             assert_eq!((a.0, a.1), (b.0, b.1));
