@@ -78,11 +78,24 @@ impl NodeGrid {
         self.start.clear();
         self.start.resize(total + 1, 0);
         self.bucket_of.clear();
-        self.bucket_of.reserve(n);
-        for i in 0..n {
-            let b = self.bucket_index([x[i], y[i], z[i]]);
-            self.bucket_of.push(b as u32);
-            self.start[b + 1] += 1;
+        self.bucket_of.resize(n, 0);
+        {
+            use rayon::prelude::*;
+            let mut buckets = std::mem::take(&mut self.bucket_of);
+            let this = &*self;
+            buckets
+                .par_chunks_mut(4096)
+                .enumerate()
+                .for_each(|(chunk, out)| {
+                    for (k, b) in out.iter_mut().enumerate() {
+                        let i = chunk * 4096 + k;
+                        *b = this.bucket_index([x[i], y[i], z[i]]) as u32;
+                    }
+                });
+            self.bucket_of = buckets;
+        }
+        for &b in &self.bucket_of {
+            self.start[b as usize + 1] += 1;
         }
         for b in 0..total {
             self.start[b + 1] += self.start[b];
@@ -170,6 +183,66 @@ impl NodeGrid {
             }
         }
         out
+    }
+
+    /// The node ranges to search around `bucket`: for each of the up to 9 (z, y) rows of the
+    /// neighbourhood, the contiguous slice of `items` spanning the x-neighbours (two slices where
+    /// a periodic x axis wraps). Calls `f` with each slice of node indices, in a fixed order.
+    #[inline]
+    pub fn for_each_near(&self, bucket: usize, mut f: impl FnMut(&[u32])) {
+        let [dx, dy, _] = self.dims;
+        let i = bucket % dx;
+        let j = (bucket / dx) % dy;
+        let k = bucket / (dx * dy);
+        let rows = |a: usize, c: usize| -> ([usize; 3], usize) {
+            let d = self.dims[a];
+            if d == 1 {
+                ([0, 0, 0], 1)
+            } else if self.periodic[a] {
+                ([(c + d - 1) % d, c, (c + 1) % d], 3)
+            } else {
+                let lo = c.saturating_sub(1);
+                let hi = (c + 1).min(d - 1);
+                let mut r = [0; 3];
+                for (n, v) in (lo..=hi).enumerate() {
+                    r[n] = v;
+                }
+                (r, hi - lo + 1)
+            }
+        };
+        let (rk, nk) = rows(2, k);
+        let (rj, nj) = rows(1, j);
+        // x spans as (first, last) bucket columns, contiguous in memory.
+        let mut spans = [(0usize, 0usize); 2];
+        let nspans;
+        if dx == 1 {
+            spans[0] = (0, 0);
+            nspans = 1;
+        } else if self.periodic[0] {
+            if i == 0 {
+                spans = [(0, 1), (dx - 1, dx - 1)];
+                nspans = 2;
+            } else if i == dx - 1 {
+                spans = [(0, 0), (dx - 2, dx - 1)];
+                nspans = 2;
+            } else {
+                spans[0] = (i - 1, i + 1);
+                nspans = 1;
+            }
+        } else {
+            spans[0] = (i.saturating_sub(1), (i + 1).min(dx - 1));
+            nspans = 1;
+        }
+        for &kk in &rk[..nk] {
+            for &jj in &rj[..nj] {
+                let row = (kk * dy + jj) * dx;
+                for &(a, b) in &spans[..nspans] {
+                    let lo = self.start[row + a] as usize;
+                    let hi = self.start[row + b + 1] as usize;
+                    f(&self.items[lo..hi]);
+                }
+            }
+        }
     }
 
     /// The node indices in one bucket, in increasing order.

@@ -513,11 +513,10 @@ impl CellSim3dField {
         for i in own.clone() {
             let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
             let local = (i - own.start) as u16;
-            let hood = self.grid.neighbourhood(self.grid.bucket_of(i));
-            for &b in hood.as_slice() {
-                for &j in self.grid.bucket(b) {
+            self.grid.for_each_near(self.grid.bucket_of(i), |items| {
+                for &j in items {
                     let j = j as usize;
-                    if own.contains(&j) {
+                    if j >= own.start && j < own.end {
                         continue;
                     }
                     let dx = minimum_image(xi - nodes.x[j], periods[0]);
@@ -533,7 +532,7 @@ impl CellSim3dField {
                         });
                     }
                 }
-            }
+            });
             if let Some(s) = &self.static_contacts {
                 s.pairs_near(local, [xi, yi, zi], cut, &self.domain, out);
             }
