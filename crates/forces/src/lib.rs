@@ -49,6 +49,9 @@ pub use terms::{
     InternalDamping, MediumDrag, MembraneFriction, RadialPressure, SurfacePressure, Walls,
 };
 
+/// Default Verlet skin of the contact search (length units).
+pub const DEFAULT_SKIN: f64 = 0.05;
+
 /// Marker in [`Pair::other`] for a partner node that belongs to a pinned (immobile) cell.
 pub const PINNED: u32 = u32::MAX;
 
@@ -333,6 +336,21 @@ pub struct CellSim3dField {
     pairs: Vec<Vec<Pair>>,
     normals: Vec<Vec3>,
     static_contacts: Option<Arc<dyn StaticContacts>>,
+    verlet: VerletList,
+}
+
+/// Candidate contacts within `r_A + skin`, valid while no node has moved more than `skin / 2`
+/// since they were found (so no pair within `r_A` can be missing).
+#[derive(Clone, Debug, Default)]
+struct VerletList {
+    skin: f64,
+    /// Per cell: (local node, global partner) sorted, within r_A + skin at the last build.
+    candidates: Vec<Vec<(u16, u32)>>,
+    /// Per node: a pinned partner was within r_A + skin at the last build.
+    near_static: Vec<bool>,
+    /// Positions at the last build.
+    reference: Vec<Vec3>,
+    builds: u64,
 }
 
 /// Immobile interaction partners (pinned cells): a source of contact pairs for a node.
@@ -383,7 +401,25 @@ impl CellSim3dField {
             pairs: Vec::new(),
             normals: Vec::new(),
             static_contacts: None,
+            verlet: VerletList {
+                skin: DEFAULT_SKIN,
+                ..VerletList::default()
+            },
         }
+    }
+
+    /// Sets the Verlet skin (length): candidate pairs are found within `r_A + skin` and reused
+    /// until some node has moved more than `skin / 2`. Results do not depend on it beyond
+    /// floating-point summation order; 0 searches the grid every step.
+    pub fn with_skin(mut self, skin: f64) -> CellSim3dField {
+        self.verlet.skin = skin.max(0.0);
+        self.verlet.reference.clear();
+        self
+    }
+
+    /// How many times the candidate list has been rebuilt.
+    pub fn list_builds(&self) -> u64 {
+        self.verlet.builds
     }
 
     /// Adds immobile contact partners (pinned cells).
@@ -427,6 +463,14 @@ impl CellSim3dField {
                 .sum::<usize>()
             + self.pairs.capacity() * std::mem::size_of::<Vec<Pair>>()
             + self.normals.capacity() * 24
+            + self.verlet.reference.capacity() * 24
+            + self.verlet.near_static.capacity()
+            + self
+                .verlet
+                .candidates
+                .iter()
+                .map(|c| c.capacity() * 8)
+                .sum::<usize>()
     }
 
     /// The context of cell `c` as seen by the terms (valid after [`ForceField::prepare`]).
@@ -504,15 +548,25 @@ impl CellSim3dField {
         total
     }
 
-    fn find_pairs(&self, c: usize, nodes: &Nodes, out: &mut Vec<Pair>) {
+    /// Candidates of cell `c` within `cut`: partner nodes of other cells, sorted by (node,
+    /// partner), and for each node whether a pinned partner is within `cut`.
+    fn find_candidates(
+        &self,
+        c: usize,
+        nodes: &Nodes,
+        cut: f64,
+        out: &mut Vec<(u16, u32)>,
+        near_static: &mut [bool],
+    ) {
         out.clear();
         let periods = self.domain.periods();
-        let cut = self.params.attraction_range;
         let cut2 = cut * cut;
         let own = Nodes::range(c);
+        let mut scratch = Vec::new();
         for i in own.clone() {
             let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
             let local = (i - own.start) as u16;
+            let first = out.len();
             self.grid.for_each_near(self.grid.bucket_of(i), |items| {
                 for &j in items {
                     let j = j as usize;
@@ -522,35 +576,127 @@ impl CellSim3dField {
                     let dx = minimum_image(xi - nodes.x[j], periods[0]);
                     let dy = minimum_image(yi - nodes.y[j], periods[1]);
                     let dz = minimum_image(zi - nodes.z[j], periods[2]);
-                    let r2 = dx * dx + dy * dy + dz * dz;
-                    if r2 < cut2 {
-                        out.push(Pair {
-                            node: local,
-                            other: j as u32,
-                            d: [dx, dy, dz],
-                            r: r2.sqrt(),
-                        });
+                    if dx * dx + dy * dy + dz * dz < cut2 {
+                        out.push((local, j as u32));
                     }
                 }
             });
-            if let Some(s) = &self.static_contacts {
-                s.pairs_near(local, [xi, yi, zi], cut, &self.domain, out);
+            out[first..].sort_unstable();
+            near_static[local as usize] = match &self.static_contacts {
+                Some(s) => {
+                    scratch.clear();
+                    s.pairs_near(local, [xi, yi, zi], cut, &self.domain, &mut scratch);
+                    !scratch.is_empty()
+                }
+                None => false,
+            };
+        }
+    }
+
+    /// The contacts of cell `c` within r_A from its candidates, in candidate order, then the
+    /// pinned partners of the nodes flagged near them: a pure function of the positions.
+    fn pairs_from_candidates(
+        &self,
+        c: usize,
+        nodes: &Nodes,
+        candidates: &[(u16, u32)],
+        near_static: &[bool],
+        out: &mut Vec<Pair>,
+    ) {
+        out.clear();
+        let periods = self.domain.periods();
+        let cut = self.params.attraction_range;
+        let cut2 = cut * cut;
+        let base = c * NODES;
+        for &(local, j) in candidates {
+            let i = base + local as usize;
+            let j = j as usize;
+            let dx = minimum_image(nodes.x[i] - nodes.x[j], periods[0]);
+            let dy = minimum_image(nodes.y[i] - nodes.y[j], periods[1]);
+            let dz = minimum_image(nodes.z[i] - nodes.z[j], periods[2]);
+            let r2 = dx * dx + dy * dy + dz * dz;
+            if r2 < cut2 {
+                out.push(Pair {
+                    node: local,
+                    other: j as u32,
+                    d: [dx, dy, dz],
+                    r: r2.sqrt(),
+                });
             }
         }
+        if let Some(s) = &self.static_contacts {
+            for (local, _) in near_static.iter().enumerate().filter(|(_, f)| **f) {
+                let i = base + local;
+                s.pairs_near(
+                    local as u16,
+                    [nodes.x[i], nodes.y[i], nodes.z[i]],
+                    cut,
+                    &self.domain,
+                    out,
+                );
+            }
+        }
+    }
+
+    /// True when the candidate list no longer covers every pair within r_A.
+    fn list_is_stale(&self, nodes: &Nodes) -> bool {
+        let v = &self.verlet;
+        if v.reference.len() != nodes.len() || v.candidates.len() != nodes.cells() {
+            return true;
+        }
+        let periods = self.domain.periods();
+        let limit = 0.25 * v.skin * v.skin;
+        let max = (0..nodes.cells())
+            .into_par_iter()
+            .map(|c| {
+                let mut m = 0.0f64;
+                for i in Nodes::range(c) {
+                    let r = v.reference[i];
+                    let dx = minimum_image(nodes.x[i] - r[0], periods[0]);
+                    let dy = minimum_image(nodes.y[i] - r[1], periods[1]);
+                    let dz = minimum_image(nodes.z[i] - r[2], periods[2]);
+                    m = m.max(dx * dx + dy * dy + dz * dz);
+                }
+                m
+            })
+            .reduce(|| 0.0, f64::max);
+        // NaN positions also force a rebuild.
+        !(max <= limit)
+    }
+
+    fn rebuild_candidates(&mut self, nodes: &Nodes) {
+        let cut = self.params.attraction_range + self.verlet.skin;
+        self.grid
+            .rebuild(&self.domain, cut, &nodes.x, &nodes.y, &nodes.z);
+        let mut candidates = std::mem::take(&mut self.verlet.candidates);
+        let mut near = std::mem::take(&mut self.verlet.near_static);
+        candidates.resize_with(nodes.cells(), Vec::new);
+        candidates.truncate(nodes.cells());
+        near.clear();
+        near.resize(nodes.len(), false);
+        candidates
+            .par_iter_mut()
+            .zip(near.par_chunks_mut(NODES))
+            .enumerate()
+            .for_each(|(c, (cand, flags))| self.find_candidates(c, nodes, cut, cand, flags));
+        self.verlet.candidates = candidates;
+        self.verlet.near_static = near;
+        self.verlet.reference.clear();
+        self.verlet
+            .reference
+            .extend((0..nodes.len()).map(|i| [nodes.x[i], nodes.y[i], nodes.z[i]]));
+        self.verlet.builds += 1;
     }
 }
 
 impl ForceField for CellSim3dField {
     fn prepare(&mut self, nodes: &Nodes, _centres: &[Vec3]) {
         let cells = nodes.cells();
-        self.grid.rebuild(
-            &self.domain,
-            self.params.attraction_range,
-            &nodes.x,
-            &nodes.y,
-            &nodes.z,
-        );
+        if self.list_is_stale(nodes) {
+            self.rebuild_candidates(nodes);
+        }
         self.pairs.resize_with(cells, Vec::new);
+        self.pairs.truncate(cells);
         self.normals.resize(nodes.len(), [0.0; 3]);
         let mut pairs = std::mem::take(&mut self.pairs);
         let mut normals = std::mem::take(&mut self.normals);
@@ -565,10 +711,16 @@ impl ForceField for CellSim3dField {
                     topology,
                     &nodes.x[r.clone()],
                     &nodes.y[r.clone()],
-                    &nodes.z[r],
+                    &nodes.z[r.clone()],
                     n,
                 );
-                self.find_pairs(c, nodes, p);
+                self.pairs_from_candidates(
+                    c,
+                    nodes,
+                    &self.verlet.candidates[c],
+                    &self.verlet.near_static[r],
+                    p,
+                );
             });
         self.pairs = pairs;
         self.normals = normals;

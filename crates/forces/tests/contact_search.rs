@@ -113,3 +113,50 @@ fn grid_contacts_equal_brute_force_on_random_configurations() {
         "the configurations have contacts to find ({total})"
     );
 }
+
+/// Over a trajectory of moving nodes the reused candidate list keeps finding exactly the pairs a
+/// brute-force search finds, and it is rebuilt only when nodes have moved by half the skin.
+#[test]
+fn verlet_candidates_stay_exact_while_nodes_move() {
+    let mesh = Arc::new(CellMesh::c180());
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let domain = Domain {
+        axes: [
+            Axis::Periodic { lo: 0.0, hi: 5.0 },
+            Axis::Open,
+            Axis::Wall { lo: 0.0, hi: 1.8 },
+        ],
+    };
+    let mut nodes = Nodes::default();
+    for k in 0..6 {
+        let c = [1.6 * (k % 3) as f64, 1.6 * (k / 3) as f64, 0.9];
+        nodes.push_cell(&mesh, c, 1.45);
+    }
+    let velocity: Vec<[f64; 3]> = (0..nodes.len())
+        .map(|_| {
+            [
+                uniform(&mut rng) - 0.5,
+                uniform(&mut rng) - 0.5,
+                uniform(&mut rng) - 0.5,
+            ]
+        })
+        .collect();
+    let mut field = CellSim3dField::new(mesh, ForceParams::default(), domain);
+    for step in 0..200 {
+        for i in 0..nodes.len() {
+            nodes.x[i] += 0.002 * velocity[i][0];
+            nodes.y[i] += 0.002 * velocity[i][1];
+            nodes.z[i] += 0.002 * velocity[i][2];
+        }
+        field.prepare(&nodes, &nodes.centres());
+        let mut expect = brute_force(&nodes, &domain, 0.3);
+        expect.sort();
+        assert_eq!(grid_pairs(&field), expect, "step {step}");
+    }
+    // Nodes move at most 0.002 * sqrt(3) / 2 per step: a build lasts at least 14 steps.
+    assert!(
+        field.list_builds() > 1 && field.list_builds() <= 200 / 14 + 1,
+        "{} builds",
+        field.list_builds()
+    );
+}
