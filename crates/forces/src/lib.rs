@@ -661,7 +661,7 @@ impl CellSim3dField {
             })
             .reduce(|| 0.0, f64::max);
         // NaN positions also force a rebuild.
-        !(max <= limit)
+        max.is_nan() || max > limit
     }
 
     fn rebuild_candidates(&mut self, nodes: &Nodes) {
