@@ -24,7 +24,8 @@ pub enum Purpose {
     Replicate = 5,
 }
 
-/// Number of 32-bit words reserved per node per step in the node-noise stream (4 u64 draws).
+/// Number of 32-bit words reserved per node per step in the node-noise stream (a cell of `n`
+/// nodes uses `3n/2` of its `4n` reserved u64 draws).
 pub const WORDS_PER_NODE: u128 = 8;
 
 /// A generator for (seed, purpose, step) positioned at 32-bit word `word`.
@@ -56,9 +57,11 @@ pub fn gaussian_pair(rng: &mut impl RngCore) -> (f64, f64) {
     (r * c, r * s)
 }
 
-/// Fills `out` (180 nodes x 3 components, structure of arrays) with `sigma * N(0,1)` for the nodes
-/// of the cell with stable id `cell_id` at `step`. Node `k` of the cell reads the words
-/// `[(cell_id * 180 + k) * 8, +8)` of the step's stream.
+/// Fills `fx, fy, fz` (the nodes of one cell) with `sigma * N(0,1)` for the cell with stable id
+/// `cell_id` at `step`. The cell's `3 n` normal numbers come from consecutive Box–Muller pairs in
+/// node-major order (x, y, z of node 0, then node 1, ...), read from the words
+/// `[cell_id * n * 8, (cell_id + 1) * n * 8)` of the step's stream (`n` = nodes per cell), so
+/// they depend only on (seed, step, cell id).
 pub fn node_noise(
     seed: u64,
     step: u64,
@@ -68,18 +71,29 @@ pub fn node_noise(
     fy: &mut [f64],
     fz: &mut [f64],
 ) {
-    let nodes = fx.len() as u128;
+    let nodes = fx.len();
     let mut rng = stream(
         seed,
         Purpose::NodeNoise,
         step,
-        cell_id as u128 * nodes * WORDS_PER_NODE,
+        cell_id as u128 * nodes as u128 * WORDS_PER_NODE,
     );
-    for i in 0..fx.len() {
+    let mut k = 0;
+    let total = 3 * nodes;
+    let mut put = |k: usize, v: f64| {
+        let (i, c) = (k / 3, k % 3);
+        match c {
+            0 => fx[i] = sigma * v,
+            1 => fy[i] = sigma * v,
+            _ => fz[i] = sigma * v,
+        }
+    };
+    while k < total {
         let (a, b) = gaussian_pair(&mut rng);
-        let (c, _) = gaussian_pair(&mut rng);
-        fx[i] = sigma * a;
-        fy[i] = sigma * b;
-        fz[i] = sigma * c;
+        put(k, a);
+        if k + 1 < total {
+            put(k + 1, b);
+        }
+        k += 2;
     }
 }
