@@ -7,6 +7,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Parser, Subcommand};
 
 mod analyze;
+mod ensemble;
+mod presets;
+mod study;
+mod convert;
+mod import;
+mod resume;
 mod run;
 
 /// Simulate growing epithelial colonies with the CellSim3D model and analyse their fronts.
@@ -24,6 +30,24 @@ enum Command {
     /// Measure the roughening of growing fronts: velocity, widths, correlations, structure
     /// factor, fractal dimensions, exponents with errors and p-values, and the nearest class.
     Analyze(Box<analyze::AnalyzeArgs>),
+    /// Continue a run from its newest intact checkpoint (started with --checkpoint-every).
+    Resume(resume::ResumeArgs),
+    /// Convert between a CellSim3D binary trajectory or a checkpoint and VTP, extended XYZ, CSV
+    /// or CellSim3D binary.
+    Convert(convert::ConvertArgs),
+    /// Turn a CellSim3D input file (inp.json) into a cellsim configuration, naming every
+    /// unsupported feature it turns on.
+    #[command(name = "import-cellsim3d")]
+    ImportCellsim3d(import::ImportArgs),
+    /// List the named configurations (the paper's colonies, reduced variants, a demo), or print
+    /// one as a configuration file with `cellsim presets show NAME`.
+    Presets(presets::PresetsArgs),
+    /// Run replicates of a configuration or preset with seeds derived from its master seed,
+    /// skipping finished ones; combine their cell centres into one `run,t,x,y` file.
+    Ensemble(Box<ensemble::EnsembleArgs>),
+    /// Ensemble plus analysis: a Table-III-form table (Markdown, JSON), plots, colony pictures
+    /// with the pins, and the fronts overlaid.
+    Study(Box<study::StudyArgs>),
     /// Print a configuration (the built-in one, or CONFIG after validation) as TOML.
     Config {
         /// A configuration file to validate and print in full.
@@ -44,20 +68,29 @@ fn main() -> ExitCode {
             eprintln!("\ninterrupted: stopping after this step and writing the output");
         });
     }
-    let result = match &cli.command {
-        Command::Run(args) => {
-            if let Some(t) = args.threads {
-                if let Err(e) = rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build_global()
-                {
-                    eprintln!("error: cannot start {t} threads: {e}");
-                    return ExitCode::from(2);
-                }
-            }
-            run::run(args, stop)
+    let threads = match &cli.command {
+        Command::Run(args) => args.threads,
+        Command::Resume(args) => args.threads,
+        _ => None,
+    };
+    if let Some(t) = threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+        {
+            eprintln!("error: cannot start {t} threads: {e}");
+            return ExitCode::from(2);
         }
+    }
+    let result = match &cli.command {
+        Command::Run(args) => run::run(args, stop),
+        Command::Resume(args) => resume::resume(args, stop),
+        Command::Convert(args) => convert::run(args),
+        Command::ImportCellsim3d(args) => import::run(args),
         Command::Analyze(args) => analyze::run(args),
+        Command::Presets(args) => presets::run(args),
+        Command::Ensemble(args) => ensemble::run(args, stop),
+        Command::Study(args) => study::run(args, stop),
         Command::Config { config } => {
             run::load_config(config.as_deref()).map(|c| print!("{}", c.to_toml()))
         }

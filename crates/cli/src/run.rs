@@ -1,16 +1,10 @@
 //! `cellsim run`: grow a colony from a configuration file or the built-in scenario.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::sync::atomic::AtomicBool;
 
-use cellsim_sim::io::{
-    AtomicFile, TIMESERIES_HEADER, save_top_view, write_snapshot, write_timeseries_rows,
-};
-use cellsim_sim::{Config, Simulation};
-use indicatif::{ProgressBar, ProgressStyle};
+use cellsim_sim::Config;
 
 /// Arguments of `cellsim run`.
 #[derive(clap::Args, Debug)]
@@ -39,6 +33,27 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Write a checkpoint every N steps into OUT/checkpoints (0: none); `cellsim resume OUT`
+    /// continues the run bit for bit.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub checkpoint_every: u64,
+    /// Write a ParaView frame (OUT/frames/*.vtp, listed in OUT/colony.pvd) every N steps.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub vtp_every: u64,
+    /// Append a frame to the extended XYZ file OUT/colony.xyz (ASE, OVITO) every N steps.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub xyz_every: u64,
+    /// The XYZ file holds every node instead of the cell centres.
+    #[arg(long)]
+    pub xyz_nodes: bool,
+    /// Append a frame to the CellSim3D binary trajectory OUT/trajectory.cellsim3d.bin every N
+    /// steps.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub traj_every: u64,
+    /// Stop as blown up when a node is faster than this (default: half the repulsion range per
+    /// time step).
+    #[arg(long, value_name = "SPEED")]
+    pub max_speed: Option<f64>,
 }
 
 /// Reads and validates a configuration, or returns the built-in one.
@@ -85,121 +100,26 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
         .map_or("the command line".to_string(), |p| p.display().to_string());
     config.validate(&source).map_err(|e| e.to_string())?;
     prepare_out_dir(&args.out)?;
-    let err = |e: cellsim_sim::io::OutputError| e.to_string();
-    let ioerr = |p: &Path| {
-        let p = p.to_path_buf();
-        move |e: std::io::Error| format!("{}: {e}", p.display())
-    };
-
-    let config_path = args.out.join("config.toml");
-    let mut cf = AtomicFile::create(&config_path).map_err(err)?;
-    cf.write_all(config.to_toml().as_bytes()).map_err(err)?;
-    cf.finish().map_err(err)?;
-
-    let steps = config.run.steps;
-    let every = config.run.output_every;
-    let mut sim = Simulation::new(config);
-    let ts_path = args.out.join("timeseries.csv");
-    let mut ts = AtomicFile::create(&ts_path).map_err(err)?;
-    writeln!(ts.writer(), "{TIMESERIES_HEADER}").map_err(ioerr(&ts_path))?;
-    write_timeseries_rows(ts.writer(), args.run_id, &sim).map_err(ioerr(&ts_path))?;
-
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(steps);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps  {msg}  (ETA {eta})",
-            )
-            .expect("valid template"),
-        );
-        b
-    };
-    let started = Instant::now();
-    let mut node_steps: u64 = 0;
-    let mut last = (Instant::now(), 0u64);
-    let mut interrupted = false;
-    for _ in 0..steps {
-        sim.step();
-        node_steps += sim.dynamics.nodes.len() as u64;
-        let s = sim.step_count();
-        if s % every == 0 {
-            write_timeseries_rows(ts.writer(), args.run_id, &sim).map_err(ioerr(&ts_path))?;
-        }
-        if s % 50 == 0 || s == steps {
-            let now = Instant::now();
-            let dt = now.duration_since(last.0).as_secs_f64();
-            if dt > 0.5 || s == steps {
-                let rate = (node_steps - last.1) as f64 / dt.max(1e-9);
-                bar.set_message(format!(
-                    "{} cells, {:.2}M node-steps/s",
-                    sim.cells(),
-                    rate / 1e6
-                ));
-                last = (now, node_steps);
-            }
-            bar.set_position(s);
-        }
-        if stop.load(Ordering::Relaxed) {
-            interrupted = true;
-            break;
-        }
+    let max_speed = args
+        .max_speed
+        .unwrap_or_else(|| crate::resume::default_max_speed(&config));
+    if !(max_speed.is_finite() && max_speed > 0.0) {
+        return Err(format!("--max-speed {max_speed}: must be a number greater than 0"));
     }
-    bar.finish_and_clear();
-    if sim.step_count() % every != 0 {
-        write_timeseries_rows(ts.writer(), args.run_id, &sim).map_err(ioerr(&ts_path))?;
-    }
-    let wall = started.elapsed().as_secs_f64();
-    let ts_done = ts.finish().map_err(err)?;
-
-    let snap_path = args.out.join("snapshot.csv");
-    let mut snap = AtomicFile::create(&snap_path).map_err(err)?;
-    write_snapshot(snap.writer(), &sim).map_err(ioerr(&snap_path))?;
-    snap.finish().map_err(err)?;
-    let png = save_top_view(&sim, &args.out.join("colony.png"), 900).map_err(err)?;
-
-    let summary = serde_json::json!({
-        "version": env!("CARGO_PKG_VERSION"),
-        "seed": sim.config().run.seed,
-        "steps_requested": steps,
-        "steps_done": sim.step_count(),
-        "time": sim.time(),
-        "cells": sim.cells(),
-        "divisions": sim.events().len(),
-        "wall_seconds": wall,
-        "node_steps_per_second": node_steps as f64 / wall.max(1e-9),
-        "threads": rayon::current_num_threads(),
-        "ended": if interrupted { "interrupted" } else { "completed" },
-    });
-    let run_path = args.out.join("run.json");
-    let mut rj = AtomicFile::create(&run_path).map_err(err)?;
-    rj.write_all(
-        serde_json::to_string_pretty(&summary)
-            .expect("json")
-            .as_bytes(),
+    let plan = crate::resume::Plan {
+        steps: config.run.steps,
+        run_id: args.run_id,
+        checkpoint_every: args.checkpoint_every,
+        vtp_every: args.vtp_every,
+        xyz_every: args.xyz_every,
+        xyz_nodes: args.xyz_nodes,
+        traj_every: args.traj_every,
+        max_speed,
+    };
+    crate::resume::execute(
+        &args.out,
+        crate::resume::Start::Fresh(Box::new(config), plan),
+        args.quiet,
+        stop,
     )
-    .map_err(err)?;
-    rj.finish().map_err(err)?;
-
-    let how = if interrupted {
-        "interrupted at"
-    } else {
-        "finished"
-    };
-    eprintln!(
-        "{how} step {} (t = {:.3}): {} cells after {} divisions, {:.1} s, {:.2}M node-steps/s on {} threads",
-        sim.step_count(),
-        sim.time(),
-        sim.cells(),
-        sim.events().len(),
-        wall,
-        node_steps as f64 / wall.max(1e-9) / 1e6,
-        rayon::current_num_threads()
-    );
-    eprintln!("output in {}:", args.out.display());
-    for p in [&ts_done, &snap_path, &png, &config_path, &run_path] {
-        eprintln!("  {}", p.display());
-    }
-    Ok(())
 }

@@ -302,6 +302,48 @@ impl Default for LayoutSection {
     }
 }
 
+/// Quenched disorder: immobile pinned cells placed at t = 0 (cellsim3d-model.md §5.11).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DisorderSection {
+    /// "none", "uniform" (random with a hard core, as in the paper) or "gradient" (density
+    /// varying linearly along `axis` from `density` to `density_end`).
+    pub placement: String,
+    /// Number of pins (used when `density` is 0).
+    pub count: usize,
+    /// Pins per unit area of the box's x–y extent (Table II x 100: e.g. 0.10 gives 60,000 pins in
+    /// 600 x 1000). For "gradient", the density at the lower end of `axis`.
+    pub density: f64,
+    /// "gradient": density at the upper end of `axis`.
+    pub density_end: f64,
+    /// "gradient": axis of the gradient, "x" or "y".
+    pub axis: String,
+    /// Smallest distance between pin centres and from initial cells (length). CellSim3D: 1.145.
+    pub min_distance: f64,
+    /// Smallest distance of a pin centre from a wall (length). CellSim3D: 0.5725 + 0.1.
+    pub wall_margin: f64,
+    /// Pins in the mid-plane of the z walls (the epithelial slab) instead of at random z.
+    pub flat: bool,
+    /// Added to `run.seed` to key the placement stream (0: the disorder follows the run seed).
+    pub seed_offset: u64,
+}
+
+impl Default for DisorderSection {
+    fn default() -> Self {
+        DisorderSection {
+            placement: "none".into(),
+            count: 0,
+            density: 0.0,
+            density_end: 0.0,
+            axis: "y".into(),
+            min_distance: cellsim_disorder::HARD_CORE_DISTANCE,
+            wall_margin: cellsim_disorder::WALL_MARGIN,
+            flat: true,
+            seed_offset: 0,
+        }
+    }
+}
+
 /// A whole run configuration.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -322,6 +364,8 @@ pub struct Config {
     pub domain: DomainSection,
     /// Initial cells.
     pub layout: LayoutSection,
+    /// Pinned cells (quenched disorder).
+    pub disorder: DisorderSection,
 }
 
 /// The keys of every section, for suggestions.
@@ -378,6 +422,20 @@ const SECTIONS: &[(&str, &[&str])] = &[
         "layout",
         &[
             "kind", "origin", "count", "axis", "spacing", "nx", "ny", "scale",
+        ],
+    ),
+    (
+        "disorder",
+        &[
+            "placement",
+            "count",
+            "density",
+            "density_end",
+            "axis",
+            "min_distance",
+            "wall_margin",
+            "flat",
+            "seed_offset",
         ],
     ),
 ];
@@ -615,6 +673,7 @@ impl Config {
                 );
             }
         }
+        self.validate_disorder(source_name)?;
         // Stability of the explicit scheme.
         let dt = self.run.dt;
         let m = self.mechanics.node_mass;

@@ -17,9 +17,18 @@
 //! assert_eq!(sim.step_count(), 20);
 //! ```
 
+pub mod cellsim3d_traj;
+pub mod checkpoint;
 pub mod config;
+pub mod disorder;
+pub mod ensemble;
+pub mod frame;
+pub mod import;
 pub mod io;
+pub mod presets;
 pub mod simulation;
+pub mod vtk;
+pub mod xyz;
 
 pub use config::{Config, ConfigError};
 pub use simulation::{DivisionEvent, NO_PARENT, Simulation};

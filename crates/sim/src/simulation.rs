@@ -42,6 +42,7 @@ pub struct Simulation {
     pub parents: Vec<u64>,
     next_id: u64,
     events: Vec<DivisionEvent>,
+    pins: Option<Arc<cellsim_disorder::PinSet>>,
 }
 
 impl Simulation {
@@ -52,8 +53,26 @@ impl Simulation {
     }
 
     /// Builds the simulation with a given mesh (for example one loaded from CellSim3D files).
+    ///
+    /// # Panics
+    /// When the `[disorder]` pins cannot be placed; [`Simulation::try_new`] returns that error.
     pub fn with_mesh(config: Config, mesh: Arc<CellMesh>) -> Simulation {
-        let field = CellSim3dField::new(mesh.clone(), config.force_params(), config.domain());
+        let pins = config
+            .place_pins(&mesh, "configuration")
+            .unwrap_or_else(|e| panic!("{e}"));
+        Simulation::with_pins(config, mesh, pins)
+    }
+
+    /// Builds the simulation with pins already placed (or none).
+    pub fn with_pins(
+        config: Config,
+        mesh: Arc<CellMesh>,
+        pins: Option<Arc<cellsim_disorder::PinSet>>,
+    ) -> Simulation {
+        let mut field = CellSim3dField::new(mesh.clone(), config.force_params(), config.domain());
+        if let Some(p) = &pins {
+            field = field.with_static_contacts(p.clone());
+        }
         let step_params = config.step_params();
         let division = config.division_params();
         let mut dynamics = Dynamics::new();
@@ -77,6 +96,7 @@ impl Simulation {
             parents: vec![NO_PARENT; n],
             next_id: n as u64,
             events: Vec::new(),
+            pins,
         };
         sim.dynamics.initialise(&mut sim.field, &sim.step_params);
         sim
@@ -292,5 +312,107 @@ impl Simulation {
     /// Stable ids of the cells ever created (the next id to assign).
     pub fn next_id(&self) -> u64 {
         self.next_id
+    }
+}
+
+impl Simulation {
+    /// The full state as a [`Checkpoint`](crate::checkpoint::Checkpoint) (with empty
+    /// bookkeeping).
+    pub fn checkpoint(&self) -> crate::checkpoint::Checkpoint {
+        let d = &self.dynamics;
+        crate::checkpoint::Checkpoint {
+            config_toml: self.config.to_toml(),
+            step: d.step,
+            next_id: self.next_id,
+            nodes: d.nodes.clone(),
+            centres: d.centres.clone(),
+            pressures: d.pressures.clone(),
+            ids: d.ids.clone(),
+            parents: self.parents.clone(),
+            conservative: d.conservative.clone(),
+            dissipative: d.dissipative.clone(),
+            random: d.random.clone(),
+            events: self.events.clone(),
+            meta: Vec::new(),
+        }
+    }
+
+    /// Rebuilds a simulation from a checkpoint with the generated C180 mesh; stepping it gives
+    /// bit for bit what the checkpointed run would have given.
+    pub fn from_checkpoint(
+        ckpt: &crate::checkpoint::Checkpoint,
+    ) -> Result<Simulation, crate::checkpoint::CheckpointError> {
+        Simulation::from_checkpoint_with_mesh(ckpt, Arc::new(CellMesh::c180()))
+    }
+
+    /// [`Simulation::from_checkpoint`] with a given mesh (the one the run used).
+    pub fn from_checkpoint_with_mesh(
+        ckpt: &crate::checkpoint::Checkpoint,
+        mesh: Arc<CellMesh>,
+    ) -> Result<Simulation, crate::checkpoint::CheckpointError> {
+        let config = Config::from_toml(&ckpt.config_toml, "checkpoint")
+            .map_err(|e| crate::checkpoint::CheckpointError::Config(e.to_string()))?;
+        let pins = config
+            .place_pins(&mesh, "checkpoint")
+            .map_err(|e| crate::checkpoint::CheckpointError::Config(e.to_string()))?;
+        let mut sim = Simulation::with_pins(config, mesh, pins);
+        let d = &mut sim.dynamics;
+        d.nodes = ckpt.nodes.clone();
+        d.centres = ckpt.centres.clone();
+        d.pressures = ckpt.pressures.clone();
+        d.ids = ckpt.ids.clone();
+        d.conservative = ckpt.conservative.clone();
+        d.dissipative = ckpt.dissipative.clone();
+        d.random = ckpt.random.clone();
+        d.step = ckpt.step;
+        sim.parents = ckpt.parents.clone();
+        sim.next_id = ckpt.next_id;
+        sim.events = ckpt.events.clone();
+        Ok(sim)
+    }
+
+    /// The first node whose position or velocity is not finite or whose speed exceeds
+    /// `max_speed`, as (cell index, node index, description).
+    pub fn find_blow_up(&self, max_speed: f64) -> Option<(usize, usize, String)> {
+        let n = &self.dynamics.nodes;
+        let bad = (0..n.len()).into_par_iter().find_first(|&i| {
+            let v2 = n.vx[i] * n.vx[i] + n.vy[i] * n.vy[i] + n.vz[i] * n.vz[i];
+            let ok = n.x[i].is_finite()
+                && n.y[i].is_finite()
+                && n.z[i].is_finite()
+                && v2.is_finite()
+                && v2 <= max_speed * max_speed;
+            !ok
+        })?;
+        let what = if !(n.x[bad].is_finite() && n.y[bad].is_finite() && n.z[bad].is_finite()) {
+            format!(
+                "position ({}, {}, {}) is not finite",
+                n.x[bad], n.y[bad], n.z[bad]
+            )
+        } else {
+            let v = (n.vx[bad] * n.vx[bad] + n.vy[bad] * n.vy[bad] + n.vz[bad] * n.vz[bad]).sqrt();
+            format!("speed {v} exceeds the bound {max_speed}")
+        };
+        Some((bad / NODES, bad % NODES, what))
+    }
+}
+
+impl Simulation {
+    /// Builds the simulation, returning an error (naming `[disorder]`) when the pins cannot be
+    /// placed.
+    pub fn try_new(config: Config) -> Result<Simulation, crate::ConfigError> {
+        let mesh = Arc::new(CellMesh::c180());
+        let pins = config.place_pins(&mesh, "configuration")?;
+        Ok(Simulation::with_pins(config, mesh, pins))
+    }
+
+    /// The pinned cells, if the configuration has disorder.
+    pub fn pins(&self) -> Option<&Arc<cellsim_disorder::PinSet>> {
+        self.pins.as_ref()
+    }
+
+    /// Centres of the pinned cells (empty without disorder).
+    pub fn pin_centres(&self) -> &[cellsim_mesh::Vec3] {
+        self.pins.as_ref().map_or(&[], |p| p.centres())
     }
 }

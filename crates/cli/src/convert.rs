@@ -1,0 +1,304 @@
+//! `cellsim convert IN OUT`: between CellSim3D binary trajectories, cellsim checkpoints, VTP,
+//! extended XYZ and CSV.
+
+use std::borrow::Cow;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use cellsim_mesh::{CellMesh, NODES};
+use cellsim_sim::NO_PARENT;
+use cellsim_sim::Simulation;
+use cellsim_sim::cellsim3d_traj::{TrajFrame, TrajHeader, TrajReader, TrajWriter};
+use cellsim_sim::checkpoint::{Checkpoint, MAGIC};
+use cellsim_sim::frame::Frame;
+use cellsim_sim::io::AtomicFile;
+use cellsim_sim::vtk::{PvdEntry, VtpOptions, frame_file_name, write_pvd, write_vtp};
+use cellsim_sim::xyz::{XyzContent, write_xyz_frame};
+
+/// Arguments of `cellsim convert`.
+#[derive(clap::Args, Debug)]
+pub struct ConvertArgs {
+    /// A CellSim3D binary trajectory, or a cellsim checkpoint (`.ckpt`).
+    pub input: PathBuf,
+    /// The output; its format follows its extension unless `--to` is given: `.pvd` (a VTP
+    /// series, frames in a `frames/` folder beside it), `.vtp` (one frame), `.xyz` or `.extxyz`
+    /// (extended XYZ), `.csv` (every node), `.bin` or `.traj` (CellSim3D binary trajectory).
+    pub output: PathBuf,
+    /// Output format: pvd, vtp, xyz, csv or cellsim3d.
+    #[arg(long)]
+    pub to: Option<String>,
+    /// Directory with CellSim3D's mesh files (C180, C180NN, C180_pentahexa): the node numbering
+    /// of a trajectory written by CellSim3D. Without it, cellsim's own mesh is used (right for
+    /// trajectories written by cellsim).
+    #[arg(long, value_name = "DIR")]
+    pub cellsim3d_mesh: Option<PathBuf>,
+    /// Extended XYZ of every node instead of cell centres.
+    #[arg(long)]
+    pub nodes: bool,
+    /// Time step used to give trajectory frames a time (CellSim3D files store steps only).
+    #[arg(long, default_value_t = 1e-4)]
+    pub dt: f64,
+}
+
+/// An input turned into frames.
+struct Input {
+    frames: Vec<OwnedFrame>,
+    header: Option<TrajHeader>,
+    raw: Vec<TrajFrame>,
+}
+
+struct OwnedFrame {
+    step: u64,
+    time: f64,
+    ids: Vec<u64>,
+    parents: Option<Vec<u64>>,
+    pos: [Vec<f64>; 3],
+    vel: Option<[Vec<f64>; 3]>,
+    pressures: Option<Vec<f64>>,
+}
+
+impl OwnedFrame {
+    fn view(&self) -> Frame<'_> {
+        Frame {
+            step: self.step,
+            time: self.time,
+            ids: Cow::Borrowed(&self.ids),
+            parents: self.parents.as_deref().map(Cow::Borrowed),
+            x: Cow::Borrowed(&self.pos[0]),
+            y: Cow::Borrowed(&self.pos[1]),
+            z: Cow::Borrowed(&self.pos[2]),
+            velocity: self.vel.as_ref().map(|[a, b, c]| {
+                [
+                    Cow::Borrowed(&a[..]),
+                    Cow::Borrowed(&b[..]),
+                    Cow::Borrowed(&c[..]),
+                ]
+            }),
+            force: None,
+            pressures: self.pressures.as_deref().map(Cow::Borrowed),
+            pins: Cow::Owned(Vec::new()),
+            bounds: None,
+        }
+    }
+}
+
+fn read_input(path: &Path, dt: f64) -> Result<Input, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let shown = path.display().to_string();
+    if bytes.len() >= 16 && &bytes[..16] == MAGIC {
+        let ck = Checkpoint::decode(&bytes, &shown).map_err(|e| e.to_string())?;
+        let sim = Simulation::from_checkpoint(&ck).map_err(|e| format!("{shown}: {e}"))?;
+        let n = &sim.dynamics.nodes;
+        let frame = OwnedFrame {
+            step: sim.step_count(),
+            time: sim.time(),
+            ids: sim.dynamics.ids.clone(),
+            parents: Some(sim.parents.clone()),
+            pos: [n.x.clone(), n.y.clone(), n.z.clone()],
+            vel: Some([n.vx.clone(), n.vy.clone(), n.vz.clone()]),
+            pressures: Some(sim.dynamics.pressures.clone()),
+        };
+        return Ok(Input {
+            frames: vec![frame],
+            header: None,
+            raw: Vec::new(),
+        });
+    }
+    let mut r = TrajReader::new(&bytes[..]).map_err(|e| format!("{shown}: {e}"))?;
+    let raw = r.read_all().map_err(|e| format!("{shown}: {e}"))?;
+    let frames = raw
+        .iter()
+        .map(|f| {
+            let wide = |v: &[f32]| v.iter().map(|&a| f64::from(a)).collect::<Vec<f64>>();
+            OwnedFrame {
+                step: f.step.max(0) as u64,
+                time: f64::from(f.step) * dt,
+                ids: f.ids.iter().map(|&i| i64::from(i) as u64).collect(),
+                parents: None,
+                pos: [wide(&f.x), wide(&f.y), wide(&f.z)],
+                vel: None,
+                pressures: None,
+            }
+        })
+        .collect();
+    Ok(Input {
+        frames,
+        header: Some(r.header()),
+        raw,
+    })
+}
+
+/// Runs `cellsim convert`.
+pub fn run(args: &ConvertArgs) -> Result<(), String> {
+    let format = match &args.to {
+        Some(f) => f.to_ascii_lowercase(),
+        None => match args
+            .output
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("pvd") => "pvd".into(),
+            Some("vtp") => "vtp".into(),
+            Some("xyz" | "extxyz") => "xyz".into(),
+            Some("csv") => "csv".into(),
+            Some("bin" | "traj") => "cellsim3d".into(),
+            other => {
+                return Err(format!(
+                    "{}: cannot tell the output format from the extension {:?}; use .pvd, .vtp, .xyz, .csv or .bin, or --to pvd|vtp|xyz|csv|cellsim3d",
+                    args.output.display(),
+                    other.unwrap_or("")
+                ));
+            }
+        },
+    };
+    if !["pvd", "vtp", "xyz", "csv", "cellsim3d"].contains(&format.as_str()) {
+        return Err(format!(
+            "--to {format}: unknown format; valid: pvd, vtp, xyz, csv, cellsim3d"
+        ));
+    }
+    let mesh = Arc::new(mesh_for_convert(args.cellsim3d_mesh.as_deref())?);
+    let input = read_input(&args.input, args.dt)?;
+    let out = &args.output;
+    let ioerr = |p: &Path| {
+        let p = p.to_path_buf();
+        move |e: std::io::Error| format!("cannot write {}: {e}", p.display())
+    };
+    let atomic = |p: &Path| AtomicFile::create(p).map_err(|e| e.to_string());
+    match format.as_str() {
+        "vtp" => {
+            let [f] = &input.frames[..] else {
+                return Err(format!(
+                    "{} holds {} frames; a .vtp file holds one: convert to a .pvd series instead",
+                    args.input.display(),
+                    input.frames.len()
+                ));
+            };
+            let mut a = atomic(out)?;
+            write_vtp(a.writer(), &f.view(), &mesh, &VtpOptions::default()).map_err(ioerr(out))?;
+            a.finish().map_err(|e| e.to_string())?;
+        }
+        "pvd" => {
+            let dir = out
+                .parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
+            std::fs::create_dir_all(dir.join("frames"))
+                .map_err(|e| format!("cannot create {}: {e}", dir.join("frames").display()))?;
+            let mut entries = Vec::new();
+            for f in &input.frames {
+                let name = frame_file_name(f.step);
+                let p = dir.join(&name);
+                let mut a = atomic(&p)?;
+                write_vtp(a.writer(), &f.view(), &mesh, &VtpOptions::default())
+                    .map_err(ioerr(&p))?;
+                a.finish().map_err(|e| e.to_string())?;
+                entries.push(PvdEntry {
+                    time: f.time,
+                    step: f.step,
+                    file: name,
+                });
+            }
+            let mut a = atomic(out)?;
+            write_pvd(a.writer(), &entries).map_err(ioerr(out))?;
+            a.finish().map_err(|e| e.to_string())?;
+        }
+        "xyz" => {
+            let mut a = atomic(out)?;
+            let content = if args.nodes {
+                XyzContent::Nodes
+            } else {
+                XyzContent::Centres
+            };
+            for f in &input.frames {
+                write_xyz_frame(a.writer(), &f.view(), &mesh, content).map_err(ioerr(out))?;
+            }
+            a.finish().map_err(|e| e.to_string())?;
+        }
+        "csv" => {
+            let mut a = atomic(out)?;
+            let w = a.writer();
+            writeln!(w, "step,t,cell,parent,node,x,y,z").map_err(ioerr(out))?;
+            for f in &input.frames {
+                for (c, &id) in f.ids.iter().enumerate() {
+                    let parent = match &f.parents {
+                        Some(p) if p[c] != NO_PARENT => p[c].to_string(),
+                        _ => String::new(),
+                    };
+                    for i in 0..cellsim_mesh_nodes() {
+                        let k = c * cellsim_mesh_nodes() + i;
+                        writeln!(
+                            w,
+                            "{},{},{id},{parent},{i},{},{},{}",
+                            f.step, f.time, f.pos[0][k], f.pos[1][k], f.pos[2][k]
+                        )
+                        .map_err(ioerr(out))?;
+                    }
+                }
+            }
+            a.finish().map_err(|e| e.to_string())?;
+        }
+        _ => {
+            let header = input.header.unwrap_or(TrajHeader {
+                cells: 0,
+                type_flag: 0,
+                max_frames: input.frames.len() as i32,
+            });
+            let mut tw = TrajWriter::new(std::io::Cursor::new(Vec::new()), header)
+                .map_err(|e| format!("{}: {e}", out.display()))?;
+            if input.raw.is_empty() {
+                for f in &input.frames {
+                    tw.write_frame(f.step, &f.ids, None, &f.pos[0], &f.pos[1], &f.pos[2])
+                        .map_err(|e| format!("{}: {e}", out.display()))?;
+                }
+            } else {
+                for f in &input.raw {
+                    tw.write_frame_raw(f)
+                        .map_err(|e| format!("{}: {e}", out.display()))?;
+                }
+            }
+            let bytes = tw
+                .finish()
+                .map_err(|e| format!("{}: {e}", out.display()))?
+                .into_inner();
+            let mut a = atomic(out)?;
+            a.write_all(&bytes).map_err(|e| e.to_string())?;
+            a.finish().map_err(|e| e.to_string())?;
+        }
+    }
+    eprintln!(
+        "converted {} frame(s) of {} to {} ({format})",
+        input.frames.len(),
+        args.input.display(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn cellsim_mesh_nodes() -> usize {
+    NODES
+}
+
+/// cellsim's mesh, or CellSim3D's from the files in `dir`.
+pub fn mesh_for_convert(dir: Option<&Path>) -> Result<CellMesh, String> {
+    let Some(dir) = dir else {
+        return Ok(CellMesh::c180());
+    };
+    let read = |name: &str| {
+        let p = dir.join(name);
+        std::fs::read_to_string(&p)
+            .map(|t| (p.display().to_string(), t))
+            .map_err(|e| format!("cannot read the CellSim3D mesh file {}: {e}", p.display()))
+    };
+    let (pn, pt) = read("C180")?;
+    let (nn, nt) = read("C180NN")?;
+    let (fname, ft) = read("C180_pentahexa")?;
+    cellsim_mesh::cellsim3d::parse(cellsim_mesh::cellsim3d::Cellsim3dFiles {
+        positions: (&pn, &pt),
+        neighbours: (&nn, &nt),
+        faces: (&fname, &ft),
+    })
+    .map_err(|e| e.to_string())
+}

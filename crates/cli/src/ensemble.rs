@@ -1,0 +1,510 @@
+//! `cellsim ensemble`: replicates of one configuration with seeds derived from a master seed,
+//! run in parallel, skipping finished ones; one combined `run,t,x,y` file of cell centres; a
+//! batch-scheduler (Slurm) job-array script for clusters.
+
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
+
+use cellsim_sim::ensemble::replicate_config;
+use cellsim_sim::io::{
+    AtomicFile, Outline, TIMESERIES_HEADER, convex_hull, render_top_view, write_png,
+    write_timeseries_rows,
+};
+use cellsim_sim::{Config, Simulation, presets};
+
+/// Arguments shared by `cellsim ensemble` and `cellsim study`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct EnsembleArgs {
+    /// Configuration file (TOML); its `run.seed` is the master seed. Or use --preset.
+    pub config: Option<PathBuf>,
+    /// A named preset instead of a CONFIG (`cellsim presets` lists them).
+    #[arg(long, conflicts_with = "config")]
+    pub preset: Option<String>,
+    /// Number of replicates.
+    #[arg(long, default_value_t = 10)]
+    pub runs: u64,
+    /// Output directory: DIR/run-000, DIR/run-001, ..., DIR/centres.csv.
+    #[arg(long, short)]
+    pub out: PathBuf,
+    /// Run only replicate K (0-based), for example as one task of a job array.
+    #[arg(long)]
+    pub only_run: Option<u64>,
+    /// Write a Slurm job-array script to FILE (one replicate per array task, then a dependent
+    /// analysis job) instead of running.
+    #[arg(long)]
+    pub emit_slurm: Option<PathBuf>,
+    /// Total worker threads (default: all cores).
+    #[arg(long, short = 'j')]
+    pub threads: Option<usize>,
+    /// Replicates run at the same time (default: one per thread, the fastest split measured on
+    /// 2 cores); the threads are shared out between them. Results never depend on it.
+    #[arg(long)]
+    pub parallel: Option<usize>,
+    /// Number of time steps (overrides `run.steps`).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Steps between rows of the time series (overrides `run.output_every`).
+    #[arg(long)]
+    pub output_every: Option<u64>,
+    /// Master seed (overrides `run.seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Name of the master configuration written into the ensemble directory.
+pub const MASTER_CONFIG: &str = "ensemble.toml";
+/// Name of the combined cell-centre file.
+pub const CENTRES: &str = "centres.csv";
+/// Fractions of the run at which replicate pictures are drawn.
+pub const PICTURE_FRACTIONS: [(u64, u64); 4] = [(1, 4), (1, 2), (3, 4), (1, 1)];
+
+/// The master configuration from a file or a preset, with the command-line overrides applied.
+pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {
+    let (mut config, source) = match (&args.preset, &args.config) {
+        (Some(name), _) => {
+            let p = presets::find(name).ok_or_else(|| {
+                format!(
+                    "unknown preset '{name}'; valid presets: {}",
+                    presets::names().join(", ")
+                )
+            })?;
+            (p.config, format!("preset {name}"))
+        }
+        (None, Some(path)) => (
+            crate::run::load_config(Some(path))?,
+            path.display().to_string(),
+        ),
+        (None, None) => {
+            return Err(
+                "give a CONFIG file or --preset NAME (`cellsim presets` lists them)".into(),
+            );
+        }
+    };
+    if let Some(s) = args.steps {
+        config.run.steps = s;
+    }
+    if let Some(s) = args.seed {
+        config.run.seed = s;
+    }
+    if let Some(e) = args.output_every {
+        config.run.output_every = e;
+    }
+    config.validate(&source).map_err(|e| e.to_string())?;
+    Ok((config, source))
+}
+
+/// Directory of replicate `k`.
+pub fn replicate_dir(out: &Path, k: u64) -> PathBuf {
+    out.join(format!("run-{k:03}"))
+}
+
+fn err(e: cellsim_sim::io::OutputError) -> String {
+    e.to_string()
+}
+
+fn ioerr(p: &Path) -> impl Fn(std::io::Error) -> String + '_ {
+    move |e| format!("{}: {e}", p.display())
+}
+
+/// Whether replicate `k` finished with exactly this configuration.
+fn finished(dir: &Path, config: &Config) -> bool {
+    let done = std::fs::read_to_string(dir.join("run.json"))
+        .map(|s| s.contains("\"ended\": \"completed\""))
+        .unwrap_or(false);
+    let same = std::fs::read_to_string(dir.join("config.toml"))
+        .map(|s| s == config.to_toml())
+        .unwrap_or(false);
+    done && same
+}
+
+/// Writes the master configuration, refusing a directory that holds another ensemble.
+fn claim_dir(out: &Path, master: &Config) -> Result<PathBuf, String> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| format!("cannot create the output directory {}: {e}", out.display()))?;
+    let path = out.join(MASTER_CONFIG);
+    let text = master.to_toml();
+    if let Ok(old) = std::fs::read_to_string(&path) {
+        if old != text {
+            return Err(format!(
+                "{} holds an ensemble of another configuration ({}); use another --out or remove it",
+                out.display(),
+                path.display()
+            ));
+        }
+        return Ok(path);
+    }
+    let mut f = AtomicFile::create(&path).map_err(err)?;
+    f.write_all(text.as_bytes()).map_err(err)?;
+    f.finish().map_err(err)?;
+    Ok(path)
+}
+
+/// Outlines of the cells (red) and pins (blue) of a simulation, seen from above.
+pub fn outlines_with_pins(sim: &Simulation) -> Vec<Outline> {
+    let mut out = Vec::new();
+    if let Some(pins) = sim.pins() {
+        let mut shape: Vec<[f64; 2]> = pins.shape().iter().map(|o| [o[0], o[1]]).collect();
+        let hull = convex_hull(&mut shape);
+        for c in pins.centres() {
+            out.push(Outline {
+                hull: hull.iter().map(|h| [c[0] + h[0], c[1] + h[1]]).collect(),
+                colour: [70, 110, 230],
+            });
+        }
+    }
+    let n = &sim.dynamics.nodes;
+    for c in 0..n.cells() {
+        let mut pts: Vec<[f64; 2]> = cellsim_forces_range(c).map(|i| [n.x[i], n.y[i]]).collect();
+        out.push(Outline {
+            hull: convex_hull(&mut pts),
+            colour: [225, 60, 50],
+        });
+    }
+    out
+}
+
+fn cellsim_forces_range(c: usize) -> std::ops::Range<usize> {
+    c * 180..(c + 1) * 180
+}
+
+fn save_picture(sim: &Simulation, path: &Path) -> Result<(), String> {
+    let (w, h, img) = render_top_view(&outlines_with_pins(sim), 900);
+    let mut f = AtomicFile::create(path).map_err(err)?;
+    write_png(f.writer(), w, h, &img).map_err(|e| format!("{}: {e}", path.display()))?;
+    f.finish().map_err(err)?;
+    Ok(())
+}
+
+/// Picture file name of replicate pictures at step `s`.
+pub fn picture_name(s: u64) -> String {
+    format!("colony-step{s:09}.png")
+}
+
+/// Runs replicate `k` of `master` into its directory (from the start; partial files of an
+/// unfinished earlier attempt are replaced). Returns the wall time.
+pub fn run_replicate(
+    master: &Config,
+    k: u64,
+    out: &Path,
+    stop: &AtomicBool,
+) -> Result<f64, String> {
+    let config = replicate_config(master, k);
+    let dir = replicate_dir(out, k);
+    std::fs::create_dir_all(&dir).map_err(ioerr(&dir))?;
+    let _ = std::fs::remove_file(dir.join("run.json"));
+    let cpath = dir.join("config.toml");
+    let mut cf = AtomicFile::create(&cpath).map_err(err)?;
+    cf.write_all(config.to_toml().as_bytes()).map_err(err)?;
+    cf.finish().map_err(err)?;
+    let started = Instant::now();
+    let steps = config.run.steps;
+    let every = config.run.output_every;
+    let mut sim = Simulation::try_new(config).map_err(|e| e.to_string())?;
+    let ppath = dir.join("pins.csv");
+    let mut pf = AtomicFile::create(&ppath).map_err(err)?;
+    writeln!(pf.writer(), "pin,x,y,z").map_err(ioerr(&ppath))?;
+    for (i, c) in sim.pin_centres().iter().enumerate() {
+        writeln!(pf.writer(), "{i},{},{},{}", c[0], c[1], c[2]).map_err(ioerr(&ppath))?;
+    }
+    pf.finish().map_err(err)?;
+    let tpath = dir.join("timeseries.csv");
+    let mut ts = AtomicFile::create(&tpath).map_err(err)?;
+    writeln!(ts.writer(), "{TIMESERIES_HEADER}").map_err(ioerr(&tpath))?;
+    write_timeseries_rows(ts.writer(), k, &sim).map_err(ioerr(&tpath))?;
+    let pictures: Vec<u64> = PICTURE_FRACTIONS
+        .iter()
+        .map(|(a, b)| steps * a / b)
+        .collect();
+    save_picture(&sim, &dir.join(picture_name(0)))?;
+    for _ in 0..steps {
+        sim.step();
+        let s = sim.step_count();
+        if s % every == 0 || s == steps {
+            write_timeseries_rows(ts.writer(), k, &sim).map_err(ioerr(&tpath))?;
+        }
+        if pictures.contains(&s) {
+            save_picture(&sim, &dir.join(picture_name(s)))?;
+        }
+        if stop.load(Ordering::Relaxed) {
+            return Err(format!(
+                "interrupted at step {s} of replicate {k}; run the same command again to restart it"
+            ));
+        }
+    }
+    ts.finish().map_err(err)?;
+    let wall = started.elapsed().as_secs_f64();
+    let summary = serde_json::json!({
+        "replicate": k,
+        "seed": sim.config().run.seed,
+        "master_seed": master.run.seed,
+        "steps_done": sim.step_count(),
+        "time": sim.time(),
+        "cells": sim.cells(),
+        "pins": sim.pin_centres().len(),
+        "divisions": sim.events().len(),
+        "wall_seconds": wall,
+        "threads": rayon::current_num_threads(),
+        "ended": "completed",
+    });
+    let rpath = dir.join("run.json");
+    let mut rj = AtomicFile::create(&rpath).map_err(err)?;
+    rj.write_all(
+        serde_json::to_string_pretty(&summary)
+            .expect("json")
+            .as_bytes(),
+    )
+    .map_err(err)?;
+    rj.finish().map_err(err)?;
+    Ok(wall)
+}
+
+/// Runs the replicates `todo` of `master`, `parallel` at a time with `threads` threads shared
+/// out between them. Returns the replicates that ran.
+pub fn run_replicates(
+    master: &Config,
+    todo: &[u64],
+    out: &Path,
+    threads: usize,
+    parallel: usize,
+    quiet: bool,
+    stop: &AtomicBool,
+) -> Result<(), String> {
+    let parallel = parallel.clamp(1, todo.len().max(1));
+    let per = (threads / parallel).max(1);
+    let next = AtomicUsize::new(0);
+    let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..parallel {
+            scope.spawn(|| {
+                let pool = match rayon::ThreadPoolBuilder::new().num_threads(per).build() {
+                    Ok(p) => p,
+                    Err(e) => {
+                        errors
+                            .lock()
+                            .expect("lock")
+                            .push(format!("cannot start {per} threads: {e}"));
+                        return;
+                    }
+                };
+                loop {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    if i >= todo.len() || stop.load(Ordering::Relaxed) {
+                        return;
+                    }
+                    let k = todo[i];
+                    match pool.install(|| run_replicate(master, k, out, stop)) {
+                        Ok(wall) => {
+                            if !quiet {
+                                eprintln!(
+                                    "replicate {k} finished in {wall:.1} s on {per} thread(s)"
+                                );
+                            }
+                        }
+                        Err(e) => errors.lock().expect("lock").push(e),
+                    }
+                }
+            });
+        }
+    });
+    let errors = errors.into_inner().expect("lock");
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(errors.join("\n"))
+    }
+}
+
+/// Writes DIR/centres.csv (`run,t,x,y`, cell centres of every replicate at every output time)
+/// from the replicates' time series.
+pub fn combine(out: &Path, runs: u64) -> Result<PathBuf, String> {
+    let path = out.join(CENTRES);
+    let mut f = AtomicFile::create(&path).map_err(err)?;
+    writeln!(f.writer(), "run,t,x,y").map_err(ioerr(&path))?;
+    for k in 0..runs {
+        let tpath = replicate_dir(out, k).join("timeseries.csv");
+        let file = std::fs::File::open(&tpath).map_err(ioerr(&tpath))?;
+        let mut lines = std::io::BufReader::new(file).lines();
+        let header = lines
+            .next()
+            .transpose()
+            .map_err(ioerr(&tpath))?
+            .unwrap_or_default();
+        let cols: Vec<&str> = header.split(',').collect();
+        let idx = |name: &str| {
+            cols.iter().position(|c| *c == name).ok_or_else(|| {
+                format!(
+                    "{}: no column '{name}' in the header '{header}'",
+                    tpath.display()
+                )
+            })
+        };
+        let (ir, it, ix, iy) = (idx("run")?, idx("t")?, idx("x")?, idx("y")?);
+        for line in lines {
+            let line = line.map_err(ioerr(&tpath))?;
+            let v: Vec<&str> = line.split(',').collect();
+            if v.len() < cols.len() {
+                continue;
+            }
+            writeln!(f.writer(), "{},{},{},{}", v[ir], v[it], v[ix], v[iy])
+                .map_err(ioerr(&path))?;
+        }
+    }
+    f.finish().map_err(err)
+}
+
+fn shell_quote(p: &Path) -> String {
+    format!("'{}'", p.display().to_string().replace('\'', "'\\''"))
+}
+
+/// Writes a Slurm job-array script: `bash FILE` submits the array (one replicate per task) and a
+/// dependent analysis job; Slurm runs the same file with `task` or `analyse`.
+pub fn emit_slurm(
+    file: &Path,
+    master_path: &Path,
+    out: &Path,
+    runs: u64,
+    master: &Config,
+    study: bool,
+) -> Result<(), String> {
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let exe =
+        std::env::current_exe().map_err(|e| format!("cannot find the cellsim executable: {e}"))?;
+    let est =
+        presets::estimate_node_steps(master, 1.8) / presets::NODE_STEPS_PER_CORE_SECOND / 3600.0;
+    let hours = ((est / 4.0) * 2.0 + 1.0).ceil() as u64; // 4 cores per task, 2x margin
+    let analysis = if study {
+        format!(
+            "\"$CELLSIM\" study \"$CONFIG\" --runs {runs} --out \"$OUT\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\""
+        )
+    } else {
+        format!(
+            "\"$CELLSIM\" ensemble \"$CONFIG\" --runs {runs} --out \"$OUT\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\" && \"$CELLSIM\" analyze \"$OUT/{CENTRES}\" --geometry {} --out \"$OUT/analysis\"",
+            presets::Geometry::of(master).name()
+        )
+    };
+    let text = format!(
+        r#"#!/bin/bash
+# cellsim ensemble of {runs} replicates as a Slurm job array, then a dependent analysis job.
+# Submit with:  bash {file}
+# Slurm runs this same file as `{file} task` (one replicate per array task, replicate =
+# SLURM_ARRAY_TASK_ID) and `{file} analyse` once every task has finished.
+#SBATCH --job-name=cellsim
+#SBATCH --cpus-per-task=4
+#SBATCH --time={hours}:00:00
+#SBATCH --output={out}/slurm-%x-%A_%a.out
+set -euo pipefail
+CELLSIM=${{CELLSIM:-{exe}}}
+CONFIG={config}
+OUT={outq}
+case "${{1:-submit}}" in
+  task)
+    exec "$CELLSIM" ensemble "$CONFIG" --runs {runs} --out "$OUT" --only-run "${{SLURM_ARRAY_TASK_ID:?not inside a job array}}" -j "${{SLURM_CPUS_PER_TASK:-1}}"
+    ;;
+  analyse)
+    {analysis}
+    ;;
+  submit)
+    mkdir -p "$OUT"
+    jid=$(sbatch --parsable --array=0-{last} "$0" task)
+    sbatch --dependency=afterok:"${{jid%%;*}}" --job-name=cellsim-analysis "$0" analyse
+    ;;
+  *)
+    echo "usage: $0 [submit|task|analyse]" >&2
+    exit 2
+    ;;
+esac
+"#,
+        file = file.display(),
+        out = abs(out).display(),
+        exe = shell_quote(&exe),
+        config = shell_quote(&abs(master_path)),
+        outq = shell_quote(&abs(out)),
+        last = runs.saturating_sub(1),
+    );
+    let mut f = AtomicFile::create(file).map_err(err)?;
+    f.write_all(text.as_bytes()).map_err(err)?;
+    f.finish().map_err(err)?;
+    Ok(())
+}
+
+/// Runs an ensemble (every replicate, or `--only-run`), then writes the combined centres.
+/// Returns the master configuration and, when all replicates are done, the combined file.
+pub fn run_ensemble(
+    args: &EnsembleArgs,
+    stop: Arc<AtomicBool>,
+    study: bool,
+) -> Result<(Config, Option<PathBuf>), String> {
+    if args.runs == 0 {
+        return Err("--runs must be at least 1".into());
+    }
+    let (master, _source) = master_config(args)?;
+    let master_path = claim_dir(&args.out, &master)?;
+    if let Some(file) = &args.emit_slurm {
+        emit_slurm(file, &master_path, &args.out, args.runs, &master, study)?;
+        if !args.quiet {
+            eprintln!(
+                "wrote {}: submit it with `bash {}` ({} array tasks, then the analysis)",
+                file.display(),
+                file.display(),
+                args.runs
+            );
+        }
+        return Ok((master, None));
+    }
+    let all: Vec<u64> = match args.only_run {
+        Some(k) if k >= args.runs => {
+            return Err(format!(
+                "--only-run {k} is not a replicate; expected 0..{}",
+                args.runs - 1
+            ));
+        }
+        Some(k) => vec![k],
+        None => (0..args.runs).collect(),
+    };
+    let todo: Vec<u64> = all
+        .iter()
+        .copied()
+        .filter(|&k| !finished(&replicate_dir(&args.out, k), &replicate_config(&master, k)))
+        .collect();
+    if !args.quiet && todo.len() < all.len() {
+        eprintln!(
+            "{} replicate(s) already finished, skipped",
+            all.len() - todo.len()
+        );
+    }
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 {
+        return Err("-j/--threads must be at least 1".into());
+    }
+    let parallel = args.parallel.unwrap_or(threads);
+    if parallel == 0 {
+        return Err("--parallel must be at least 1".into());
+    }
+    if !todo.is_empty() {
+        run_replicates(
+            &master, &todo, &args.out, threads, parallel, args.quiet, &stop,
+        )?;
+    }
+    if args.only_run.is_some() {
+        return Ok((master, None));
+    }
+    let centres = combine(&args.out, args.runs)?;
+    if !args.quiet {
+        eprintln!("combined cell centres: {}", centres.display());
+    }
+    Ok((master, Some(centres)))
+}
+
+/// Runs `cellsim ensemble`.
+pub fn run(args: &EnsembleArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
+    run_ensemble(args, stop, false).map(|_| ())
+}

@@ -1,0 +1,658 @@
+//! The run loop shared by `cellsim run` and `cellsim resume DIR`: outputs at their intervals,
+//! checkpoints, blow-up detection and `run.json`.
+//!
+//! Appended outputs (time series, extended XYZ, CellSim3D trajectory) are written under
+//! `NAME.partial` and renamed when the run ends. A checkpoint records their lengths (after
+//! syncing them); a resume truncates them to those lengths and deletes the VTP frames after the
+//! checkpoint, so every frame is in the outputs exactly once.
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use cellsim_sim::cellsim3d_traj::{TrajHeader, TrajWriter, cellsim3d_max_frames};
+use cellsim_sim::checkpoint::{self, Checkpoint, fnv1a64};
+use cellsim_sim::frame::Frame;
+use cellsim_sim::io::{
+    AtomicFile, TIMESERIES_HEADER, save_top_view, write_snapshot, write_timeseries_rows,
+};
+use cellsim_sim::vtk::{PvdEntry, VtpOptions, frame_file_name, read_pvd, write_pvd, write_vtp};
+use cellsim_sim::xyz::{XyzContent, write_xyz_frame};
+use cellsim_sim::{Config, Simulation};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Name of the time series.
+pub const TIMESERIES: &str = "timeseries.csv";
+/// Name of the extended XYZ file.
+pub const XYZ: &str = "colony.xyz";
+/// Name of the CellSim3D binary trajectory.
+pub const TRAJ: &str = "trajectory.cellsim3d.bin";
+/// Name of the VTP collection.
+pub const PVD: &str = "colony.pvd";
+/// Directory of the checkpoints.
+pub const CHECKPOINTS: &str = "checkpoints";
+
+/// What a run writes and how often (0: never), kept in every checkpoint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// Total steps of the run.
+    pub steps: u64,
+    /// Replicate number of the time series.
+    pub run_id: u64,
+    /// Steps between checkpoints.
+    pub checkpoint_every: u64,
+    /// Steps between VTP frames.
+    pub vtp_every: u64,
+    /// Steps between extended XYZ frames.
+    pub xyz_every: u64,
+    /// Extended XYZ of nodes rather than centres.
+    pub xyz_nodes: bool,
+    /// Steps between CellSim3D trajectory frames.
+    pub traj_every: u64,
+    /// Node speed beyond which the run stops as blown up.
+    pub max_speed: f64,
+}
+
+impl Plan {
+    fn to_meta(&self, ck: &mut Checkpoint) {
+        for (k, v) in [
+            ("plan.steps", self.steps),
+            ("plan.run_id", self.run_id),
+            ("plan.checkpoint_every", self.checkpoint_every),
+            ("plan.vtp_every", self.vtp_every),
+            ("plan.xyz_every", self.xyz_every),
+            ("plan.xyz_nodes", u64::from(self.xyz_nodes)),
+            ("plan.traj_every", self.traj_every),
+        ] {
+            ck.set_meta(k, v.to_string());
+        }
+        ck.set_meta("plan.max_speed", format!("{:?}", self.max_speed));
+    }
+
+    fn from_meta(ck: &Checkpoint, path: &Path) -> Result<Plan, String> {
+        let get = |k: &str| -> Result<u64, String> {
+            ck.meta(k).and_then(|v| v.parse().ok()).ok_or_else(|| {
+                format!(
+                    "{}: the checkpoint lacks a valid `{k}` entry",
+                    path.display()
+                )
+            })
+        };
+        Ok(Plan {
+            steps: get("plan.steps")?,
+            run_id: get("plan.run_id")?,
+            checkpoint_every: get("plan.checkpoint_every")?,
+            vtp_every: get("plan.vtp_every")?,
+            xyz_every: get("plan.xyz_every")?,
+            xyz_nodes: get("plan.xyz_nodes")? != 0,
+            traj_every: get("plan.traj_every")?,
+            max_speed: ck
+                .meta("plan.max_speed")
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| {
+                    format!("{}: the checkpoint lacks `plan.max_speed`", path.display())
+                })?,
+        })
+    }
+}
+
+/// The default blow-up bound: a node may not move half the repulsion range in one step.
+pub fn default_max_speed(config: &Config) -> f64 {
+    0.5 * config.contact.repulsion_range / config.run.dt
+}
+
+/// A file appended under `NAME.partial` and renamed to `NAME` by [`PartialFile::finish`].
+struct PartialFile {
+    path: PathBuf,
+    partial: PathBuf,
+    out: BufWriter<File>,
+}
+
+fn partial_of(path: &Path) -> PathBuf {
+    let mut p = path.as_os_str().to_owned();
+    p.push(".partial");
+    PathBuf::from(p)
+}
+
+fn describe_io(path: &Path, e: &std::io::Error) -> String {
+    let hint = if e.raw_os_error() == Some(28) {
+        " (the disk is full: free space, then `cellsim resume` continues from the last checkpoint)"
+    } else {
+        ""
+    };
+    format!("cannot write {}: {e}{hint}", path.display())
+}
+
+impl PartialFile {
+    fn create(path: &Path) -> Result<PartialFile, String> {
+        let partial = partial_of(path);
+        let f = File::create(&partial).map_err(|e| describe_io(&partial, &e))?;
+        Ok(PartialFile {
+            path: path.to_path_buf(),
+            partial,
+            out: BufWriter::new(f),
+        })
+    }
+
+    /// Reopens `NAME.partial` (or a finished `NAME`) cut to `len` bytes, positioned at its end.
+    fn reopen(path: &Path, len: u64) -> Result<PartialFile, String> {
+        let partial = partial_of(path);
+        if !partial.exists() && path.exists() {
+            std::fs::rename(path, &partial).map_err(|e| describe_io(&partial, &e))?;
+        }
+        let mut f = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&partial)
+            .map_err(|e| format!("cannot reopen {} to resume: {e}", partial.display()))?;
+        let have = f.metadata().map_err(|e| describe_io(&partial, &e))?.len();
+        if have < len {
+            return Err(format!(
+                "{} has {have} bytes but the checkpoint recorded {len}: it lost data after the checkpoint was written, so the run cannot continue it",
+                partial.display()
+            ));
+        }
+        f.set_len(len).map_err(|e| describe_io(&partial, &e))?;
+        f.seek(SeekFrom::End(0))
+            .map_err(|e| describe_io(&partial, &e))?;
+        Ok(PartialFile {
+            path: path.to_path_buf(),
+            partial,
+            out: BufWriter::new(f),
+        })
+    }
+
+    /// Flushes and syncs; returns the length.
+    fn sync(&mut self) -> Result<u64, String> {
+        self.out
+            .flush()
+            .map_err(|e| describe_io(&self.partial, &e))?;
+        let f = self.out.get_ref();
+        f.sync_data().map_err(|e| describe_io(&self.partial, &e))?;
+        Ok(f.metadata()
+            .map_err(|e| describe_io(&self.partial, &e))?
+            .len())
+    }
+
+    fn finish(mut self) -> Result<PathBuf, String> {
+        self.sync()?;
+        std::fs::rename(&self.partial, &self.path).map_err(|e| describe_io(&self.path, &e))?;
+        Ok(self.path)
+    }
+}
+
+/// The open outputs of a run.
+struct Outputs {
+    dir: PathBuf,
+    ts: PartialFile,
+    xyz: Option<PartialFile>,
+    traj: Option<TrajWriter<PartialFile>>,
+    pvd: Vec<PvdEntry>,
+}
+
+impl Write for PartialFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.out.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+impl Seek for PartialFile {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        self.out.seek(pos)
+    }
+}
+
+impl Outputs {
+    fn record(&mut self, sim: &Simulation, plan: &Plan, force_ts: bool) -> Result<(), String> {
+        let s = sim.step_count();
+        let every = sim.config().run.output_every;
+        if force_ts || s % every == 0 {
+            let p = self.ts.partial.clone();
+            write_timeseries_rows(&mut self.ts, plan.run_id, sim)
+                .map_err(|e| describe_io(&p, &e))?;
+        }
+        let due = |n: u64| n > 0 && s % n == 0;
+        if !(due(plan.vtp_every) || due(plan.xyz_every) || due(plan.traj_every)) {
+            return Ok(());
+        }
+        let frame = Frame::of(sim);
+        if due(plan.vtp_every) {
+            let name = frame_file_name(s);
+            let path = self.dir.join(&name);
+            let mut f = AtomicFile::create(&path).map_err(|e| e.to_string())?;
+            write_vtp(f.writer(), &frame, sim.mesh(), &VtpOptions::default())
+                .map_err(|e| describe_io(&path, &e))?;
+            f.finish().map_err(|e| e.to_string())?;
+            self.pvd.retain(|e| e.step < s);
+            self.pvd.push(PvdEntry {
+                time: sim.time(),
+                step: s,
+                file: name,
+            });
+            self.write_pvd()?;
+        }
+        if due(plan.xyz_every) {
+            if let Some(x) = self.xyz.as_mut() {
+                let content = if plan.xyz_nodes {
+                    XyzContent::Nodes
+                } else {
+                    XyzContent::Centres
+                };
+                let p = x.partial.clone();
+                write_xyz_frame(x, &frame, sim.mesh(), content).map_err(|e| describe_io(&p, &e))?;
+            }
+        }
+        if due(plan.traj_every) {
+            if let Some(t) = self.traj.as_mut() {
+                let p = t.get_mut().partial.clone();
+                let d = &sim.dynamics;
+                t.write_frame(s, &d.ids, None, &d.nodes.x, &d.nodes.y, &d.nodes.z)
+                    .map_err(|e| format!("{}: {e}", p.display()))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn write_pvd(&self) -> Result<(), String> {
+        let path = self.dir.join(PVD);
+        let mut f = AtomicFile::create(&path).map_err(|e| e.to_string())?;
+        write_pvd(f.writer(), &self.pvd).map_err(|e| describe_io(&path, &e))?;
+        f.finish().map_err(|e| e.to_string())?;
+        Ok(())
+    }
+
+    /// Syncs every appended file and records its length in `ck`.
+    fn bookmark(&mut self, ck: &mut Checkpoint) -> Result<(), String> {
+        ck.set_meta("len.timeseries", self.ts.sync()?.to_string());
+        if let Some(x) = self.xyz.as_mut() {
+            ck.set_meta("len.xyz", x.sync()?.to_string());
+        }
+        if let Some(t) = self.traj.as_mut() {
+            ck.set_meta("traj.frames", t.frames().to_string());
+            ck.set_meta("len.traj", t.get_mut().sync()?.to_string());
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> Result<Vec<PathBuf>, String> {
+        let mut done = vec![self.ts.finish()?];
+        if let Some(x) = self.xyz {
+            done.push(x.finish()?);
+        }
+        if let Some(t) = self.traj {
+            let f = t.finish().map_err(|e| e.to_string())?;
+            done.push(f.finish()?);
+        }
+        if !self.pvd.is_empty() {
+            done.push(self.dir.join(PVD));
+        }
+        Ok(done)
+    }
+}
+
+/// How a run is started.
+pub enum Start {
+    /// A fresh run of a configuration.
+    Fresh(Box<Config>, Plan),
+    /// A continuation from a checkpoint (with the path it was loaded from).
+    Resume(Box<Checkpoint>, PathBuf),
+}
+
+fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), String> {
+    let mut f = AtomicFile::create(path).map_err(|e| e.to_string())?;
+    f.write_all(serde_json::to_string_pretty(v).expect("json").as_bytes())
+        .map_err(|e| e.to_string())?;
+    f.finish().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Runs (or continues) a simulation into `out`.
+pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> Result<(), String> {
+    let setup = Instant::now();
+    let (mut sim, plan, mut outputs, resumed_from, prior_wall, prior_node_steps) = match start {
+        Start::Fresh(config, plan) => {
+            let config_path = out.join("config.toml");
+            let mut cf = AtomicFile::create(&config_path).map_err(|e| e.to_string())?;
+            cf.write_all(config.to_toml().as_bytes())
+                .map_err(|e| e.to_string())?;
+            cf.finish().map_err(|e| e.to_string())?;
+            let max_cells = config.run.max_cells;
+            let sim = Simulation::new(*config);
+            let mut ts = PartialFile::create(&out.join(TIMESERIES))?;
+            writeln!(ts, "{TIMESERIES_HEADER}").map_err(|e| describe_io(&ts.partial, &e))?;
+            let xyz = if plan.xyz_every > 0 {
+                Some(PartialFile::create(&out.join(XYZ))?)
+            } else {
+                None
+            };
+            let traj = if plan.traj_every > 0 {
+                let f = PartialFile::create(&out.join(TRAJ))?;
+                let header = TrajHeader {
+                    cells: i32::try_from(max_cells).unwrap_or(i32::MAX),
+                    type_flag: 0,
+                    max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
+                };
+                Some(TrajWriter::new(f, header).map_err(|e| format!("{}: {e}", TRAJ))?)
+            } else {
+                None
+            };
+            if plan.vtp_every > 0 {
+                std::fs::create_dir_all(out.join("frames"))
+                    .map_err(|e| format!("cannot create {}: {e}", out.join("frames").display()))?;
+            }
+            if plan.checkpoint_every > 0 {
+                std::fs::create_dir_all(out.join(CHECKPOINTS)).map_err(|e| {
+                    format!("cannot create {}: {e}", out.join(CHECKPOINTS).display())
+                })?;
+            }
+            let mut o = Outputs {
+                dir: out.to_path_buf(),
+                ts,
+                xyz,
+                traj,
+                pvd: Vec::new(),
+            };
+            o.record(&sim, &plan, true)?;
+            (sim, plan, o, None, 0.0, 0u64)
+        }
+        Start::Resume(ck, path) => {
+            let plan = Plan::from_meta(&ck, &path)?;
+            let sim =
+                Simulation::from_checkpoint(&ck).map_err(|e| format!("{}: {e}", path.display()))?;
+            let len = |k: &str| -> Result<u64, String> {
+                ck.meta(k)
+                    .and_then(|v| v.parse().ok())
+                    .ok_or_else(|| format!("{}: the checkpoint lacks `{k}`", path.display()))
+            };
+            let ts = PartialFile::reopen(&out.join(TIMESERIES), len("len.timeseries")?)?;
+            let xyz = if plan.xyz_every > 0 {
+                Some(PartialFile::reopen(&out.join(XYZ), len("len.xyz")?)?)
+            } else {
+                None
+            };
+            let traj = if plan.traj_every > 0 {
+                let f = PartialFile::reopen(&out.join(TRAJ), len("len.traj")?)?;
+                let header = TrajHeader {
+                    cells: sim.config().run.max_cells.try_into().unwrap_or(i32::MAX),
+                    type_flag: 0,
+                    max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
+                };
+                let frames = len("traj.frames")? as i32;
+                Some(TrajWriter::resume(f, 0, header, frames))
+            } else {
+                None
+            };
+            let mut pvd = Vec::new();
+            if plan.vtp_every > 0 {
+                let text = std::fs::read_to_string(out.join(PVD)).unwrap_or_default();
+                pvd = read_pvd(&text);
+                pvd.retain(|e| e.step <= sim.step_count());
+                // Frames after the checkpoint are rewritten; remove the stale ones.
+                if let Ok(rd) = std::fs::read_dir(out.join("frames")) {
+                    for e in rd.filter_map(Result::ok) {
+                        let name = format!("frames/{}", e.file_name().to_string_lossy());
+                        if !pvd.iter().any(|p| p.file == name) {
+                            let _ = std::fs::remove_file(e.path());
+                        }
+                    }
+                }
+            }
+            let o = Outputs {
+                dir: out.to_path_buf(),
+                ts,
+                xyz,
+                traj,
+                pvd,
+            };
+            if plan.vtp_every > 0 {
+                o.write_pvd()?;
+            }
+            let prior_wall = ck
+                .meta("wall_seconds")
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(0.0);
+            let prior_ns = ck
+                .meta("node_steps")
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(0);
+            (sim, plan, o, Some(path), prior_wall, prior_ns)
+        }
+    };
+
+    let setup_seconds = setup.elapsed().as_secs_f64();
+    let config_toml = sim.config().to_toml();
+    let config_hash = format!("{:016x}", fnv1a64(config_toml.as_bytes()));
+    let cells_initial = sim.config().initial_centres().len();
+    let started_unix = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let summary = |sim: &Simulation, ended: &str, message: &str, wall: f64, node_steps: u64| {
+        serde_json::json!({
+            "version": env!("CARGO_PKG_VERSION"),
+            "config": serde_json::to_value(sim.config()).unwrap_or_default(),
+            "config_hash_fnv1a64": config_hash,
+            "seed": sim.config().run.seed,
+            "steps_requested": plan.steps,
+            "steps_done": sim.step_count(),
+            "time": sim.time(),
+            "cells_initial": cells_initial,
+            "cells": sim.cells(),
+            "divisions": sim.events().len(),
+            "started_unix_seconds": started_unix,
+            "setup_seconds": setup_seconds,
+            "wall_seconds": wall,
+            "node_steps_per_second": node_steps as f64 / wall.max(1e-9),
+            "threads": rayon::current_num_threads(),
+            "resumed_from": resumed_from.as_ref().map(|p| p.display().to_string()),
+            "outputs": {
+                "timeseries_every": sim.config().run.output_every,
+                "checkpoint_every": plan.checkpoint_every,
+                "vtp_every": plan.vtp_every,
+                "xyz_every": plan.xyz_every,
+                "xyz_nodes": plan.xyz_nodes,
+                "traj_every": plan.traj_every,
+                "max_speed": plan.max_speed,
+            },
+            "ended": ended,
+            "message": message,
+        })
+    };
+    let run_path = out.join("run.json");
+    write_json(
+        &run_path,
+        &summary(&sim, "running", "", prior_wall, prior_node_steps),
+    )?;
+
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::new(plan.steps);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps  {msg}  (ETA {eta})",
+            )
+            .expect("valid template"),
+        );
+        b.set_position(sim.step_count());
+        b
+    };
+    let started = Instant::now();
+    let mut node_steps: u64 = prior_node_steps;
+    let mut last = (Instant::now(), node_steps);
+    let mut ended = "completed";
+    let mut message = String::new();
+    let steps = plan.steps;
+    let mut failure: Option<String> = None;
+    while sim.step_count() < steps {
+        sim.step();
+        node_steps += sim.dynamics.nodes.len() as u64;
+        let s = sim.step_count();
+        if let Some((c, node, what)) = sim.find_blow_up(plan.max_speed) {
+            let id = sim.dynamics.ids[c];
+            message = format!(
+                "numerical blow-up at step {s}: cell {id} (index {c}), node {node}: {what}"
+            );
+            ended = "blow-up";
+            let snap = out.join("blowup-snapshot.csv");
+            if let Ok(mut f) = AtomicFile::create(&snap) {
+                if write_snapshot(f.writer(), &sim).is_ok() && f.finish().is_ok() {
+                    message.push_str(&format!("; the state is in {}", snap.display()));
+                }
+            }
+            if plan.checkpoint_every > 0 {
+                message.push_str(&format!(
+                    "; the last good checkpoint is kept in {}",
+                    out.join(CHECKPOINTS).display()
+                ));
+            }
+            failure = Some(message.clone());
+            break;
+        }
+        if let Err(e) = outputs.record(&sim, &plan, false) {
+            ended = "error";
+            message = e.clone();
+            failure = Some(e);
+            break;
+        }
+        if plan.checkpoint_every > 0 && s % plan.checkpoint_every == 0 {
+            let mut ck = sim.checkpoint();
+            plan.to_meta(&mut ck);
+            let wall = prior_wall + started.elapsed().as_secs_f64();
+            ck.set_meta("wall_seconds", format!("{wall:?}"));
+            ck.set_meta("node_steps", node_steps.to_string());
+            let r = outputs.bookmark(&mut ck).and_then(|()| {
+                checkpoint::save(&out.join(CHECKPOINTS), &ck, 2).map_err(|e| e.to_string())
+            });
+            if let Err(e) = r {
+                ended = "error";
+                message = e.clone();
+                failure = Some(e);
+                break;
+            }
+        }
+        if s % 50 == 0 || s == steps {
+            let now = Instant::now();
+            let dt = now.duration_since(last.0).as_secs_f64();
+            if dt > 0.5 || s == steps {
+                let rate = (node_steps - last.1) as f64 / dt.max(1e-9);
+                bar.set_message(format!(
+                    "{} cells, {:.2}M node-steps/s",
+                    sim.cells(),
+                    rate / 1e6
+                ));
+                last = (now, node_steps);
+            }
+            bar.set_position(s);
+        }
+        if stop.load(Ordering::Relaxed) {
+            ended = "interrupted";
+            break;
+        }
+    }
+    bar.finish_and_clear();
+    let every = sim.config().run.output_every;
+    if failure.is_none() && sim.step_count() % every != 0 {
+        let p = outputs.ts.partial.clone();
+        write_timeseries_rows(&mut outputs.ts, plan.run_id, &sim)
+            .map_err(|e| describe_io(&p, &e))?;
+    }
+    let wall = prior_wall + started.elapsed().as_secs_f64();
+    let done = match outputs.finish() {
+        Ok(d) => d,
+        Err(e) => {
+            let _ = write_json(&run_path, &summary(&sim, "error", &e, wall, node_steps));
+            return Err(e);
+        }
+    };
+    let mut written = done;
+    if failure.is_none() {
+        let snap_path = out.join("snapshot.csv");
+        let mut snap = AtomicFile::create(&snap_path).map_err(|e| e.to_string())?;
+        write_snapshot(snap.writer(), &sim).map_err(|e| describe_io(&snap_path, &e))?;
+        snap.finish().map_err(|e| e.to_string())?;
+        written.push(snap_path);
+        written.push(save_top_view(&sim, &out.join("colony.png"), 900).map_err(|e| e.to_string())?);
+    }
+    written.push(out.join("config.toml"));
+    written.push(run_path.clone());
+    write_json(&run_path, &summary(&sim, ended, &message, wall, node_steps))?;
+    if let Some(f) = failure {
+        return Err(f);
+    }
+    let how = if ended == "interrupted" {
+        "interrupted at"
+    } else {
+        "finished"
+    };
+    eprintln!(
+        "{how} step {} (t = {:.3}): {} cells after {} divisions, {:.1} s, {:.2}M node-steps/s on {} threads",
+        sim.step_count(),
+        sim.time(),
+        sim.cells(),
+        sim.events().len(),
+        wall,
+        node_steps as f64 / wall.max(1e-9) / 1e6,
+        rayon::current_num_threads()
+    );
+    eprintln!("output in {}:", out.display());
+    for p in &written {
+        eprintln!("  {}", p.display());
+    }
+    Ok(())
+}
+
+/// Arguments of `cellsim resume`.
+#[derive(clap::Args, Debug)]
+pub struct ResumeArgs {
+    /// The output directory of a run started with `--checkpoint-every`.
+    pub dir: PathBuf,
+    /// Worker threads (default: all cores). Results are identical for any value.
+    #[arg(long, short = 'j')]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Runs `cellsim resume`.
+pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
+    let ckdir = args.dir.join(CHECKPOINTS);
+    if !args.dir.is_dir() {
+        return Err(format!(
+            "{} is not a directory (give the --out directory of the run)",
+            args.dir.display()
+        ));
+    }
+    let (ck, path, rejected) = checkpoint::load_latest(&ckdir).map_err(|e| e.to_string())?;
+    for r in &rejected {
+        eprintln!("warning: {r}");
+    }
+    let steps = ck.meta("plan.steps").and_then(|v| v.parse::<u64>().ok());
+    if steps.is_some_and(|s| ck.step >= s) {
+        return Err(format!(
+            "the newest checkpoint {} is at step {}, the end of the run: nothing to resume",
+            path.display(),
+            ck.step
+        ));
+    }
+    if !args.quiet {
+        eprintln!(
+            "resuming from {} (step {}, {} cells)",
+            path.display(),
+            ck.step,
+            ck.cells()
+        );
+    }
+    execute(
+        &args.dir,
+        Start::Resume(Box::new(ck), path),
+        args.quiet,
+        stop,
+    )
+}

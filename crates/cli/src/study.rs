@@ -1,0 +1,392 @@
+//! `cellsim study`: an ensemble of a preset (or configuration) and its roughening analysis, as a
+//! table in the form of the paper's Table III (Markdown and JSON), plots, colony pictures with
+//! the pins, and the successive fronts overlaid.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use cellsim_roughness::io::plot::{FitLine, Plot, Series, render};
+use cellsim_roughness::io::{self, CsvInput, CsvOptions, Layout};
+use cellsim_roughness::{
+    AnalysisOptions, CLASSES, Estimate, ExtractOptions, FrontEnsemble, Geometry, analyze,
+    extract_fronts,
+};
+use cellsim_sim::Config;
+use cellsim_sim::io::AtomicFile;
+use cellsim_sim::presets::{self, PaperValues};
+
+use crate::ensemble::{self, EnsembleArgs};
+
+/// Arguments of `cellsim study`.
+#[derive(clap::Args, Debug)]
+pub struct StudyArgs {
+    /// A preset name (`cellsim presets`) or a configuration file (TOML).
+    pub target: String,
+    /// Number of replicates.
+    #[arg(long, default_value_t = 10)]
+    pub runs: u64,
+    /// Output directory.
+    #[arg(long, short)]
+    pub out: PathBuf,
+    /// Total worker threads (default: all cores).
+    #[arg(long, short = 'j')]
+    pub threads: Option<usize>,
+    /// Replicates run at the same time (default: one per thread).
+    #[arg(long)]
+    pub parallel: Option<usize>,
+    /// Number of time steps (overrides `run.steps`).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Steps between rows of the time series (overrides `run.output_every`).
+    #[arg(long)]
+    pub output_every: Option<u64>,
+    /// Master seed (overrides `run.seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Column width of linear front extraction (default: the initial line's spacing).
+    #[arg(long)]
+    pub dx: Option<f64>,
+    /// Largest fraction of empty columns/bins allowed in one extracted front (they are filled
+    /// from their neighbours).
+    #[arg(long, default_value_t = 0.25)]
+    pub max_empty: f64,
+    /// Write a Slurm job-array script for the replicates and a dependent study job, instead of
+    /// running.
+    #[arg(long)]
+    pub emit_slurm: Option<PathBuf>,
+    /// Print nothing but errors and the table.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn ensemble_args(a: &StudyArgs) -> EnsembleArgs {
+    let path = PathBuf::from(&a.target);
+    let is_file = path.is_file() || a.target.ends_with(".toml");
+    EnsembleArgs {
+        config: is_file.then_some(path),
+        preset: (!is_file).then(|| a.target.clone()),
+        runs: a.runs,
+        out: a.out.clone(),
+        only_run: None,
+        emit_slurm: a.emit_slurm.clone(),
+        threads: a.threads,
+        parallel: a.parallel,
+        steps: a.steps,
+        output_every: a.output_every,
+        seed: a.seed,
+        quiet: a.quiet,
+    }
+}
+
+fn cell(e: &Estimate) -> (String, serde_json::Value) {
+    match e {
+        Estimate::Measured(m) => {
+            let p = m
+                .fit
+                .p_value
+                .map_or(String::new(), |p| format!(" (p = {p:.2})"));
+            (
+                format!("{:.2} ± {:.2}{p}", m.value, m.error),
+                serde_json::json!({"value": m.value, "error": m.error, "p_value": m.fit.p_value}),
+            )
+        }
+        Estimate::Undefined { reason } => (
+            "–".into(),
+            serde_json::json!({"value": null, "reason": reason}),
+        ),
+    }
+}
+
+fn paper_cell(v: Option<(f64, f64)>) -> String {
+    v.map_or("–".into(), |(a, b)| format!("{a:.2} ± {b:.2}"))
+}
+
+fn write_text(path: &Path, text: &str) -> Result<PathBuf, String> {
+    let mut f = AtomicFile::create(path).map_err(|e| e.to_string())?;
+    f.write_all(text.as_bytes()).map_err(|e| e.to_string())?;
+    f.finish().map_err(|e| e.to_string())
+}
+
+/// The Table III form: this study, the paper (for its presets) and the reference classes.
+fn table(
+    a: &cellsim_roughness::Analysis,
+    config: &Config,
+    label: &str,
+    paper: Option<PaperValues>,
+) -> (String, serde_json::Value) {
+    let e = &a.exponents;
+    let geometry = presets::Geometry::of(config).name();
+    let adhesion = if config.contact.attraction_stiffness > 100.0 {
+        "strong"
+    } else {
+        "weak"
+    };
+    let df = if matches!(e.df_front, Estimate::Measured(_)) {
+        &e.df_front
+    } else {
+        &e.df_colony
+    };
+    let cols = [
+        ("d_f", df),
+        ("alpha_loc", &e.alpha_loc),
+        ("zeta", &e.zeta),
+        ("alpha", &e.alpha),
+        ("beta", &e.beta),
+        ("lambda", &e.lambda),
+        ("velocity", &e.velocity),
+    ];
+    let mut md = String::new();
+    md.push_str(&format!(
+        "# {label}: {geometry} colony, {adhesion} adhesion (k_A = {}), disorder density {} ({} pins), {} runs\n\n",
+        config.contact.attraction_stiffness,
+        config.disorder.density,
+        config.pin_count(),
+        a.n_runs
+    ));
+    md.push_str("| Configuration | Adhesion | d_f | α_loc | ζ | α | β | λ | ⟨v⟩ |\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|\n");
+    let mut json_cols = serde_json::Map::new();
+    let mut row = format!("| this study ({} runs) | {adhesion} |", a.n_runs);
+    for (name, est) in cols {
+        let (s, j) = cell(est);
+        row.push_str(&format!(" {s} |"));
+        json_cols.insert(name.into(), j);
+    }
+    md.push_str(&row);
+    md.push('\n');
+    if let Some(p) = paper {
+        md.push_str(&format!(
+            "| paper | {adhesion} | {} | {} | {} | {} | {} | – | {} |\n",
+            paper_cell(p.df),
+            paper_cell(p.alpha_loc),
+            paper_cell(p.zeta),
+            paper_cell(p.alpha),
+            paper_cell(p.beta),
+            paper_cell(p.velocity)
+        ));
+    }
+    let mut classes = Vec::new();
+    for c in CLASSES.iter() {
+        md.push_str(&format!(
+            "| {} | – | – | {:.2} | – | {:.2} | {:.2} | – | – |\n",
+            c.name, c.alpha_loc, c.alpha, c.beta
+        ));
+        classes.push(serde_json::json!({"name": c.name, "alpha": c.alpha, "alpha_loc": c.alpha_loc, "beta": c.beta}));
+    }
+    md.push_str(&format!(
+        "\nNearest class: {} (from {}).\n",
+        a.classification.class,
+        a.classification.used.join(", ")
+    ));
+    for n in &a.notes {
+        md.push_str(&format!("\n- {n}"));
+    }
+    md.push('\n');
+    let paper_json = paper.map(|p| {
+        serde_json::json!({
+            "velocity": p.velocity, "d_f": p.df, "alpha_loc": p.alpha_loc,
+            "zeta": p.zeta, "alpha": p.alpha, "beta": p.beta,
+        })
+    });
+    let json = serde_json::json!({
+        "study": label,
+        "geometry": geometry,
+        "adhesion": adhesion,
+        "attraction_stiffness": config.contact.attraction_stiffness,
+        "disorder_density": config.disorder.density,
+        "pins": config.pin_count(),
+        "runs": a.n_runs,
+        "measured": json_cols,
+        "paper": paper_json,
+        "classes": classes,
+        "nearest_class": a.classification.class,
+    });
+    (md, json)
+}
+
+fn velocity_plot(
+    a: &cellsim_roughness::Analysis,
+    geometry: presets::Geometry,
+    stem: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    let s = &a.series.mean_height;
+    let se = s.se.clone().unwrap_or_else(|| vec![0.0; s.x.len()]);
+    let h = if geometry == presets::Geometry::Linear {
+        "⟨h⟩"
+    } else {
+        "⟨R⟩"
+    };
+    let mut fits = Vec::new();
+    let mut title = format!("{h}(t) and the front velocity");
+    if let Estimate::Measured(m) = &a.exponents.velocity {
+        title = format!("{h}(t): v = {:.3} ± {:.3}", m.value, m.error);
+        fits.push(FitLine {
+            label: format!("fit, v = {:.3}", m.value),
+            x_range: (m.window.lo, m.window.hi),
+            slope: m.fit.slope,
+            intercept: m.fit.intercept,
+            broken: None,
+        });
+    }
+    let plot = Plot {
+        title,
+        x_label: "t".into(),
+        y_label: h.into(),
+        log_x: false,
+        log_y: false,
+        series: vec![Series {
+            label: format!("{h}(t), {} runs", a.n_runs),
+            points: s
+                .x
+                .iter()
+                .zip(&s.y)
+                .zip(&se)
+                .map(|((x, y), e)| (*x, *y, *e))
+                .collect(),
+            line: false,
+        }],
+        fits,
+    };
+    render(&plot, stem).map_err(|e| e.to_string())
+}
+
+/// The fronts of the first replicate at successive times, overlaid (x–h for linear fronts, x–y
+/// about the centre of mass for radial ones).
+fn fronts_plot(fronts: &FrontEnsemble, stem: &Path) -> Result<Vec<PathBuf>, String> {
+    let snaps = fronts.snapshots();
+    let pick = (snaps.len() / 8).max(1);
+    let mut series = Vec::new();
+    for (i, s) in snaps.iter().enumerate() {
+        if i % pick != 0 && i + 1 != snaps.len() {
+            continue;
+        }
+        let f = &s.fronts[0];
+        let points: Vec<(f64, f64, f64)> = match fronts.geometry() {
+            Geometry::Linear => f
+                .iter()
+                .enumerate()
+                .map(|(j, h)| (s.origin + j as f64 * s.step, *h, 0.0))
+                .collect(),
+            Geometry::Radial => f
+                .iter()
+                .enumerate()
+                .chain(std::iter::once((0, &f[0])))
+                .map(|(j, r)| {
+                    let th = s.origin + j as f64 * s.step;
+                    (r * th.cos(), r * th.sin(), 0.0)
+                })
+                .collect(),
+        };
+        series.push(Series {
+            label: format!("t = {:.2}", s.t),
+            points,
+            line: true,
+        });
+    }
+    let (xl, yl) = match fronts.geometry() {
+        Geometry::Linear => ("x", "h"),
+        Geometry::Radial => ("x - x_cm", "y - y_cm"),
+    };
+    let plot = Plot {
+        title: format!("successive fronts of replicate {}", fronts.runs()[0]),
+        x_label: xl.into(),
+        y_label: yl.into(),
+        log_x: false,
+        log_y: false,
+        series,
+        fits: Vec::new(),
+    };
+    render(&plot, stem).map_err(|e| e.to_string())
+}
+
+/// Runs `cellsim study`.
+pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
+    if !(0.0..=1.0).contains(&args.max_empty) {
+        return Err(format!(
+            "--max-empty {} is not a fraction; expected a number in [0, 1]",
+            args.max_empty
+        ));
+    }
+    let eargs = ensemble_args(args);
+    let (master, centres) = ensemble::run_ensemble(&eargs, stop, true)?;
+    let Some(centres) = centres else {
+        return Ok(());
+    };
+    let out = &args.out;
+    let geometry = presets::Geometry::of(&master);
+    let input = io::read_csv_path(
+        &centres,
+        &CsvOptions {
+            layout: Some(Layout::Points),
+            open: false,
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    let CsvInput::Points(points) = input else {
+        return Err(format!(
+            "{}: expected cell centres 'run,t,x,y'",
+            centres.display()
+        ));
+    };
+    let opts = match geometry {
+        presets::Geometry::Linear => ExtractOptions {
+            dx: Some(args.dx.unwrap_or(master.layout.spacing.max(0.5))),
+            x_range: Some((master.domain.x.lo, master.domain.x.hi)),
+            periodic: master.domain.x.boundary == "periodic",
+            max_empty_fraction: args.max_empty,
+            ..ExtractOptions::default()
+        },
+        presets::Geometry::Radial => ExtractOptions {
+            max_empty_fraction: args.max_empty,
+            ..ExtractOptions::default()
+        },
+    };
+    let g = match geometry {
+        presets::Geometry::Linear => Geometry::Linear,
+        presets::Geometry::Radial => Geometry::Radial,
+    };
+    let fronts =
+        extract_fronts(&points, g, &opts).map_err(|e| format!("{}: {e}", centres.display()))?;
+    let analysis = analyze(&fronts, Some(&points), &AnalysisOptions::default())
+        .map_err(|e| format!("analysis of {}: {e}", centres.display()))?;
+    let adir = out.join("analysis");
+    let mut files = io::write_all(&analysis, &centres.display().to_string(), &adir)
+        .map_err(|e| e.to_string())?;
+    let label = args.target.clone();
+    let paper = if eargs.preset.is_some() {
+        presets::find(&args.target).and_then(|p| p.paper)
+    } else {
+        None
+    };
+    let (md, json) = table(&analysis, &master, &label, paper);
+    files.push(write_text(&out.join("table.md"), &md)?);
+    files.push(write_text(
+        &out.join("table.json"),
+        &serde_json::to_string_pretty(&json).expect("json"),
+    )?);
+    files.extend(velocity_plot(&analysis, geometry, &out.join("velocity"))?);
+    files.extend(fronts_plot(&fronts, &out.join("fronts"))?);
+    // Colony pictures of the first replicate (cells red, pins blue) at several times.
+    let first = ensemble::replicate_dir(out, 0);
+    let mut steps: Vec<u64> = vec![0];
+    steps.extend(
+        ensemble::PICTURE_FRACTIONS
+            .iter()
+            .map(|(a, b)| master.run.steps * a / b),
+    );
+    steps.dedup();
+    for s in steps {
+        let name = ensemble::picture_name(s);
+        let from = first.join(&name);
+        let to = out.join(&name);
+        std::fs::copy(&from, &to)
+            .map_err(|e| format!("{} -> {}: {e}", from.display(), to.display()))?;
+        files.push(to);
+    }
+    print!("{md}");
+    if !args.quiet {
+        eprintln!("wrote {} files to {}", files.len(), out.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,281 @@
+//! `cellsim presets`, `cellsim ensemble` and `cellsim study` as a user runs them: the demo preset
+//! end to end with a tiny replicate count, skipping finished replicates, `--only-run`, and the
+//! Slurm script (valid bash, and its per-task command works here).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn cellsim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_cellsim"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cellsim-study-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(o: &std::process::Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(
+        o.status.success(),
+        "stderr: {err}\nstdout: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    String::from_utf8_lossy(&o.stdout).to_string() + &err
+}
+
+const SHORT: [&str; 4] = ["--steps", "2000", "--output-every", "250"];
+
+#[test]
+fn presets_list_and_show_an_editable_config() {
+    let list = ok(&cellsim().arg("presets").output().unwrap());
+    for name in [
+        "linear-weak-low",
+        "linear-weak-high",
+        "linear-strong",
+        "radial-weak",
+        "radial-strong",
+        "radial-weak-high",
+        "linear-weak-low-reduced",
+        "radial-weak-high-reduced",
+        "demo",
+    ] {
+        assert!(list.contains(name), "{name} missing from:\n{list}");
+    }
+    assert!(list.contains("60000 pins") && list.contains("core-hours"));
+    let dir = temp_dir("show");
+    let shown = cellsim()
+        .args(["presets", "show", "demo"])
+        .output()
+        .unwrap();
+    let text = ok(&shown);
+    let file = dir.join("demo.toml");
+    std::fs::write(&file, String::from_utf8_lossy(&shown.stdout).as_bytes()).unwrap();
+    assert!(text.contains("[disorder]") && text.contains("placement = \"uniform\""));
+    // The printed file is a valid configuration.
+    ok(&cellsim().arg("config").arg(&file).output().unwrap());
+    let bad = cellsim()
+        .args(["presets", "show", "nope"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("valid presets: linear-weak-low"));
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn the_demo_study_produces_every_output() {
+    let dir = temp_dir("demo");
+    let out = dir.join("study");
+    let o = cellsim()
+        .args(["study", "demo", "--runs", "2", "-q", "--out"])
+        .arg(&out)
+        .args(SHORT)
+        .output()
+        .unwrap();
+    let text = ok(&o);
+    assert!(text.contains("| this study (2 runs) | weak |"), "{text}");
+    let top = files(&out);
+    for f in [
+        "table.md",
+        "table.json",
+        "velocity.svg",
+        "velocity.png",
+        "fronts.svg",
+        "fronts.png",
+        "centres.csv",
+        "ensemble.toml",
+        "colony-step000000000.png",
+        "colony-step000001000.png",
+        "colony-step000002000.png",
+        "run-000",
+        "run-001",
+        "analysis",
+    ] {
+        assert!(top.contains(&f.to_string()), "{f} missing from {top:?}");
+    }
+    let analysis = files(&out.join("analysis"));
+    assert!(
+        analysis.contains(&"exponents.json".to_string()),
+        "{analysis:?}"
+    );
+    assert!(
+        analysis.iter().any(|f| f.starts_with("mean_height")),
+        "{analysis:?}"
+    );
+    for k in ["run-000", "run-001"] {
+        let r = files(&out.join(k));
+        for f in ["config.toml", "pins.csv", "run.json", "timeseries.csv"] {
+            assert!(r.contains(&f.to_string()), "{k}/{f} missing");
+        }
+    }
+    let table_text = std::fs::read_to_string(out.join("table.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&table_text).unwrap();
+    assert_eq!(json["runs"], 2);
+    assert_eq!(json["pins"], 48);
+    for k in [
+        "d_f",
+        "alpha_loc",
+        "zeta",
+        "alpha",
+        "beta",
+        "lambda",
+        "velocity",
+    ] {
+        assert!(json["measured"].get(k).is_some(), "{k}");
+    }
+    // The combined file: header and both replicates.
+    let centres = std::fs::read_to_string(out.join("centres.csv")).unwrap();
+    assert!(centres.starts_with("run,t,x,y\n"));
+    assert!(centres.lines().any(|l| l.starts_with("1,")));
+    // `cellsim analyze` reads the combined file.
+    ok(&cellsim()
+        .arg("analyze")
+        .arg(out.join("centres.csv"))
+        .args([
+            "--geometry",
+            "linear",
+            "--dx",
+            "2.5",
+            "--x-range",
+            "0:20",
+            "--max-empty",
+            "0.25",
+            "--no-plots",
+            "--out",
+        ])
+        .arg(dir.join("an"))
+        .output()
+        .unwrap());
+    // A second study skips both finished replicates and gives the same table.
+    let again = ok(&cellsim()
+        .args(["study", "demo", "--runs", "2", "--out"])
+        .arg(&out)
+        .args(SHORT)
+        .output()
+        .unwrap());
+    assert!(again.contains("2 replicate(s) already finished"), "{again}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("table.json")).unwrap(),
+        table_text
+    );
+}
+
+#[test]
+fn only_run_and_the_slurm_script() {
+    let dir = temp_dir("slurm");
+    let out = dir.join("ens");
+    let script = dir.join("job.sh");
+    let o = cellsim()
+        .args(["ensemble", "--preset", "demo", "--runs", "3", "--out"])
+        .arg(&out)
+        .args(SHORT)
+        .arg("--emit-slurm")
+        .arg(&script)
+        .output()
+        .unwrap();
+    ok(&o);
+    let text = std::fs::read_to_string(&script).unwrap();
+    assert!(text.contains("--array=0-2") && text.contains("--dependency=afterok"));
+    assert!(text.contains("--only-run \"${SLURM_ARRAY_TASK_ID"));
+    let syntax = Command::new("bash")
+        .arg("-n")
+        .arg(&script)
+        .output()
+        .unwrap();
+    assert!(
+        syntax.status.success(),
+        "{}",
+        String::from_utf8_lossy(&syntax.stderr)
+    );
+    // The per-task command as an array task would run it: replicate 1 only.
+    let task = Command::new("bash")
+        .arg(&script)
+        .arg("task")
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .env("SLURM_CPUS_PER_TASK", "1")
+        .env("CELLSIM", env!("CARGO_BIN_EXE_cellsim"))
+        .output()
+        .unwrap();
+    ok(&task);
+    assert!(out.join("run-001").join("run.json").exists());
+    assert!(!out.join("run-000").exists() && !out.join("run-002").exists());
+    // The same replicate through `--only-run` directly is skipped as finished, with identical
+    // results from the same master seed.
+    let ts = std::fs::read_to_string(out.join("run-001/timeseries.csv")).unwrap();
+    let again = ok(&cellsim()
+        .args([
+            "ensemble",
+            "--preset",
+            "demo",
+            "--runs",
+            "3",
+            "--only-run",
+            "1",
+            "--out",
+        ])
+        .arg(&out)
+        .args(SHORT)
+        .output()
+        .unwrap());
+    assert!(again.contains("already finished"), "{again}");
+    let other = dir.join("other");
+    ok(&cellsim()
+        .args([
+            "ensemble",
+            "--preset",
+            "demo",
+            "--runs",
+            "3",
+            "--only-run",
+            "1",
+            "-q",
+            "-j",
+            "2",
+            "--out",
+        ])
+        .arg(&other)
+        .args(SHORT)
+        .output()
+        .unwrap());
+    assert_eq!(
+        ts,
+        std::fs::read_to_string(other.join("run-001/timeseries.csv")).unwrap()
+    );
+    // Another configuration in the same directory is refused.
+    let clash = cellsim()
+        .args([
+            "ensemble", "--preset", "demo", "--runs", "3", "--steps", "500", "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!clash.status.success());
+    assert!(String::from_utf8_lossy(&clash.stderr).contains("another configuration"));
+    let bad = cellsim()
+        .args([
+            "ensemble",
+            "--preset",
+            "demo",
+            "--runs",
+            "3",
+            "--only-run",
+            "3",
+            "--out",
+        ])
+        .arg(&out)
+        .args(SHORT)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("expected 0..2"));
+}

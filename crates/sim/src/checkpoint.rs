@@ -1,0 +1,463 @@
+//! Checkpoints: the full state of a run, enough to continue it bit for bit.
+//!
+//! Random numbers are pure functions of (seed, purpose, step, stable id), so the state is the
+//! configuration, the step, every node's position and velocity, the cells' centres, pressures,
+//! ids and parents, the three stored forces of the last evaluation, the division history and the
+//! next id. [`Checkpoint::meta`] carries the caller's bookkeeping (for example the lengths of
+//! output files at the checkpoint, so that a resumed run writes each frame exactly once).
+//!
+//! File layout (little-endian): the 16-byte magic `CELLSIM-CKPT-v1\n`, a u64 payload length, the
+//! payload, and a u64 FNV-1a checksum of the payload. A truncated or corrupted file is detected
+//! by [`Checkpoint::decode`]; [`load_latest`] then falls back to the previous checkpoint.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use cellsim_forces::{ForceBuffer, Nodes};
+use cellsim_mesh::{NODES, Vec3};
+
+use crate::io::AtomicFile;
+use crate::simulation::DivisionEvent;
+
+/// The magic bytes that open a checkpoint.
+pub const MAGIC: &[u8; 16] = b"CELLSIM-CKPT-v1\n";
+
+/// A checkpoint error, naming the file where there is one.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// Not a checkpoint, truncated, corrupted or inconsistent.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The file (or the name given to [`Checkpoint::decode`]).
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or directory.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// No usable checkpoint in a directory.
+    #[error("no usable checkpoint in {dir}{detail}")]
+    None {
+        /// The directory.
+        dir: String,
+        /// Why each candidate was rejected.
+        detail: String,
+    },
+    /// The stored configuration does not parse or validate.
+    #[error("the configuration stored in the checkpoint is invalid: {0}")]
+    Config(String),
+}
+
+/// FNV-1a, 64 bits.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The full state of a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Checkpoint {
+    /// The run's configuration as TOML.
+    pub config_toml: String,
+    /// Steps taken.
+    pub step: u64,
+    /// The next stable id to assign.
+    pub next_id: u64,
+    /// Node positions and velocities.
+    pub nodes: Nodes,
+    /// Per-cell centres as stored by the simulation (not recomputed: bit-exact).
+    pub centres: Vec<Vec3>,
+    /// Per-cell pressures.
+    pub pressures: Vec<f64>,
+    /// Per-cell stable ids.
+    pub ids: Vec<u64>,
+    /// Per-cell parent ids.
+    pub parents: Vec<u64>,
+    /// Stored conservative forces.
+    pub conservative: ForceBuffer,
+    /// Stored dissipative forces.
+    pub dissipative: ForceBuffer,
+    /// Stored random forces.
+    pub random: ForceBuffer,
+    /// Every division so far.
+    pub events: Vec<DivisionEvent>,
+    /// The caller's bookkeeping, as key–value pairs.
+    pub meta: Vec<(String, String)>,
+}
+
+struct Enc(Vec<u8>);
+
+impl Enc {
+    fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        for x in v {
+            self.0.extend_from_slice(&x.to_bits().to_le_bytes());
+        }
+    }
+    fn u64s(&mut self, v: &[u64]) {
+        self.u64(v.len() as u64);
+        for &x in v {
+            self.u64(x);
+        }
+    }
+    fn str(&mut self, s: &str) {
+        self.u64(s.len() as u64);
+        self.0.extend_from_slice(s.as_bytes());
+    }
+}
+
+struct Dec<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl Dec<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], String> {
+        if self.b.len() - self.at < n {
+            return Err(format!(
+                "the payload ends at byte {} but {n} more bytes were needed",
+                self.b.len()
+            ));
+        }
+        let s = &self.b[self.at..self.at + n];
+        self.at += n;
+        Ok(s)
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        let s = self.take(8)?;
+        Ok(u64::from_le_bytes(s.try_into().expect("8 bytes")))
+    }
+    fn len(&mut self, elem: usize) -> Result<usize, String> {
+        let n = self.u64()?;
+        let left = (self.b.len() - self.at) as u64;
+        if n.saturating_mul(elem as u64) > left {
+            return Err(format!(
+                "an array of {n} elements does not fit the {left} bytes left"
+            ));
+        }
+        Ok(n as usize)
+    }
+    fn f64s(&mut self) -> Result<Vec<f64>, String> {
+        let n = self.len(8)?;
+        (0..n).map(|_| self.u64().map(f64::from_bits)).collect()
+    }
+    fn u64s(&mut self) -> Result<Vec<u64>, String> {
+        let n = self.len(8)?;
+        (0..n).map(|_| self.u64()).collect()
+    }
+    fn str(&mut self) -> Result<String, String> {
+        let n = self.len(1)?;
+        String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "a text field is not UTF-8".into())
+    }
+}
+
+impl Checkpoint {
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// The value of a [`Checkpoint::meta`] key.
+    pub fn meta(&self, key: &str) -> Option<&str> {
+        self.meta
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+
+    /// Sets a [`Checkpoint::meta`] key.
+    pub fn set_meta(&mut self, key: &str, value: impl Into<String>) {
+        let value = value.into();
+        match self.meta.iter_mut().find(|(k, _)| k == key) {
+            Some(e) => e.1 = value,
+            None => self.meta.push((key.to_string(), value)),
+        }
+    }
+
+    /// The file's bytes: magic, length, payload, checksum.
+    pub fn encode(&self) -> Vec<u8> {
+        let mut e = Enc(Vec::new());
+        e.str(&self.config_toml);
+        e.u64(self.step);
+        e.u64(self.next_id);
+        let n = &self.nodes;
+        for v in [&n.x, &n.y, &n.z, &n.vx, &n.vy, &n.vz] {
+            e.f64s(v);
+        }
+        let flat: Vec<f64> = self.centres.iter().flatten().copied().collect();
+        e.f64s(&flat);
+        e.f64s(&self.pressures);
+        e.u64s(&self.ids);
+        e.u64s(&self.parents);
+        for b in [&self.conservative, &self.dissipative, &self.random] {
+            e.f64s(&b.fx);
+            e.f64s(&b.fy);
+            e.f64s(&b.fz);
+        }
+        e.u64(self.events.len() as u64);
+        for ev in &self.events {
+            e.u64(ev.step);
+            e.u64(ev.mother);
+            e.u64(ev.daughters[0]);
+            e.u64(ev.daughters[1]);
+            for x in ev.normal {
+                e.u64(x.to_bits());
+            }
+        }
+        e.u64(self.meta.len() as u64);
+        for (k, v) in &self.meta {
+            e.str(k);
+            e.str(v);
+        }
+        let payload = e.0;
+        let mut out = Vec::with_capacity(payload.len() + 32);
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&payload);
+        out.extend_from_slice(&fnv1a64(&payload).to_le_bytes());
+        out
+    }
+
+    /// Parses and checks a checkpoint's bytes. `path` names the source in errors.
+    pub fn decode(bytes: &[u8], path: &str) -> Result<Checkpoint, CheckpointError> {
+        let bad = |message: String| CheckpointError::Invalid {
+            path: path.to_string(),
+            message,
+        };
+        if bytes.len() < 16 || &bytes[..16] != MAGIC {
+            return Err(bad("not a cellsim checkpoint (wrong magic bytes)".into()));
+        }
+        if bytes.len() < 24 {
+            return Err(bad(format!(
+                "truncated: {} bytes, no length field",
+                bytes.len()
+            )));
+        }
+        let len = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));
+        let have = (bytes.len() - 24) as u64;
+        if have < len.saturating_add(8) {
+            return Err(bad(format!(
+                "truncated: {} bytes, {} expected",
+                bytes.len(),
+                len.saturating_add(32)
+            )));
+        }
+        if have > len + 8 {
+            return Err(bad(format!(
+                "{} bytes of trailing data after the checksum",
+                have - len - 8
+            )));
+        }
+        let payload = &bytes[24..24 + len as usize];
+        let sum = u64::from_le_bytes(bytes[24 + len as usize..].try_into().expect("8 bytes"));
+        if fnv1a64(payload) != sum {
+            return Err(bad(
+                "corrupted: the checksum does not match the contents".into()
+            ));
+        }
+        Self::decode_payload(payload).map_err(|m| bad(format!("inconsistent contents: {m}")))
+    }
+
+    fn decode_payload(payload: &[u8]) -> Result<Checkpoint, String> {
+        let mut d = Dec { b: payload, at: 0 };
+        let config_toml = d.str()?;
+        let step = d.u64()?;
+        let next_id = d.u64()?;
+        let nodes = Nodes {
+            x: d.f64s()?,
+            y: d.f64s()?,
+            z: d.f64s()?,
+            vx: d.f64s()?,
+            vy: d.f64s()?,
+            vz: d.f64s()?,
+        };
+        let flat = d.f64s()?;
+        let centres: Vec<Vec3> = flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let pressures = d.f64s()?;
+        let ids = d.u64s()?;
+        let parents = d.u64s()?;
+        let mut buf = || -> Result<ForceBuffer, String> {
+            Ok(ForceBuffer {
+                fx: d.f64s()?,
+                fy: d.f64s()?,
+                fz: d.f64s()?,
+            })
+        };
+        let conservative = buf()?;
+        let dissipative = buf()?;
+        let random = buf()?;
+        let n_events = d.len(64)?;
+        let mut events = Vec::with_capacity(n_events);
+        for _ in 0..n_events {
+            events.push(DivisionEvent {
+                step: d.u64()?,
+                mother: d.u64()?,
+                daughters: [d.u64()?, d.u64()?],
+                normal: [
+                    f64::from_bits(d.u64()?),
+                    f64::from_bits(d.u64()?),
+                    f64::from_bits(d.u64()?),
+                ],
+            });
+        }
+        let n_meta = d.len(16)?;
+        let mut meta = Vec::with_capacity(n_meta);
+        for _ in 0..n_meta {
+            meta.push((d.str()?, d.str()?));
+        }
+        if d.at != payload.len() {
+            return Err(format!("{} unread bytes", payload.len() - d.at));
+        }
+        let cells = ids.len();
+        let n = cells * NODES;
+        let lens_ok = [
+            &nodes.x, &nodes.y, &nodes.z, &nodes.vx, &nodes.vy, &nodes.vz,
+        ]
+        .iter()
+        .chain([
+            &&conservative.fx,
+            &&conservative.fy,
+            &&conservative.fz,
+            &&dissipative.fx,
+            &&dissipative.fy,
+            &&dissipative.fz,
+            &&random.fx,
+            &&random.fy,
+            &&random.fz,
+        ])
+        .all(|v| v.len() == n);
+        if !lens_ok || flat.len() != 3 * cells || pressures.len() != cells || parents.len() != cells
+        {
+            return Err(format!(
+                "array lengths do not match {cells} cells of {NODES} nodes"
+            ));
+        }
+        Ok(Checkpoint {
+            config_toml,
+            step,
+            next_id,
+            nodes,
+            centres,
+            pressures,
+            ids,
+            parents,
+            conservative,
+            dissipative,
+            random,
+            events,
+            meta,
+        })
+    }
+}
+
+/// The file name of the checkpoint of `step`.
+pub fn file_name(step: u64) -> String {
+    format!("checkpoint-{step:012}.ckpt")
+}
+
+/// The checkpoints in `dir` (files named by [`file_name`]), newest first.
+pub fn list(dir: &Path) -> Result<Vec<(u64, PathBuf)>, CheckpointError> {
+    let rd = std::fs::read_dir(dir).map_err(|source| CheckpointError::Io {
+        path: dir.display().to_string(),
+        source,
+    })?;
+    let mut v: Vec<(u64, PathBuf)> = rd
+        .filter_map(Result::ok)
+        .filter_map(|e| {
+            let name = e.file_name().into_string().ok()?;
+            let step = name
+                .strip_prefix("checkpoint-")?
+                .strip_suffix(".ckpt")?
+                .parse()
+                .ok()?;
+            Some((step, e.path()))
+        })
+        .collect();
+    v.sort_by_key(|e| std::cmp::Reverse(e.0));
+    Ok(v)
+}
+
+/// Writes `ckpt` atomically into `dir` (temporary file, fsync, rename, fsync of the directory)
+/// and deletes all but the newest `keep` checkpoints (at least 2 are kept, so that a corrupted
+/// newest one leaves a good one).
+pub fn save(dir: &Path, ckpt: &Checkpoint, keep: usize) -> Result<PathBuf, CheckpointError> {
+    let path = dir.join(file_name(ckpt.step));
+    let ioerr = |e: crate::io::OutputError| {
+        let crate::io::OutputError::Io { path, source } = e;
+        CheckpointError::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    };
+    let mut f = AtomicFile::create(&path).map_err(ioerr)?;
+    f.writer()
+        .write_all(&ckpt.encode())
+        .map_err(|source| CheckpointError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+    let path = f.finish().map_err(ioerr)?;
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    for (_, old) in list(dir)?.into_iter().skip(keep.max(2)) {
+        let _ = std::fs::remove_file(old);
+    }
+    Ok(path)
+}
+
+/// Loads the newest checkpoint of `dir` that is intact. Returns it, its path, and one message
+/// per newer checkpoint that was rejected (to show the user).
+pub fn load_latest(dir: &Path) -> Result<(Checkpoint, PathBuf, Vec<String>), CheckpointError> {
+    let mut rejected = Vec::new();
+    for (_, path) in list(dir)? {
+        let shown = path.display().to_string();
+        let result = std::fs::read(&path)
+            .map_err(|source| CheckpointError::Io {
+                path: shown.clone(),
+                source,
+            })
+            .and_then(|b| Checkpoint::decode(&b, &shown));
+        match result {
+            Ok(c) => {
+                let rejected = rejected
+                    .into_iter()
+                    .map(|e: CheckpointError| {
+                        format!("{e}; using the previous checkpoint {shown} instead")
+                    })
+                    .collect();
+                return Ok((c, path, rejected));
+            }
+            Err(e) => rejected.push(e),
+        }
+    }
+    let detail = if rejected.is_empty() {
+        " (no checkpoint-*.ckpt files; was the run started with --checkpoint-every?)".to_string()
+    } else {
+        format!(
+            ":\n  {}",
+            rejected
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("\n  ")
+        )
+    };
+    Err(CheckpointError::None {
+        dir: dir.display().to_string(),
+        detail,
+    })
+}

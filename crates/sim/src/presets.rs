@@ -1,0 +1,398 @@
+//! Named configurations: the paper's six colonies on disordered substrates at full size, each
+//! reduced to about an hour per replicate on 2 cores, and a demo of a couple of minutes.
+//!
+//! Every preset has the paper's Table I parameters (weak adhesion k_A = 10, strong 2000) and its
+//! Table II disorder density (x 100 per unit area, as in the configuration key
+//! `disorder.density`). Linear colonies start as a line of cells at spacing 2.5 along x, near the
+//! lower wall of y, in a box periodic along the line; radial colonies start as one cell at the
+//! centre of a square box with walls. Both are in the 1.8-thick slab with division planes
+//! containing z.
+//!
+//! Costs are estimates: node-steps from the paper's front velocity and a colony density of
+//! [`COLONY_DENSITY`] cells per unit area, at [`NODE_STEPS_PER_CORE_SECOND`] (measured with
+//! `cellsim run` on one core of the development machine).
+
+use crate::config::{AxisSection, Config};
+
+/// Measured engine speed used for cost estimates: node-steps per second on one core
+/// (1.1e6 measured on a line of 40 cells with one thread; 2 threads gave 1.4e6).
+pub const NODE_STEPS_PER_CORE_SECOND: f64 = 1.0e6;
+
+/// Cells per unit area of a grown colony in the slab, assumed for cost estimates.
+pub const COLONY_DENSITY: f64 = 0.55;
+
+/// Shape of the initial colony and of its front.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Geometry {
+    /// A line of cells growing as a front into the box.
+    Linear,
+    /// One cell growing into a round colony.
+    Radial,
+}
+
+impl Geometry {
+    /// "linear" or "radial".
+    pub fn name(self) -> &'static str {
+        match self {
+            Geometry::Linear => "linear",
+            Geometry::Radial => "radial",
+        }
+    }
+
+    /// The geometry of a configuration: linear for a line layout, radial otherwise.
+    pub fn of(config: &Config) -> Geometry {
+        if config.layout.kind == "line" {
+            Geometry::Linear
+        } else {
+            Geometry::Radial
+        }
+    }
+}
+
+/// Values the paper reports for a configuration (Table III and the velocities of §IV), for
+/// comparison beside a study's results. `None` where the paper gives none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperValues {
+    /// Front velocity and error.
+    pub velocity: Option<(f64, f64)>,
+    /// Fractal dimension of the front (colony for the chiral case).
+    pub df: Option<(f64, f64)>,
+    /// alpha_loc.
+    pub alpha_loc: Option<(f64, f64)>,
+    /// zeta.
+    pub zeta: Option<(f64, f64)>,
+    /// alpha (structure factor).
+    pub alpha: Option<(f64, f64)>,
+    /// beta.
+    pub beta: Option<(f64, f64)>,
+}
+
+/// A named configuration.
+#[derive(Clone, Debug)]
+pub struct Preset {
+    /// Name used on the command line.
+    pub name: String,
+    /// What it reproduces.
+    pub reproduces: String,
+    /// Linear or radial.
+    pub geometry: Geometry,
+    /// The configuration.
+    pub config: Config,
+    /// The paper's values for this configuration, if it is one of the paper's.
+    pub paper: Option<PaperValues>,
+}
+
+impl Preset {
+    /// Size in words: box, initial cells, pins, duration.
+    pub fn size(&self) -> String {
+        let c = &self.config;
+        format!(
+            "{} x {} box, {} cell{}, {} pins, t = {}",
+            c.domain.x.hi - c.domain.x.lo,
+            c.domain.y.hi - c.domain.y.lo,
+            c.initial_centres().len(),
+            if c.initial_centres().len() == 1 {
+                ""
+            } else {
+                "s"
+            },
+            c.pin_count(),
+            c.run.steps as f64 * c.run.dt
+        )
+    }
+
+    /// Estimated node-steps of one replicate.
+    pub fn node_steps(&self) -> f64 {
+        estimate_node_steps(&self.config, self.velocity())
+    }
+
+    /// Estimated core-hours of one replicate.
+    pub fn core_hours(&self) -> f64 {
+        self.node_steps() / NODE_STEPS_PER_CORE_SECOND / 3600.0
+    }
+
+    /// Cost in words.
+    pub fn cost(&self) -> String {
+        let h = self.core_hours();
+        if h < 0.1 {
+            format!("~{:.0} core-minutes per replicate", (h * 60.0).max(1.0))
+        } else if h < 48.0 {
+            format!("~{h:.1} core-hours per replicate")
+        } else {
+            format!("~{:.0} core-hours per replicate", h)
+        }
+    }
+
+    fn velocity(&self) -> f64 {
+        self.paper.and_then(|p| p.velocity).map_or(1.8, |v| v.0)
+    }
+}
+
+/// Estimated node-steps of a run: 180 nodes x steps x the mean number of cells, with the colony
+/// growing at `velocity` (front height v t for a line of width L: N = L v t rho; radius v t for a
+/// round colony: N = pi (v t)^2 rho), never fewer than the initial cells.
+pub fn estimate_node_steps(config: &Config, velocity: f64) -> f64 {
+    let t = config.run.steps as f64 * config.run.dt;
+    let n0 = config.initial_centres().len() as f64;
+    let cell_time = match Geometry::of(config) {
+        Geometry::Linear => {
+            let l = config.domain.x.hi - config.domain.x.lo;
+            n0 * t + l * COLONY_DENSITY * velocity * t * t / 2.0
+        }
+        Geometry::Radial => {
+            n0 * t + std::f64::consts::PI * velocity * velocity * COLONY_DENSITY * t.powi(3) / 3.0
+        }
+    };
+    180.0 * cell_time / config.run.dt
+}
+
+fn axis(boundary: &str, lo: f64, hi: f64) -> AxisSection {
+    AxisSection {
+        boundary: boundary.into(),
+        lo,
+        hi,
+    }
+}
+
+/// A linear colony: `width / 2.5` cells along x at y = 1.25 in a box `width` (periodic) by
+/// `depth` (walls), adhesion `k_a`, uniform pins at `density` per unit area, for `time`.
+pub fn linear(width: f64, depth: f64, k_a: f64, density: f64, time: f64) -> Config {
+    let mut c = Config::default();
+    c.contact.attraction_stiffness = k_a;
+    c.domain.x = axis("periodic", 0.0, width);
+    c.domain.y = axis("wall", 0.0, depth);
+    c.layout.kind = "line".into();
+    c.layout.axis = "x".into();
+    c.layout.spacing = 2.5;
+    c.layout.count = (width / 2.5).floor() as usize;
+    c.layout.origin = [1.25, 1.25, 0.9];
+    c.disorder.placement = if density > 0.0 { "uniform" } else { "none" }.into();
+    c.disorder.density = density;
+    set_time(&mut c, time);
+    c
+}
+
+/// A radial colony: one cell at the centre of a `side` x `side` box with walls, adhesion `k_a`,
+/// uniform pins at `density` per unit area, for `time`.
+pub fn radial(side: f64, k_a: f64, density: f64, time: f64) -> Config {
+    let mut c = Config::default();
+    c.contact.attraction_stiffness = k_a;
+    c.domain.x = axis("wall", 0.0, side);
+    c.domain.y = axis("wall", 0.0, side);
+    c.layout.kind = "single".into();
+    c.layout.origin = [0.5 * side, 0.5 * side, 0.9];
+    c.disorder.placement = if density > 0.0 { "uniform" } else { "none" }.into();
+    c.disorder.density = density;
+    set_time(&mut c, time);
+    c
+}
+
+fn set_time(c: &mut Config, time: f64) {
+    c.run.steps = (time / c.run.dt).round() as u64;
+    // About 60 rows of the time series.
+    let every = (c.run.steps / 60).max(100);
+    c.run.output_every = (every / 100).max(1) * 100;
+}
+
+/// Weak adhesion k_A (Table I).
+pub const WEAK: f64 = 10.0;
+/// Strong adhesion k_A (Table I).
+pub const STRONG: f64 = 2000.0;
+
+fn m(v: f64, e: f64) -> Option<(f64, f64)> {
+    Some((v, e))
+}
+
+fn paper_linear_weak_low() -> PaperValues {
+    PaperValues {
+        velocity: m(1.82, 0.02),
+        df: m(1.34, 0.03),
+        alpha_loc: m(0.52, 0.04),
+        zeta: m(0.53, 0.02),
+        alpha: m(0.53, 0.01),
+        beta: m(0.33, 0.08),
+    }
+}
+
+fn paper_linear_weak_high() -> PaperValues {
+    PaperValues {
+        velocity: None,
+        df: m(1.33, 0.06),
+        alpha_loc: m(0.50, 0.03),
+        zeta: m(0.53, 0.05),
+        alpha: m(0.53, 0.01),
+        beta: m(0.49, 0.07),
+    }
+}
+
+fn paper_linear_strong() -> PaperValues {
+    PaperValues {
+        velocity: m(0.74, 0.02),
+        ..PaperValues::none()
+    }
+}
+
+fn paper_radial_weak() -> PaperValues {
+    PaperValues {
+        velocity: m(2.19, 0.03),
+        df: m(1.23, 0.02),
+        alpha_loc: m(0.64, 0.04),
+        zeta: m(0.60, 0.02),
+        alpha: m(0.58, 0.01),
+        beta: m(0.46, 0.13),
+    }
+}
+
+fn paper_radial_strong() -> PaperValues {
+    PaperValues {
+        velocity: m(1.86, 0.02),
+        ..PaperValues::none()
+    }
+}
+
+fn paper_radial_weak_high() -> PaperValues {
+    PaperValues {
+        df: m(1.74, 0.06),
+        ..PaperValues::none()
+    }
+}
+
+impl PaperValues {
+    /// No values.
+    pub fn none() -> PaperValues {
+        PaperValues {
+            velocity: None,
+            df: None,
+            alpha_loc: None,
+            zeta: None,
+            alpha: None,
+            beta: None,
+        }
+    }
+}
+
+/// Full-size linear duration (time units): the front advances about 180 of the 1000.
+pub const FULL_LINEAR_TIME: f64 = 100.0;
+/// Full-size radial duration (time units): the colony reaches a radius near 300 of the 400.
+pub const FULL_RADIAL_TIME: f64 = 140.0;
+/// Reduced linear: 50 wide, 60 deep, t = 12 (about an hour per replicate on 2 cores).
+pub const REDUCED_LINEAR: (f64, f64, f64) = (50.0, 60.0, 12.0);
+/// Reduced radial: 70 x 70, t = 11 (about an hour per replicate on 2 cores).
+pub const REDUCED_RADIAL: (f64, f64) = (70.0, 11.0);
+
+/// Every preset, in the order `cellsim presets` lists them.
+pub fn all() -> Vec<Preset> {
+    let (lw, ld, lt) = REDUCED_LINEAR;
+    let (rs, rt) = REDUCED_RADIAL;
+    let lin = [
+        (
+            "linear-weak-low",
+            "Fig. 1a/c, Table III row 'linear, low disorder, weak': k_A = 10, density 0.10",
+            WEAK,
+            0.10,
+            paper_linear_weak_low(),
+        ),
+        (
+            "linear-weak-high",
+            "Table III row 'linear, high disorder, weak': k_A = 10, density 0.12",
+            WEAK,
+            0.12,
+            paper_linear_weak_high(),
+        ),
+        (
+            "linear-strong",
+            "Fig. 1b/d, velocity 0.74: k_A = 2000, density 0.03",
+            STRONG,
+            0.03,
+            paper_linear_strong(),
+        ),
+    ];
+    let rad = [
+        (
+            "radial-weak",
+            "Fig. 2a/c, Table III row 'circular, low disorder, weak': k_A = 10, density 0.08",
+            WEAK,
+            0.08,
+            paper_radial_weak(),
+        ),
+        (
+            "radial-strong",
+            "Fig. 2b, velocity 1.86: k_A = 2000, density 0.0075",
+            STRONG,
+            0.0075,
+            paper_radial_strong(),
+        ),
+        (
+            "radial-weak-high",
+            "Fig. 2d, chiral pinned colony, d_f 1.74: k_A = 10, density 0.12",
+            WEAK,
+            0.12,
+            paper_radial_weak_high(),
+        ),
+    ];
+    let mut out = Vec::new();
+    for (name, what, k, d, p) in lin {
+        out.push(Preset {
+            name: name.into(),
+            reproduces: what.into(),
+            geometry: Geometry::Linear,
+            config: linear(600.0, 1000.0, k, d, FULL_LINEAR_TIME),
+            paper: Some(p),
+        });
+    }
+    for (name, what, k, d, p) in rad {
+        out.push(Preset {
+            name: name.into(),
+            reproduces: what.into(),
+            geometry: Geometry::Radial,
+            config: radial(800.0, k, d, FULL_RADIAL_TIME),
+            paper: Some(p),
+        });
+    }
+    let full = out.clone();
+    for p in full {
+        let reduced = format!("{}-reduced", p.name);
+        let what = format!("{} (reduced box and time)", p.reproduces);
+        let c = &p.config;
+        let config = match p.geometry {
+            Geometry::Linear => linear(
+                lw,
+                ld,
+                c.contact.attraction_stiffness,
+                c.disorder.density,
+                lt,
+            ),
+            Geometry::Radial => radial(rs, c.contact.attraction_stiffness, c.disorder.density, rt),
+        };
+        out.push(Preset {
+            name: reduced,
+            reproduces: what,
+            geometry: p.geometry,
+            config,
+            paper: p.paper,
+        });
+    }
+    out.push(Preset {
+        name: "demo".into(),
+        reproduces: "a small linear colony at weak adhesion on the paper's low disorder (0.10): the whole pipeline in a couple of minutes".into(),
+        geometry: Geometry::Linear,
+        config: demo(),
+        paper: None,
+    });
+    out
+}
+
+/// The demo: 8 cells across a 20-wide periodic box, 24 deep, k_A = 10, density 0.10, t = 1.5.
+pub fn demo() -> Config {
+    linear(20.0, 24.0, WEAK, 0.10, 1.5)
+}
+
+/// The preset called `name`.
+pub fn find(name: &str) -> Option<Preset> {
+    all().into_iter().find(|p| p.name == name)
+}
+
+/// Names of every preset.
+pub fn names() -> Vec<String> {
+    all().into_iter().map(|p| p.name).collect()
+}

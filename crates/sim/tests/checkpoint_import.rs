@@ -1,0 +1,264 @@
+//! Checkpoints (bit-identical continuation, corruption detection and fallback) and the import
+//! of CellSim3D input files.
+
+use cellsim_sim::checkpoint::{self, Checkpoint};
+use cellsim_sim::import::{ImportError, import_cellsim3d};
+use cellsim_sim::{Config, Simulation};
+
+fn bits(sim: &Simulation) -> Vec<u64> {
+    let n = &sim.dynamics.nodes;
+    n.x.iter()
+        .chain(&n.y)
+        .chain(&n.z)
+        .chain(&n.vx)
+        .chain(&n.vy)
+        .chain(&n.vz)
+        .chain(&sim.dynamics.pressures)
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("cellsim-ckpt-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A cell that divides near step 6700 (pressure 50 -> 63.4 at 0.002 per step).
+fn dividing_config() -> Config {
+    let mut c = Config::default();
+    c.run.steps = 7300;
+    c
+}
+
+#[test]
+fn resumed_simulation_is_bit_identical_across_a_division() {
+    let mut straight = Simulation::new(dividing_config());
+    for _ in 0..7300 {
+        straight.step();
+    }
+    assert!(
+        straight.cells() >= 2,
+        "the test needs a division before the end"
+    );
+
+    let mut first = Simulation::new(dividing_config());
+    for _ in 0..7000 {
+        first.step();
+    }
+    assert!(
+        first.cells() >= 2,
+        "the checkpoint must come after a division"
+    );
+    let bytes = first.checkpoint().encode();
+    drop(first);
+    let ck = Checkpoint::decode(&bytes, "memory").unwrap();
+    let mut resumed = Simulation::from_checkpoint(&ck).unwrap();
+    assert_eq!(resumed.step_count(), 7000);
+    for _ in 0..300 {
+        resumed.step();
+    }
+    assert_eq!(bits(&resumed), bits(&straight));
+    assert_eq!(resumed.ids(), straight.ids());
+    assert_eq!(resumed.parents, straight.parents);
+    assert_eq!(resumed.events(), straight.events());
+    assert_eq!(resumed.next_id(), straight.next_id());
+}
+
+#[test]
+fn corrupted_or_truncated_checkpoint_is_detected_and_the_previous_one_used() {
+    let dir = temp_dir("fallback");
+    let mut sim = Simulation::new(Config::default());
+    let mut saved = Vec::new();
+    for _ in 0..3 {
+        for _ in 0..10 {
+            sim.step();
+        }
+        let mut ck = sim.checkpoint();
+        ck.set_meta("note", "x");
+        saved.push(checkpoint::save(&dir, &ck, 2).unwrap());
+    }
+    // Only the newest two are kept.
+    let list = checkpoint::list(&dir).unwrap();
+    assert_eq!(list.iter().map(|l| l.0).collect::<Vec<_>>(), [30, 20]);
+    let (ck, path, msgs) = checkpoint::load_latest(&dir).unwrap();
+    assert_eq!((ck.step, msgs.len()), (30, 0));
+    assert_eq!(path, saved[2]);
+    assert_eq!(ck.meta("note"), Some("x"));
+
+    // One flipped bit in the newest.
+    let mut b = std::fs::read(&saved[2]).unwrap();
+    let mid = b.len() / 2;
+    b[mid] ^= 0x10;
+    std::fs::write(&saved[2], &b).unwrap();
+    let (ck, _, msgs) = checkpoint::load_latest(&dir).unwrap();
+    assert_eq!(ck.step, 20);
+    assert_eq!(msgs.len(), 1);
+    assert!(
+        msgs[0].contains("checksum") && msgs[0].contains("using the previous checkpoint"),
+        "{}",
+        msgs[0]
+    );
+
+    // Truncated instead.
+    std::fs::write(&saved[2], &b[..mid]).unwrap();
+    let (ck, _, msgs) = checkpoint::load_latest(&dir).unwrap();
+    assert_eq!(ck.step, 20);
+    assert!(msgs[0].contains("truncated"), "{}", msgs[0]);
+
+    // Both bad: a clear error listing why.
+    std::fs::write(&saved[1], b"CELLSIM-CKPT-v1\n").unwrap();
+    let e = checkpoint::load_latest(&dir).unwrap_err().to_string();
+    assert!(e.starts_with("no usable checkpoint in"), "{e}");
+    assert!(e.contains("truncated"), "{e}");
+    let e = Checkpoint::decode(b"hello", "x.ckpt")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "x.ckpt: not a cellsim checkpoint (wrong magic bytes)");
+}
+
+const INP: &str = r#"
+// A CellSim3D input with comments.
+{
+    "core": {
+        "MaxNoofC180s": 10000,
+        "particle_mass": 0.04,   // node mass
+        "Youngs_mod": 1000,
+        "stiffFactor1": 1.0,
+        "internal_damping": 100,
+        /* contacts: k_A = 0.01 * E = 10 (weak) */
+        "attraction_strength": 0.01,
+        "attraction_range": 0.3,
+        "repulsion_strength": 100,
+        "repulsion_range": 0.2,
+        "viscotic_damping": 1,
+        "gamma_visc": 0.4,
+        "division_Vol": 2.9,
+        "minPressure": 50,
+        "maxPressure": 65,
+        "growth_rate": 0.002,
+        "time_interval": 1e-4,
+        "div_time_steps": 50000,
+        "non_div_time_steps": 0,
+        "trajWriteInt": 1000,
+        "checkSphericity": 1,
+        "constrainAngles": 1,
+        "trajFileName": "inp.xyz // not a comment",
+        "correct_com": 1
+    },
+    "divParams": {"useDivPlaneBasis": 1, "divPlaneBasisX": 0, "divPlaneBasisY": 0, "divPlaneBasisZ": 1},
+    "boxParams": {"useRigidSimulationBox": 0, "usePBCs": 1, "useRigidBoxZ": 1, "useLEbc": 1,
+                  "box_len_x": 600, "box_len_y": 1000, "box_len_z": 1.8, "threshDist": 0.01,
+                  "impurity": 1, "impurityNum": 300, "line": 1},
+    "rand_params": {"add_rands": 1, "rand_scale_factor": 0.001, "rand_seed": 17},
+    "ECMparams": {"useECM": 1},
+    "apoptosis": {"apoptosis": 0},
+    "ColloidParams": {"colloidal_dynamics": 1},
+    "mystery": {"x": 1}
+}
+"#;
+
+#[test]
+fn cellsim3d_input_maps_every_supported_key_and_names_unsupported_features() {
+    let imp = import_cellsim3d(INP, "inp.json").unwrap();
+    let c = &imp.config;
+    assert_eq!(c.mechanics.node_mass, 0.04);
+    assert_eq!(c.mechanics.bond_stiffness, 1000.0);
+    assert_eq!(c.contact.attraction_stiffness, 10.0);
+    assert_eq!(c.contact.repulsion_stiffness, 1e5);
+    assert_eq!(c.division.half_gap, 0.1);
+    assert_eq!(c.medium.drag, 0.4);
+    assert_eq!(c.run.steps, 50_000);
+    assert_eq!(c.run.output_every, 1000);
+    assert_eq!(c.run.seed, 17);
+    assert_eq!(c.division.plane, "epithelial");
+    assert_eq!(c.domain.x.boundary, "periodic");
+    assert_eq!((c.domain.x.lo, c.domain.x.hi), (0.0, 600.0));
+    assert_eq!(c.domain.z.boundary, "wall");
+    assert_eq!(c.domain.z.hi, 1.8);
+    assert_eq!(c.domain.wall_stiffness, 1e5);
+    assert_eq!(c.layout.kind, "line");
+    assert_eq!(c.medium.noise, "gaussian");
+    let all = imp.unsupported.join("\n");
+    assert_eq!(
+        (c.disorder.placement.as_str(), c.disorder.count),
+        ("uniform", 300)
+    );
+    for feature in ["Lees–Edwards", "ECM", "colloid", "recentring"] {
+        assert!(all.contains(feature), "{feature} not named in:\n{all}");
+    }
+    assert!(
+        !all.contains("apoptosis"),
+        "apoptosis is off in the file:\n{all}"
+    );
+    let notes = imp.notes.join("\n");
+    assert!(notes.contains("\"mystery\""), "{notes}");
+    assert!(notes.contains("apoptosis"), "{notes}");
+    assert!(imp.missing.is_empty(), "{:?}", imp.missing);
+    // The commented TOML is a valid configuration.
+    let toml = cellsim_sim::import::to_commented_toml(&imp, "inp.json");
+    assert!(toml.contains("NOT SUPPORTED"));
+    assert_eq!(&Config::from_toml(&toml, "imported.toml").unwrap(), c);
+}
+
+#[test]
+fn cellsim3d_input_errors_name_the_file_the_line_or_the_key() {
+    let e = import_cellsim3d(
+        "{\n  \"core\": {\n    \"particle_mass\": 0.04,,\n  }\n}",
+        "inp.json",
+    )
+    .unwrap_err();
+    assert!(matches!(e, ImportError::Syntax { line: 3, .. }), "{e:?}");
+    assert!(e.to_string().starts_with("inp.json:3:"), "{e}");
+    let e = import_cellsim3d("{\"core\": {\"particle_mass\": \"heavy\"}}", "inp.json").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "inp.json: `core.particle_mass` = \"heavy\": expected a number"
+    );
+    let e = import_cellsim3d("/* never closed\n{}", "inp.json").unwrap_err();
+    assert!(e.to_string().contains("unterminated /* comment"), "{e}");
+    // Missing keys read as 0, as CellSim3D does, and the message says so.
+    let e = import_cellsim3d(&INP.replace("\"particle_mass\": 0.04,", ""), "inp.json").unwrap_err();
+    let m = e.to_string();
+    assert!(
+        m.contains("mechanics.node_mass")
+            && m.contains("core.particle_mass")
+            && m.contains("missing"),
+        "{m}"
+    );
+    let e = import_cellsim3d("[1, 2]", "inp.json").unwrap_err();
+    assert!(e.to_string().contains("expected an object"), "{e}");
+}
+
+#[test]
+fn resumed_simulation_with_pins_is_bit_identical_and_frames_carry_the_pins() {
+    let mut c = Config::default();
+    c.domain.x.boundary = "wall".into();
+    c.domain.x.lo = -6.0;
+    c.domain.x.hi = 6.0;
+    c.domain.y.boundary = "wall".into();
+    c.domain.y.lo = -6.0;
+    c.domain.y.hi = 6.0;
+    c.disorder.placement = "uniform".into();
+    c.disorder.count = 5;
+    let mut straight = Simulation::new(c.clone());
+    let pins = straight.pins().map_or(0, |p| p.len());
+    assert_eq!(pins, 5);
+    for _ in 0..200 {
+        straight.step();
+    }
+    let mut first = Simulation::new(c);
+    for _ in 0..120 {
+        first.step();
+    }
+    let ck = Checkpoint::decode(&first.checkpoint().encode(), "memory").unwrap();
+    let mut resumed = Simulation::from_checkpoint(&ck).unwrap();
+    for _ in 0..80 {
+        resumed.step();
+    }
+    assert_eq!(bits(&resumed), bits(&straight));
+    let frame = cellsim_sim::frame::Frame::of(&resumed);
+    assert_eq!(frame.pins.len(), 5);
+    assert_eq!(&frame.pins[..], straight.pins().unwrap().centres());
+}
