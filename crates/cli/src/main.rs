@@ -7,13 +7,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Parser, Subcommand};
 
 mod analyze;
-mod ensemble;
-mod presets;
-mod study;
 mod convert;
+mod ensemble;
 mod import;
+mod presets;
 mod resume;
 mod run;
+mod study;
 
 /// Simulate growing epithelial colonies with the CellSim3D model and analyse their fronts.
 #[derive(Parser, Debug)]

@@ -104,7 +104,9 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
         .max_speed
         .unwrap_or_else(|| crate::resume::default_max_speed(&config));
     if !(max_speed.is_finite() && max_speed > 0.0) {
-        return Err(format!("--max-speed {max_speed}: must be a number greater than 0"));
+        return Err(format!(
+            "--max-speed {max_speed}: must be a number greater than 0"
+        ));
     }
     let plan = crate::resume::Plan {
         steps: config.run.steps,
