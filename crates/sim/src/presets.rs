@@ -207,9 +207,9 @@ fn paper_linear_weak_low() -> PaperValues {
     PaperValues {
         velocity: m(1.82, 0.02),
         df: m(1.34, 0.03),
-        alpha_loc: m(0.52, 0.04),
-        zeta: m(0.53, 0.02),
-        alpha: m(0.53, 0.01),
+        alpha: m(0.52, 0.04),
+        alpha_loc: m(0.53, 0.02),
+        zeta: m(0.53, 0.01),
         beta: m(0.33, 0.08),
     }
 }
@@ -218,9 +218,9 @@ fn paper_linear_weak_high() -> PaperValues {
     PaperValues {
         velocity: None,
         df: m(1.33, 0.06),
-        alpha_loc: m(0.50, 0.03),
-        zeta: m(0.53, 0.05),
-        alpha: m(0.53, 0.01),
+        alpha: m(0.50, 0.03),
+        alpha_loc: m(0.53, 0.05),
+        zeta: m(0.53, 0.01),
         beta: m(0.49, 0.07),
     }
 }
@@ -228,7 +228,11 @@ fn paper_linear_weak_high() -> PaperValues {
 fn paper_linear_strong() -> PaperValues {
     PaperValues {
         velocity: m(0.74, 0.02),
-        ..PaperValues::none()
+        df: m(1.28, 0.07),
+        alpha: m(0.47, 0.07),
+        alpha_loc: m(0.55, 0.05),
+        zeta: m(0.53, 0.01),
+        beta: m(0.67, 0.07),
     }
 }
 
@@ -236,9 +240,9 @@ fn paper_radial_weak() -> PaperValues {
     PaperValues {
         velocity: m(2.19, 0.03),
         df: m(1.23, 0.02),
-        alpha_loc: m(0.64, 0.04),
-        zeta: m(0.60, 0.02),
-        alpha: m(0.58, 0.01),
+        alpha: m(0.64, 0.04),
+        alpha_loc: m(0.60, 0.02),
+        zeta: m(0.58, 0.01),
         beta: m(0.46, 0.13),
     }
 }
@@ -246,7 +250,11 @@ fn paper_radial_weak() -> PaperValues {
 fn paper_radial_strong() -> PaperValues {
     PaperValues {
         velocity: m(1.86, 0.02),
-        ..PaperValues::none()
+        df: m(1.23, 0.01),
+        alpha: m(0.63, 0.04),
+        alpha_loc: m(0.62, 0.02),
+        zeta: m(0.58, 0.01),
+        beta: m(0.47, 0.13),
     }
 }
 
