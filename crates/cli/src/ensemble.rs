@@ -9,6 +9,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::run::RunOverrides;
 use cellsim_sim::ensemble::replicate_config;
 use cellsim_sim::io::{
     AtomicFile, Outline, TIMESERIES_HEADER, convex_hull, render_top_view, write_png,
@@ -44,15 +45,9 @@ pub struct EnsembleArgs {
     /// 2 cores); the threads are shared out between them. Results never depend on it.
     #[arg(long)]
     pub parallel: Option<usize>,
-    /// Number of time steps (overrides `run.steps`).
-    #[arg(long)]
-    pub steps: Option<u64>,
-    /// Steps between rows of the time series (overrides `run.output_every`).
-    #[arg(long)]
-    pub output_every: Option<u64>,
-    /// Master seed (overrides `run.seed`).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    /// Overrides of the configuration's `[run]` section.
+    #[command(flatten)]
+    pub overrides: RunOverrides,
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
@@ -87,15 +82,7 @@ pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {
             );
         }
     };
-    if let Some(s) = args.steps {
-        config.run.steps = s;
-    }
-    if let Some(s) = args.seed {
-        config.run.seed = s;
-    }
-    if let Some(e) = args.output_every {
-        config.run.output_every = e;
-    }
+    args.overrides.apply(&mut config);
     config.validate(&source).map_err(|e| e.to_string())?;
     Ok((config, source))
 }

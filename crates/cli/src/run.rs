@@ -15,15 +15,9 @@ pub struct RunArgs {
     /// Output directory (created if missing).
     #[arg(long, short, default_value = "cellsim-out")]
     pub out: PathBuf,
-    /// Number of time steps (overrides `run.steps`).
-    #[arg(long)]
-    pub steps: Option<u64>,
-    /// Master seed (overrides `run.seed`).
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Steps between rows of the time series (overrides `run.output_every`).
-    #[arg(long)]
-    pub output_every: Option<u64>,
+    /// Overrides of the configuration's `[run]` section.
+    #[command(flatten)]
+    pub overrides: RunOverrides,
     /// Worker threads (default: all cores). Results are identical for any value.
     #[arg(long, short = 'j')]
     pub threads: Option<usize>,
@@ -56,6 +50,36 @@ pub struct RunArgs {
     pub max_speed: Option<f64>,
 }
 
+/// `--steps`, `--seed` and `--output-every`: overrides of a configuration's `[run]` section,
+/// shared by `run`, `ensemble` and `study`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct RunOverrides {
+    /// Number of time steps (overrides `run.steps`).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Master seed (overrides `run.seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Steps between rows of the time series (overrides `run.output_every`).
+    #[arg(long)]
+    pub output_every: Option<u64>,
+}
+
+impl RunOverrides {
+    /// Writes the given overrides into `config`.
+    pub fn apply(&self, config: &mut Config) {
+        if let Some(s) = self.steps {
+            config.run.steps = s;
+        }
+        if let Some(s) = self.seed {
+            config.run.seed = s;
+        }
+        if let Some(e) = self.output_every {
+            config.run.output_every = e;
+        }
+    }
+}
+
 /// Reads and validates a configuration, or returns the built-in one.
 pub fn load_config(path: Option<&Path>) -> Result<Config, String> {
     match path {
@@ -85,15 +109,7 @@ fn prepare_out_dir(dir: &Path) -> Result<(), String> {
 /// Runs `cellsim run`.
 pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
     let mut config = load_config(args.config.as_deref())?;
-    if let Some(s) = args.steps {
-        config.run.steps = s;
-    }
-    if let Some(s) = args.seed {
-        config.run.seed = s;
-    }
-    if let Some(e) = args.output_every {
-        config.run.output_every = e;
-    }
+    args.overrides.apply(&mut config);
     let source = args
         .config
         .as_ref()

@@ -3,6 +3,8 @@
 //! the pins, and the successive fronts overlaid.
 
 use std::path::{Path, PathBuf};
+
+use crate::run::RunOverrides;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
@@ -35,15 +37,9 @@ pub struct StudyArgs {
     /// Replicates run at the same time (default: one per thread).
     #[arg(long)]
     pub parallel: Option<usize>,
-    /// Number of time steps (overrides `run.steps`).
-    #[arg(long)]
-    pub steps: Option<u64>,
-    /// Steps between rows of the time series (overrides `run.output_every`).
-    #[arg(long)]
-    pub output_every: Option<u64>,
-    /// Master seed (overrides `run.seed`).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    /// Overrides of the configuration's `[run]` section.
+    #[command(flatten)]
+    pub overrides: RunOverrides,
     /// Column width of linear front extraction (default: the initial line's spacing).
     #[arg(long)]
     pub dx: Option<f64>,
@@ -72,9 +68,7 @@ fn ensemble_args(a: &StudyArgs) -> EnsembleArgs {
         emit_slurm: a.emit_slurm.clone(),
         threads: a.threads,
         parallel: a.parallel,
-        steps: a.steps,
-        output_every: a.output_every,
-        seed: a.seed,
+        overrides: a.overrides.clone(),
         quiet: a.quiet,
     }
 }

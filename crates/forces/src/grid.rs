@@ -19,21 +19,6 @@ pub struct NodeGrid {
     bucket_of: Vec<u32>,
 }
 
-/// The bucket-space neighbourhood of a bucket: up to 27 bucket indices without repeats.
-#[derive(Clone, Copy, Debug)]
-pub struct Neighbourhood {
-    buckets: [u32; 27],
-    len: usize,
-}
-
-impl Neighbourhood {
-    /// The bucket indices.
-    #[inline]
-    pub fn as_slice(&self) -> &[u32] {
-        &self.buckets[..self.len]
-    }
-}
-
 impl NodeGrid {
     /// An empty grid.
     pub fn new() -> NodeGrid {
@@ -136,53 +121,6 @@ impl NodeGrid {
     #[inline]
     pub fn bucket_of(&self, i: usize) -> usize {
         self.bucket_of[i] as usize
-    }
-
-    /// The buckets within one bucket of `bucket` (wrapping on periodic axes), each once, in
-    /// increasing z, y, x order.
-    pub fn neighbourhood(&self, bucket: usize) -> Neighbourhood {
-        let [dx, dy, _] = self.dims;
-        let i = bucket % dx;
-        let j = (bucket / dx) % dy;
-        let k = bucket / (dx * dy);
-        let range = |a: usize, c: usize| -> ([usize; 3], usize) {
-            let d = self.dims[a];
-            if d == 1 {
-                ([0, 0, 0], 1)
-            } else if self.periodic[a] {
-                if d == 2 {
-                    ([0, 1, 0], 2)
-                } else {
-                    ([(c + d - 1) % d, c, (c + 1) % d], 3)
-                }
-            } else {
-                let lo = c.saturating_sub(1);
-                let hi = (c + 1).min(d - 1);
-                let mut r = [0; 3];
-                let mut n = 0;
-                for v in lo..=hi {
-                    r[n] = v;
-                    n += 1;
-                }
-                (r, n)
-            }
-        };
-        let (ri, ni) = range(0, i);
-        let (rj, nj) = range(1, j);
-        let (rk, nk) = range(2, k);
-        let mut out = Neighbourhood {
-            buckets: [0; 27],
-            len: 0,
-        };
-        for &kk in &rk[..nk] {
-            for &jj in &rj[..nj] {
-                for &ii in &ri[..ni] {
-                    out.buckets[out.len] = ((kk * dy + jj) * dx + ii) as u32;
-                    out.len += 1;
-                }
-            }
-        }
-        out
     }
 
     /// The node ranges to search around `bucket`: for each of the up to 9 (z, y) rows of the
