@@ -323,7 +323,7 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
                 .map_err(|e| e.to_string())?;
             cf.finish().map_err(|e| e.to_string())?;
             let max_cells = config.run.max_cells;
-            let sim = Simulation::new(*config);
+            let sim = Simulation::try_new(*config).map_err(|e| e.to_string())?;
             let mut ts = PartialFile::create(&out.join(TIMESERIES))?;
             writeln!(ts, "{TIMESERIES_HEADER}").map_err(|e| describe_io(&ts.partial, &e))?;
             let xyz = if plan.xyz_every > 0 {
