@@ -12,10 +12,11 @@
 //!   (Float32, NaN where unknown, 0 on pins), `kind` (UInt8: 0 cell, 1 pin);
 //! * field data `TimeValue` (Float64) and `Step` (Int64).
 //!
-//! Data is binary, appended raw after the XML with UInt64 block sizes (VTK's
-//! `header_type="UInt64"`), little-endian, connectivity and offsets Int32: about 11 KB per cell,
-//! so a 10,000-cell frame is about 110 MB with velocities and forces and 47 MB without
-//! ([`VtpOptions::point_data`]), against several hundred MB as ASCII.
+//! Data is binary, appended after the XML with UInt64 headers (VTK's `header_type="UInt64"`),
+//! little-endian, connectivity and offsets Int32, each array zlib-compressed by default
+//! (`compressor="vtkZLibDataCompressor"`, [`VtpOptions::compress`]): a 10,000-cell frame of a
+//! running colony is about 54 MB with velocities and forces (110 MB uncompressed; less without
+//! point data, [`VtpOptions::point_data`]), against several hundred MB as ASCII.
 
 use std::io::{self, Write};
 
@@ -29,12 +30,49 @@ use crate::frame::Frame;
 pub struct VtpOptions {
     /// Write the `velocity` and `force` point data.
     pub point_data: bool,
+    /// Compress every appended array with zlib (VTK's `vtkZLibDataCompressor`, one block per
+    /// array), which roughly halves a frame.
+    pub compress: bool,
 }
 
 impl Default for VtpOptions {
     fn default() -> Self {
-        VtpOptions { point_data: true }
+        VtpOptions {
+            point_data: true,
+            compress: true,
+        }
     }
+}
+
+/// The bytes of one appended array as stored: `[u64 length] data` uncompressed, or the zlib
+/// header `[u64 blocks = 1, u64 block size, u64 last block size, u64 compressed size]` followed
+/// by the compressed block.
+fn encode(bytes: &[u8], compress: bool) -> Vec<u8> {
+    let mut out = Vec::with_capacity(bytes.len() / 2 + 32);
+    if !compress {
+        out.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+        out.extend_from_slice(bytes);
+        return out;
+    }
+    if bytes.is_empty() {
+        for v in [0u64, 0, 0] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        return out;
+    }
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::new(6));
+    z.write_all(bytes).expect("writing to memory");
+    let packed = z.finish().expect("writing to memory");
+    for v in [
+        1u64,
+        bytes.len() as u64,
+        bytes.len() as u64,
+        packed.len() as u64,
+    ] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.extend_from_slice(&packed);
+    out
 }
 
 /// One appended array: its XML description and its bytes.
@@ -209,18 +247,34 @@ pub fn write_vtp(
         bytes: offsets,
     };
 
-    // XML with offsets into the appended block.
+    // The stored (possibly compressed) bytes of every array, in the appended order.
+    let time = f64_array("TimeValue", std::iter::once(frame.time));
+    let step = i64_array("Step", std::iter::once(frame.step as i64));
+    let stored: Vec<Vec<u8>> = [&time, &step]
+        .into_iter()
+        .chain(point_data.iter().filter(|_| options.point_data))
+        .chain(cell_data.iter())
+        .chain([&points_array, &conn, &offs])
+        .map(|a| encode(&a.bytes, options.compress))
+        .collect();
+    let mut sizes = stored.iter().map(|b| b.len() as u64);
+    // XML with offsets into the appended block, in the same order.
     let mut offset: u64 = 0;
     let mut tag = |a: &Array| {
         let s = format!("{} offset=\"{offset}\"/>\n", a.xml_head);
-        offset += 8 + a.bytes.len() as u64;
+        offset += sizes.next().expect("one stored entry per array");
         s
     };
     let mut xml = String::new();
     xml.push_str("<?xml version=\"1.0\"?>\n");
-    xml.push_str(
-        "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n",
-    );
+    xml.push_str(&format!(
+        "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\"{}>\n",
+        if options.compress {
+            " compressor=\"vtkZLibDataCompressor\""
+        } else {
+            ""
+        }
+    ));
     xml.push_str("<PolyData>\n");
     xml.push_str(&format!(
         "<FieldData>\n{}{}</FieldData>\n",
@@ -255,16 +309,8 @@ pub fn write_vtp(
     xml.push_str("</Polys>\n</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_");
     out.write_all(xml.as_bytes())?;
 
-    let time = f64_array("TimeValue", std::iter::once(frame.time));
-    let step = i64_array("Step", std::iter::once(frame.step as i64));
-    let order = [&time, &step]
-        .into_iter()
-        .chain(point_data.iter())
-        .chain(cell_data.iter())
-        .chain([&points_array, &conn, &offs]);
-    for a in order {
-        out.write_all(&(a.bytes.len() as u64).to_le_bytes())?;
-        out.write_all(&a.bytes)?;
+    for b in &stored {
+        out.write_all(b)?;
     }
     out.write_all(b"\n</AppendedData>\n</VTKFile>\n")?;
     Ok(())

@@ -164,7 +164,10 @@ fn pvd_collection_lists_frames_that_vtk_reads() {
             &mut f,
             &Frame::of(&sim),
             &mesh,
-            &VtpOptions { point_data: false },
+            &VtpOptions {
+                point_data: false,
+                compress: false,
+            },
         )
         .unwrap();
         entries.push(PvdEntry {
