@@ -199,3 +199,23 @@ fn ctrl_c_stops_cleanly_with_every_output_written() {
     assert!(!partial.exists());
     assert!(out.join("snapshot.csv").is_file() && out.join("colony.png").is_file());
 }
+
+#[test]
+fn unreadable_config_file_is_a_clear_error() {
+    // A directory cannot be read as a file, even by root.
+    let dir = temp_dir("unreadable");
+    let o = cellsim()
+        .arg("run")
+        .arg(&dir)
+        .args(["-q", "--out"])
+        .arg(dir.join("o"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.starts_with("error: cannot read the configuration file"),
+        "{e}"
+    );
+    assert!(e.contains(&dir.display().to_string()), "{e}");
+}
