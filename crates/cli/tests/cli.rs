@@ -1,18 +1,9 @@
 //! The `cellsim` binary as a user runs it.
 
-use std::path::PathBuf;
 use std::process::Command;
 
-fn cellsim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cellsim"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cellsim-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{cellsim, temp_dir};
 
 #[test]
 fn run_writes_every_output_and_says_where() {
@@ -71,8 +62,7 @@ fn missing_config_file_is_a_clear_error() {
         .args(["run", "/no/such/config.toml", "-q"])
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = common::input_error(&o);
     assert!(
         e.starts_with("error: cannot read the configuration file /no/such/config.toml"),
         "{e}"
@@ -91,8 +81,7 @@ fn config_errors_reach_the_user_with_file_key_and_suggestion() {
         .arg(dir.join("o"))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = common::input_error(&o);
     assert!(
         e.contains("bad.toml")
             && e.contains("unknown field `stepz`")
@@ -115,8 +104,7 @@ fn unwritable_output_directory_is_reported_before_running() {
         .arg(blocker.join("sub"))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = common::input_error(&o);
     assert!(e.contains("cannot create the output directory"), "{e}");
 }
 
@@ -211,8 +199,7 @@ fn unreadable_config_file_is_a_clear_error() {
         .arg(dir.join("o"))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = common::input_error(&o);
     assert!(
         e.starts_with("error: cannot read the configuration file"),
         "{e}"

@@ -1,20 +1,12 @@
 //! Outputs, checkpoints and failures of `cellsim` as a user meets them: a run killed with SIGKILL
 //! and resumed equals an uninterrupted one byte for byte; conversions; imports; bad input.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn cellsim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cellsim"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cellsim-out-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{cellsim, temp_dir};
 
 const FOUR_CELLS: &str = r#"
 [layout]
@@ -233,8 +225,7 @@ fn blow_up_stops_with_step_and_cell_and_writes_a_diagnostic_snapshot() {
         .arg(&out)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = common::input_error(&o);
     assert!(e.contains("numerical blow-up at step 1: cell 0"), "{e}");
     assert!(e.contains("exceeds the bound"), "{e}");
     assert!(out.join("blowup-snapshot.csv").is_file());
@@ -318,8 +309,7 @@ fn convert_trajectory_to_every_format_and_back_byte_for_byte() {
         .arg(dir.join("x.xyz"))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = common::input_error(&o);
     assert!(
         e.contains("cut.bin: the trajectory is truncated")
             && e.contains(&format!("byte {}", b.len() - 100)),
@@ -418,8 +408,7 @@ fn bad_input_gets_a_clear_message() {
             .arg(dir.join("o"))
             .output()
             .unwrap();
-        assert_eq!(o.status.code(), Some(2));
-        let e = String::from_utf8_lossy(&o.stderr);
+        let e = common::input_error(&o);
         assert!(
             e.contains(expect) && e.contains(&format!("bad{k}.toml")),
             "{e}"

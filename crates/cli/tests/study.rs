@@ -2,19 +2,11 @@
 //! end to end with a tiny replicate count, skipping finished replicates, `--only-run`, and the
 //! Slurm script (valid bash, and its per-task command works here).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn cellsim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cellsim"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cellsim-study-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{cellsim, temp_dir};
 
 fn ok(o: &std::process::Output) -> String {
     let err = String::from_utf8_lossy(&o.stderr).to_string();

@@ -249,36 +249,10 @@ impl Dynamics {
                 ],
                 |c, [x, y, z, vx, vy, vz]| {
                     let r = Nodes::range(c);
-                    kick_drift(
-                        x,
-                        vx,
-                        &fc.fx[r.clone()],
-                        &fd.fx[r.clone()],
-                        &fr.fx[r.clone()],
-                        dt,
-                        sdt,
-                        half,
-                    );
-                    kick_drift(
-                        y,
-                        vy,
-                        &fc.fy[r.clone()],
-                        &fd.fy[r.clone()],
-                        &fr.fy[r.clone()],
-                        dt,
-                        sdt,
-                        half,
-                    );
-                    kick_drift(
-                        z,
-                        vz,
-                        &fc.fz[r.clone()],
-                        &fd.fz[r.clone()],
-                        &fr.fz[r],
-                        dt,
-                        sdt,
-                        half,
-                    );
+                    for (k, (x, v)) in [(x, vx), (y, vy), (z, vz)].into_iter().enumerate() {
+                        let f = [axis(fc, k), axis(fd, k), axis(fr, k)].map(|f| &f[r.clone()]);
+                        kick_drift(x, v, f[0], f[1], f[2], dt, sdt, half);
+                    }
                 },
             );
         }
@@ -317,35 +291,12 @@ impl Dynamics {
         {
             let (fc, fd, fr) = (&self.conservative, &self.scratch, &self.random);
             let n = &mut self.nodes;
-            per_cell_mut3([&mut n.vx, &mut n.vy, &mut n.vz], |c, [vx, vy, vz]| {
+            per_cell_mut3([&mut n.vx, &mut n.vy, &mut n.vz], |c, vs| {
                 let r = Nodes::range(c);
-                kick(
-                    vx,
-                    &fc.fx[r.clone()],
-                    &fd.fx[r.clone()],
-                    &fr.fx[r.clone()],
-                    dt,
-                    sdt,
-                    half,
-                );
-                kick(
-                    vy,
-                    &fc.fy[r.clone()],
-                    &fd.fy[r.clone()],
-                    &fr.fy[r.clone()],
-                    dt,
-                    sdt,
-                    half,
-                );
-                kick(
-                    vz,
-                    &fc.fz[r.clone()],
-                    &fd.fz[r.clone()],
-                    &fr.fz[r],
-                    dt,
-                    sdt,
-                    half,
-                );
+                for (k, v) in vs.into_iter().enumerate() {
+                    let f = [axis(fc, k), axis(fd, k), axis(fr, k)].map(|f| &f[r.clone()]);
+                    kick(v, f[0], f[1], f[2], dt, sdt, half);
+                }
             });
         }
         // 7. Dissipative forces with v_{n+1}.
@@ -362,6 +313,16 @@ impl Dynamics {
             + self.centres.capacity() * 24
             + self.pressures.capacity() * 8
             + self.ids.capacity() * 8
+    }
+}
+
+/// Component `k` (0 = x, 1 = y, 2 = z) of a force buffer.
+#[inline(always)]
+fn axis(f: &ForceBuffer, k: usize) -> &[f64] {
+    match k {
+        0 => &f.fx,
+        1 => &f.fy,
+        _ => &f.fz,
     }
 }
 

@@ -1148,36 +1148,16 @@ fn front_box_counts(
     let mid = seg.len() / 2;
     seg.select_nth_unstable_by(mid, f64::total_cmp);
     let a = seg[mid];
-    let extent = bbox_extent(curves.iter().flatten());
-    let sizes = box_sizes(a, extent, opts.per_decade);
-    if sizes.len() < 3 {
-        return (
-            None,
-            Estimate::undefined(
-                "d_f (front) undefined: fewer than 3 box sizes between the point spacing and the extent",
-            ),
-        );
-    }
-    let rows: Vec<Vec<f64>> = curves
-        .iter()
-        .map(|c| {
-            let o = bbox_min(c.iter());
-            stats::box_count_curve(c, closed, o, &sizes)
-                .iter()
-                .map(|&n| (n.max(1) as f64).ln())
-                .collect()
-        })
-        .collect();
-    let counts = counts_curve(&rows, &sizes, ctx);
-    let est = df_fit(
-        &counts,
-        opts.windows.df_front,
-        (4.0 * a * 0.999, extent / 8.0),
-        "d_f (front)",
-        s.t,
-        notes,
-    );
-    (Some(BoxCounts { t: s.t, counts }), est)
+    let counted = BoxCounted {
+        sets: &curves,
+        spacing: a,
+        window: opts.windows.df_front,
+        what: "d_f (front)",
+        t: s.t,
+    };
+    counted.estimate(opts, ctx, notes, |c, o, sizes| {
+        stats::box_count_curve(c, closed, o, sizes)
+    })
 }
 
 fn colony_box_counts(
@@ -1189,38 +1169,68 @@ fn colony_box_counts(
 ) -> (Option<BoxCounts>, Estimate) {
     let ts: Vec<f64> = p.snapshots.iter().map(|s| s.t).collect();
     let s = &p.snapshots[nearest_index(&ts, t)];
-    let a = stats::median_nearest_neighbour(&s.points[0]);
-    let extent = bbox_extent(s.points.iter().flatten());
-    let sizes = box_sizes(a, extent, opts.per_decade);
-    if sizes.len() < 3 {
-        return (
-            None,
-            Estimate::undefined(
-                "d_f (colony) undefined: fewer than 3 box sizes between the point spacing and the extent",
-            ),
+    let counted = BoxCounted {
+        sets: &s.points,
+        spacing: stats::median_nearest_neighbour(&s.points[0]),
+        window: opts.windows.df_colony,
+        what: "d_f (colony)",
+        t: s.t,
+    };
+    counted.estimate(opts, ctx, notes, stats::box_count_points)
+}
+
+/// Point sets (one per run) to box-count at one time, and how to fit their dimension.
+struct BoxCounted<'a> {
+    sets: &'a [Vec<[f64; 2]>],
+    spacing: f64,
+    window: Option<(f64, f64)>,
+    what: &'static str,
+    t: f64,
+}
+
+impl BoxCounted<'_> {
+    /// Box counts over log-spaced sizes from the spacing to the extent, averaged over runs, and
+    /// the fitted dimension.
+    fn estimate(
+        &self,
+        opts: &AnalysisOptions,
+        ctx: &Ctx,
+        notes: &mut Vec<String>,
+        count: impl Fn(&[[f64; 2]], [f64; 2], &[f64]) -> Vec<usize>,
+    ) -> (Option<BoxCounts>, Estimate) {
+        let a = self.spacing;
+        let extent = bbox_extent(self.sets.iter().flatten());
+        let sizes = box_sizes(a, extent, opts.per_decade);
+        if sizes.len() < 3 {
+            return (
+                None,
+                Estimate::undefined(format!(
+                    "{} undefined: fewer than 3 box sizes between the point spacing and the extent",
+                    self.what
+                )),
+            );
+        }
+        let rows: Vec<Vec<f64>> = self
+            .sets
+            .iter()
+            .map(|c| {
+                count(c, bbox_min(c.iter()), &sizes)
+                    .iter()
+                    .map(|&n| (n.max(1) as f64).ln())
+                    .collect()
+            })
+            .collect();
+        let counts = counts_curve(&rows, &sizes, ctx);
+        let est = df_fit(
+            &counts,
+            self.window,
+            (4.0 * a * 0.999, extent / 8.0),
+            self.what,
+            self.t,
+            notes,
         );
+        (Some(BoxCounts { t: self.t, counts }), est)
     }
-    let rows: Vec<Vec<f64>> = s
-        .points
-        .iter()
-        .map(|c| {
-            let o = bbox_min(c.iter());
-            stats::box_count_points(c, o, &sizes)
-                .iter()
-                .map(|&n| (n.max(1) as f64).ln())
-                .collect()
-        })
-        .collect();
-    let counts = counts_curve(&rows, &sizes, ctx);
-    let est = df_fit(
-        &counts,
-        opts.windows.df_colony,
-        (4.0 * a * 0.999, extent / 8.0),
-        "d_f (colony)",
-        s.t,
-        notes,
-    );
-    (Some(BoxCounts { t: s.t, counts }), est)
 }
 
 fn bbox_min<'a>(pts: impl Iterator<Item = &'a [f64; 2]>) -> [f64; 2] {
