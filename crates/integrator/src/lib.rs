@@ -140,6 +140,11 @@ impl Dynamics {
     pub fn push_cell(&mut self, mesh: &CellMesh, centre: Vec3, scale: f64, id: u64, pressure: f64) {
         self.nodes.push_cell(mesh, centre, scale);
         self.centres.push(centre);
+        self.register_cell(id, pressure);
+    }
+
+    /// Records a cell's pressure and id and gives its nodes zero stored forces.
+    fn register_cell(&mut self, id: u64, pressure: f64) {
         self.pressures.push(pressure);
         self.ids.push(id);
         let n = self.nodes.len();
@@ -165,18 +170,7 @@ impl Dynamics {
         self.centres.push(cellsim_mesh::geometry::centre_of_mass(
             pos[0], pos[1], pos[2],
         ));
-        self.pressures.push(pressure);
-        self.ids.push(id);
-        let n = self.nodes.len();
-        for b in [
-            &mut self.conservative,
-            &mut self.dissipative,
-            &mut self.random,
-        ] {
-            b.fx.resize(n, 0.0);
-            b.fy.resize(n, 0.0);
-            b.fz.resize(n, 0.0);
-        }
+        self.register_cell(id, pressure);
     }
 
     /// Recomputes every cell's centre of mass.
