@@ -9,7 +9,9 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
+use crate::resume::{CHECKPOINTS, PartialFile};
 use crate::run::RunOverrides;
+use cellsim_sim::checkpoint::{self, Checkpoint};
 use cellsim_sim::ensemble::replicate_config;
 use cellsim_sim::io::{
     AtomicFile, Outline, TIMESERIES_HEADER, convex_hull, render_top_view, write_png,
@@ -174,8 +176,24 @@ pub fn picture_name(s: u64) -> String {
     format!("colony-step{s:09}.png")
 }
 
-/// Runs replicate `k` of `master` into its directory (from the start; partial files of an
-/// unfinished earlier attempt are replaced). Returns the wall time.
+/// Steps between the checkpoints of a replicate: about 20 per run, on output steps.
+fn checkpoint_every(steps: u64, output_every: u64) -> u64 {
+    let every = output_every.max(1);
+    every * (steps / every / 20).max(1)
+}
+
+/// The newest good checkpoint of replicate `k` if it belongs to exactly `config` and records
+/// its time-series length; anything else means starting over.
+fn resumable(dir: &Path, config: &Config) -> Option<(Checkpoint, u64)> {
+    let (ck, _, _) = checkpoint::load_latest(&dir.join(CHECKPOINTS)).ok()?;
+    let len = ck.meta("len.timeseries")?.parse().ok()?;
+    (ck.config_toml == config.to_toml()).then_some((ck, len))
+}
+
+/// Runs replicate `k` of `master` into its directory. A replicate interrupted earlier continues
+/// from its newest checkpoint (saved about 20 times per run; the result is bit-identical to an
+/// uninterrupted run); otherwise it starts from the beginning, replacing partial files. Returns
+/// the wall time of this attempt.
 pub fn run_replicate(
     master: &Config,
     k: u64,
@@ -186,47 +204,69 @@ pub fn run_replicate(
     let dir = replicate_dir(out, k);
     std::fs::create_dir_all(&dir).map_err(ioerr(&dir))?;
     let _ = std::fs::remove_file(dir.join("run.json"));
-    let cpath = dir.join("config.toml");
-    let mut cf = AtomicFile::create(&cpath).map_err(err)?;
-    cf.write_all(config.to_toml().as_bytes()).map_err(err)?;
-    cf.finish().map_err(err)?;
     let started = Instant::now();
     let steps = config.run.steps;
     let every = config.run.output_every;
-    let mut sim = Simulation::try_new(config).map_err(|e| e.to_string())?;
-    let ppath = dir.join("pins.csv");
-    let mut pf = AtomicFile::create(&ppath).map_err(err)?;
-    writeln!(pf.writer(), "pin,x,y,z").map_err(ioerr(&ppath))?;
-    for (i, c) in sim.pin_centres().iter().enumerate() {
-        writeln!(pf.writer(), "{i},{},{},{}", c[0], c[1], c[2]).map_err(ioerr(&ppath))?;
-    }
-    pf.finish().map_err(err)?;
+    let ck_every = checkpoint_every(steps, every);
     let tpath = dir.join("timeseries.csv");
-    let mut ts = AtomicFile::create(&tpath).map_err(err)?;
-    writeln!(ts.writer(), "{TIMESERIES_HEADER}").map_err(ioerr(&tpath))?;
-    write_timeseries_rows(ts.writer(), k, &sim).map_err(ioerr(&tpath))?;
+    let (mut sim, mut ts, prior_wall) = match resumable(&dir, &config) {
+        Some((ck, len)) => {
+            let sim = Simulation::from_checkpoint(&ck).map_err(|e| e.to_string())?;
+            let ts = PartialFile::reopen(&tpath, len)?;
+            let wall = ck.meta("wall_seconds").and_then(|v| v.parse().ok());
+            (sim, ts, wall.unwrap_or(0.0))
+        }
+        None => {
+            let _ = std::fs::remove_dir_all(dir.join(CHECKPOINTS));
+            let cpath = dir.join("config.toml");
+            let mut cf = AtomicFile::create(&cpath).map_err(err)?;
+            cf.write_all(config.to_toml().as_bytes()).map_err(err)?;
+            cf.finish().map_err(err)?;
+            let sim = Simulation::try_new(config).map_err(|e| e.to_string())?;
+            let ppath = dir.join("pins.csv");
+            let mut pf = AtomicFile::create(&ppath).map_err(err)?;
+            writeln!(pf.writer(), "pin,x,y,z").map_err(ioerr(&ppath))?;
+            for (i, c) in sim.pin_centres().iter().enumerate() {
+                writeln!(pf.writer(), "{i},{},{},{}", c[0], c[1], c[2]).map_err(ioerr(&ppath))?;
+            }
+            pf.finish().map_err(err)?;
+            let mut ts = PartialFile::create(&tpath)?;
+            writeln!(ts, "{TIMESERIES_HEADER}").map_err(ioerr(&tpath))?;
+            write_timeseries_rows(&mut ts, k, &sim).map_err(ioerr(&tpath))?;
+            save_picture(&sim, &dir.join(picture_name(0)))?;
+            (sim, ts, 0.0)
+        }
+    };
+    let ckdir = dir.join(CHECKPOINTS);
+    std::fs::create_dir_all(&ckdir).map_err(ioerr(&ckdir))?;
     let pictures: Vec<u64> = PICTURE_FRACTIONS
         .iter()
         .map(|(a, b)| steps * a / b)
         .collect();
-    save_picture(&sim, &dir.join(picture_name(0)))?;
-    for _ in 0..steps {
+    while sim.step_count() < steps {
         sim.step();
         let s = sim.step_count();
         if s % every == 0 || s == steps {
-            write_timeseries_rows(ts.writer(), k, &sim).map_err(ioerr(&tpath))?;
+            write_timeseries_rows(&mut ts, k, &sim).map_err(ioerr(&tpath))?;
         }
         if pictures.contains(&s) {
             save_picture(&sim, &dir.join(picture_name(s)))?;
         }
+        if s % ck_every == 0 && s < steps {
+            let mut ck = sim.checkpoint();
+            ck.set_meta("len.timeseries", ts.sync()?.to_string());
+            let wall = prior_wall + started.elapsed().as_secs_f64();
+            ck.set_meta("wall_seconds", format!("{wall:?}"));
+            checkpoint::save(&ckdir, &ck, 2).map_err(|e| e.to_string())?;
+        }
         if stop.load(Ordering::Relaxed) {
             return Err(format!(
-                "interrupted at step {s} of replicate {k}; run the same command again to restart it"
+                "interrupted at step {s} of replicate {k}; run the same command again to continue it from its last checkpoint"
             ));
         }
     }
-    ts.finish().map_err(err)?;
-    let wall = started.elapsed().as_secs_f64();
+    ts.finish()?;
+    let wall = prior_wall + started.elapsed().as_secs_f64();
     let summary = serde_json::json!({
         "replicate": k,
         "seed": sim.config().run.seed,
@@ -249,6 +289,7 @@ pub fn run_replicate(
     )
     .map_err(err)?;
     rj.finish().map_err(err)?;
+    let _ = std::fs::remove_dir_all(&ckdir);
     Ok(wall)
 }
 

@@ -105,7 +105,7 @@ pub fn default_max_speed(config: &Config) -> f64 {
 }
 
 /// A file appended under `NAME.partial` and renamed to `NAME` by [`PartialFile::finish`].
-struct PartialFile {
+pub(crate) struct PartialFile {
     path: PathBuf,
     partial: PathBuf,
     out: BufWriter<File>,
@@ -127,7 +127,7 @@ fn describe_io(path: &Path, e: &std::io::Error) -> String {
 }
 
 impl PartialFile {
-    fn create(path: &Path) -> Result<PartialFile, String> {
+    pub(crate) fn create(path: &Path) -> Result<PartialFile, String> {
         let partial = partial_of(path);
         let f = File::create(&partial).map_err(|e| describe_io(&partial, &e))?;
         Ok(PartialFile {
@@ -138,7 +138,7 @@ impl PartialFile {
     }
 
     /// Reopens `NAME.partial` (or a finished `NAME`) cut to `len` bytes, positioned at its end.
-    fn reopen(path: &Path, len: u64) -> Result<PartialFile, String> {
+    pub(crate) fn reopen(path: &Path, len: u64) -> Result<PartialFile, String> {
         let partial = partial_of(path);
         if !partial.exists() && path.exists() {
             std::fs::rename(path, &partial).map_err(|e| describe_io(&partial, &e))?;
@@ -166,7 +166,7 @@ impl PartialFile {
     }
 
     /// Flushes and syncs; returns the length.
-    fn sync(&mut self) -> Result<u64, String> {
+    pub(crate) fn sync(&mut self) -> Result<u64, String> {
         self.out
             .flush()
             .map_err(|e| describe_io(&self.partial, &e))?;
@@ -177,7 +177,7 @@ impl PartialFile {
             .len())
     }
 
-    fn finish(mut self) -> Result<PathBuf, String> {
+    pub(crate) fn finish(mut self) -> Result<PathBuf, String> {
         self.sync()?;
         std::fs::rename(&self.partial, &self.path).map_err(|e| describe_io(&self.path, &e))?;
         Ok(self.path)

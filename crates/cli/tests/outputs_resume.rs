@@ -3,10 +3,9 @@
 
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 mod common;
-use common::{cellsim, temp_dir};
+use common::{cellsim, kill_after_checkpoint, temp_dir};
 
 const FOUR_CELLS: &str = r#"
 [layout]
@@ -70,41 +69,7 @@ fn run_killed_with_sigkill_and_resumed_equals_an_uninterrupted_run() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    // Wait for a checkpoint past step 1000, then kill.
-    let t0 = Instant::now();
-    loop {
-        let ck = std::fs::read_dir(killed.join("checkpoints"))
-            .map(|rd| {
-                rd.filter_map(Result::ok)
-                    .filter_map(|e| {
-                        let n = e.file_name().into_string().ok()?;
-                        n.strip_prefix("checkpoint-")?
-                            .strip_suffix(".ckpt")?
-                            .parse::<u64>()
-                            .ok()
-                    })
-                    .max()
-            })
-            .ok()
-            .flatten();
-        if ck.is_some_and(|s| s >= 1000) {
-            break;
-        }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended before it could be killed"
-        );
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "no checkpoint appeared"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let k = Command::new("kill")
-        .args(["-KILL", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(k.success());
+    kill_after_checkpoint(&mut child, &killed.join("checkpoints"), 1000);
     let status = child.wait().unwrap();
     assert!(!status.success(), "the run must have been killed mid-run");
     assert!(

@@ -271,3 +271,39 @@ fn only_run_and_the_slurm_script() {
         .unwrap();
     assert!(String::from_utf8_lossy(&bad.stderr).contains("expected 0..2"));
 }
+
+#[test]
+fn a_killed_replicate_continues_from_its_checkpoint_and_equals_an_uninterrupted_one() {
+    let dir = temp_dir("ens-resume");
+    let args = |out: &Path| {
+        let mut c = cellsim();
+        c.args(["ensemble", "--preset", "demo", "--runs", "1", "--out"])
+            .arg(out)
+            .args(["--steps", "3000", "--output-every", "100"]);
+        c
+    };
+    let straight = dir.join("straight");
+    ok(&args(&straight).output().unwrap());
+    let killed = dir.join("killed");
+    let mut child = args(&killed)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    common::kill_after_checkpoint(&mut child, &killed.join("run-000/checkpoints"), 1000);
+    assert!(!child.wait().unwrap().success(), "killed mid-run");
+    assert!(!killed.join("run-000/run.json").exists());
+    let again = ok(&args(&killed).output().unwrap());
+    assert!(!again.contains("already finished"), "{again}");
+    for f in ["run-000/timeseries.csv", "centres.csv", "run-000/pins.csv"] {
+        assert_eq!(
+            std::fs::read(straight.join(f)).unwrap(),
+            std::fs::read(killed.join(f)).unwrap(),
+            "{f} differs from the uninterrupted run"
+        );
+    }
+    assert!(
+        !killed.join("run-000/checkpoints").exists(),
+        "checkpoints removed when done"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -36,6 +36,7 @@
 mod boundary;
 pub mod grid;
 pub mod random;
+pub mod simd;
 pub mod terms;
 
 use std::sync::Arc;
@@ -170,6 +171,23 @@ pub struct CellForces<'a> {
     pub fy: &'a mut [f64],
     /// z components.
     pub fz: &'a mut [f64],
+}
+
+impl CellForces<'_> {
+    /// Adds the end forces `(fp, fq)` of an angle to its end nodes `p`, `q` and minus their sum
+    /// to its vertex `v`.
+    #[inline(always)]
+    pub fn add_angle(&mut self, v: usize, p: usize, q: usize, (fp, fq): ([f64; 3], [f64; 3])) {
+        self.fx[p] += fp[0];
+        self.fy[p] += fp[1];
+        self.fz[p] += fp[2];
+        self.fx[q] += fq[0];
+        self.fy[q] += fq[1];
+        self.fz[q] += fq[2];
+        self.fx[v] -= fp[0] + fq[0];
+        self.fy[v] -= fp[1] + fq[1];
+        self.fz[v] -= fp[2] + fq[2];
+    }
 }
 
 /// A contact: node `node` of this cell within the adhesion range of node `other` (a global node
@@ -502,22 +520,11 @@ impl CellSim3dField {
     }
 
     fn conservative_cell(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-        self.bonds.add_forces(c, f);
-        if self.params.angle_stiffness != 0.0 {
-            self.angles.add_forces(c, f);
-        }
-        match self.params.pressure_model {
-            PressureModel::Radial => self.radial.add_forces(c, f),
-            PressureModel::Surface => SurfacePressure.add_forces(c, f),
-        }
-        self.contact.add_forces(c, f);
-        self.walls.add_forces(c, f);
+        crate::simd_dispatch!(conservative_cell_body, self, c, f)
     }
 
     fn dissipative_cell(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-        self.damping.add_forces(c, f);
-        self.drag.add_forces(c, f);
-        self.friction.add_forces(c, f);
+        crate::simd_dispatch!(dissipative_cell_body, self, c, f)
     }
 
     /// Conservative energies of all cells, by term, summed in cell order:
@@ -686,6 +693,35 @@ impl CellSim3dField {
             .reference
             .extend((0..nodes.len()).map(|i| [nodes.x[i], nodes.y[i], nodes.z[i]]));
         self.verlet.builds += 1;
+    }
+}
+
+/// Every conservative term on one cell, in the fixed order of the model.
+#[inline(always)]
+fn conservative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+    field.bonds.add_forces(c, f);
+    if field.params.angle_stiffness != 0.0 {
+        field.angles.add_forces(c, f);
+    }
+    match field.params.pressure_model {
+        PressureModel::Radial => field.radial.add_forces(c, f),
+        PressureModel::Surface => SurfacePressure.add_forces(c, f),
+    }
+    field.contact.add_forces(c, f);
+    field.walls.add_forces(c, f);
+}
+
+/// Every dissipative term on one cell (terms with a zero coefficient are skipped).
+#[inline(always)]
+fn dissipative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+    if field.damping.coefficient != 0.0 {
+        field.damping.add_forces(c, f);
+    }
+    if field.drag.coefficient != 0.0 {
+        field.drag.add_forces(c, f);
+    }
+    if field.friction.coefficient != 0.0 {
+        field.friction.add_forces(c, f);
     }
 }
 

@@ -57,12 +57,155 @@ pub fn gaussian_pair(rng: &mut impl RngCore) -> (f64, f64) {
     (r * c, r * s)
 }
 
+/// `(-1)^k / (2k+1)!` for k = 1..9: the Taylor coefficients of `sin` after `x`.
+const SIN: [f64; 9] = [
+    -1.666_666_666_666_666_6e-1,
+    8.333_333_333_333_333e-3,
+    -1.984_126_984_126_984e-4,
+    2.755_731_922_398_589_3e-6,
+    -2.505_210_838_544_172e-8,
+    1.605_904_383_682_161_3e-10,
+    -7.647_163_731_819_816e-13,
+    2.811_457_254_345_520_6e-15,
+    -8.220_635_246_624_33e-18,
+];
+
+/// `(-1)^k / (2k)!` for k = 1..10: the Taylor coefficients of `cos` after 1.
+const COS: [f64; 10] = [
+    -0.5,
+    4.166_666_666_666_666_4e-2,
+    -1.388_888_888_888_889e-3,
+    2.480_158_730_158_73e-5,
+    -2.755_731_922_398_589e-7,
+    2.087_675_698_786_81e-9,
+    -1.147_074_559_772_972_5e-11,
+    4.779_477_332_387_385e-14,
+    -1.561_920_696_858_622_5e-16,
+    4.110_317_623_312_165e-19,
+];
+
+/// `2 / (2k+1)` for k = 1..11: `ln(m) = 2 atanh(s) = 2 s + s^3 (2/3 + 2/5 s^2 + ...)`.
+const ATANH2: [f64; 11] = [
+    6.666_666_666_666_666e-1,
+    4e-1,
+    2.857_142_857_142_857e-1,
+    2.222_222_222_222_222e-1,
+    1.818_181_818_181_818_2e-1,
+    1.538_461_538_461_538_5e-1,
+    1.333_333_333_333_333_3e-1,
+    1.176_470_588_235_294_1e-1,
+    1.052_631_578_947_368_4e-1,
+    9.523_809_523_809_523e-2,
+    8.695_652_173_913_043e-2,
+];
+
+/// `ln 2` split so that `e * LN2_HI` is exact for any binary exponent `e`.
+const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+
+#[inline(always)]
+fn horner(x: f64, c: &[f64]) -> f64 {
+    let mut p = 0.0;
+    for &k in c.iter().rev() {
+        p = p * x + k;
+    }
+    p
+}
+
+/// `2^52` as a float: or-ed into the exponent bits, it turns an integer below `2^52` into
+/// `2^52 + i`.
+const TWO52: f64 = 4_503_599_627_370_496.0;
+
+/// The float `i + 0.0` for an integer `i < 2^52`, exactly, with integer operations only (so
+/// that loops over many values vectorise: there is no packed integer-to-float conversion
+/// before AVX-512).
+#[inline(always)]
+fn small_int_to_f64(i: u64) -> f64 {
+    f64::from_bits(TWO52.to_bits() | i) - TWO52
+}
+
+/// A uniform number in [0, 1) with 53 random bits from one word: the value of [`uniform`], built
+/// without an integer-to-float conversion.
+#[inline(always)]
+fn unit_53(w: u64) -> f64 {
+    let top = small_int_to_f64(w >> 12);
+    let low = f64::from_bits(((w >> 11) & 1).wrapping_neg() & 1.0f64.to_bits());
+    (2.0 * top + low) * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Natural logarithm of `u` in `(0, 1]` (positive, normal numbers), branch-free: `u = m 2^e`
+/// with `m` in `[sqrt(1/2), sqrt(2))`, `ln m` by the `atanh` series (|s| <= 0.1716, truncation
+/// below 1e-18). Agrees with `f64::ln` to a few units in the last place.
+#[inline(always)]
+pub fn ln_unit(u: f64) -> f64 {
+    let bits = u.to_bits();
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 1.0f64.to_bits());
+    let big = m > std::f64::consts::SQRT_2;
+    let m = if big { 0.5 * m } else { m };
+    let e = small_int_to_f64(((bits >> 52) & 0x7ff) + u64::from(big)) - 1023.0;
+    let f = m - 1.0;
+    let s = f / (2.0 + f);
+    let s2 = s * s;
+    let lnm = 2.0 * s + s * s2 * horner(s2, &ATANH2);
+    e * LN2_HI + (e * LN2_LO + lnm)
+}
+
+/// `(sin, cos)` of `2 pi u` for `u` in `[0, 1)`, branch-free: `4u = q + f` exactly with integer
+/// `q` (rounded by adding `1.5 * 2^52`) and `|f| <= 1/2`, Taylor polynomials on
+/// `|(pi/2) f| <= pi/4` (truncation below 1e-19), then the quadrant's rotation by swapping and
+/// sign bits. Agrees with `f64::sin_cos(TAU * u)` to a few units in the last place.
+#[inline(always)]
+pub fn sin_cos_turns(u: f64) -> (f64, f64) {
+    const ROUND: f64 = 1.5 * TWO52;
+    let v = 4.0 * u;
+    let t = v + ROUND;
+    let q = t.to_bits();
+    let x = (v - (t - ROUND)) * std::f64::consts::FRAC_PI_2;
+    let x2 = x * x;
+    let s = x + x * x2 * horner(x2, &SIN);
+    let c = 1.0 + x2 * horner(x2, &COS);
+    let odd = q & 1 != 0;
+    let (s, c) = if odd { (c, s) } else { (s, c) };
+    let sign_s = (q & 2) << 62;
+    let sign_c = ((q ^ (q >> 1)) & 1) << 63;
+    (
+        f64::from_bits(s.to_bits() ^ sign_s),
+        f64::from_bits(c.to_bits() ^ sign_c),
+    )
+}
+
+/// The pair of [`gaussian_pair`] from the same two words, with [`ln_unit`] and
+/// [`sin_cos_turns`] in place of the library's `ln` and `sin_cos`: equal to it within a few
+/// units in the last place (tested), and free of calls and branches, so that a block of pairs
+/// vectorises.
+#[inline(always)]
+pub fn gaussian_pair_fast(w1: u64, w2: u64) -> (f64, f64) {
+    let u1 = 1.0 - unit_53(w1);
+    let u2 = unit_53(w2);
+    let r = (-2.0 * ln_unit(u1)).sqrt();
+    let (s, c) = sin_cos_turns(u2);
+    (r * c, r * s)
+}
+
 /// Fills `fx, fy, fz` (the nodes of one cell) with `sigma * N(0,1)` for the cell with stable id
 /// `cell_id` at `step`. The cell's `3 n` normal numbers come from consecutive Box–Muller pairs in
 /// node-major order (x, y, z of node 0, then node 1, ...), read from the words
 /// `[cell_id * n * 8, (cell_id + 1) * n * 8)` of the step's stream (`n` = nodes per cell), so
-/// they depend only on (seed, step, cell id).
+/// they depend only on (seed, step, cell id). The transform is [`gaussian_pair_fast`].
 pub fn node_noise(
+    seed: u64,
+    step: u64,
+    cell_id: u64,
+    sigma: f64,
+    fx: &mut [f64],
+    fy: &mut [f64],
+    fz: &mut [f64],
+) {
+    crate::simd_dispatch!(node_noise_body, seed, step, cell_id, sigma, fx, fy, fz)
+}
+
+#[inline(always)]
+fn node_noise_body(
     seed: u64,
     step: u64,
     cell_id: u64,
@@ -78,22 +221,32 @@ pub fn node_noise(
         step,
         cell_id as u128 * nodes as u128 * WORDS_PER_NODE,
     );
-    let mut k = 0;
+    // Blocks of BLOCK pairs: draw the words, transform, then scatter x, y, z.
+    const BLOCK: usize = 96;
     let total = 3 * nodes;
-    let mut put = |k: usize, v: f64| {
-        let (i, c) = (k / 3, k % 3);
-        match c {
-            0 => fx[i] = sigma * v,
-            1 => fy[i] = sigma * v,
-            _ => fz[i] = sigma * v,
+    let mut words = [0u64; 2 * BLOCK];
+    let mut normals = [0.0f64; 2 * BLOCK];
+    let mut k0 = 0;
+    while k0 < total {
+        let pairs = (total - k0).div_ceil(2).min(BLOCK);
+        for w in &mut words[..2 * pairs] {
+            *w = rng.next_u64();
         }
-    };
-    while k < total {
-        let (a, b) = gaussian_pair(&mut rng);
-        put(k, a);
-        if k + 1 < total {
-            put(k + 1, b);
+        for j in 0..pairs {
+            let (a, b) = gaussian_pair_fast(words[2 * j], words[2 * j + 1]);
+            normals[2 * j] = sigma * a;
+            normals[2 * j + 1] = sigma * b;
         }
-        k += 2;
+        let n = (2 * pairs).min(total - k0);
+        for (d, &v) in normals[..n].iter().enumerate() {
+            let k = k0 + d;
+            let (i, c) = (k / 3, k % 3);
+            match c {
+                0 => fx[i] = v,
+                1 => fy[i] = v,
+                _ => fz[i] = v,
+            }
+        }
+        k0 += n;
     }
 }

@@ -35,6 +35,9 @@ pub trait DrivingTerm: Sync {
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>);
 }
 
+/// Bonds or angles handled together by the blocked kernels.
+const BLOCK: usize = 64;
+
 /// Bond spring in strain form (CellSim3D §5.1): `F_i = k_B (R - R0)/R0 * (x_j - x_i)/R` for both
 /// ends of every bond; energy `k_B (R - R0)^2 / (2 R0)` per bond.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,23 +51,37 @@ impl ConservativeTerm for BondSpring {
         "bond spring"
     }
 
-    #[inline]
+    /// Blocks of [`BLOCK`] bonds: gather the bond vectors, compute the scalar factors (a loop the
+    /// compiler vectorises), then add to both ends in bond order.
+    #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let bonds = c.mesh.topology().bonds();
         let rest = c.mesh.rest().bond_lengths();
-        for (b, &l0) in bonds.iter().zip(rest) {
-            let (i, j) = (b[0] as usize, b[1] as usize);
-            let dx = c.x[j] - c.x[i];
-            let dy = c.y[j] - c.y[i];
-            let dz = c.z[j] - c.z[i];
-            let r = (dx * dx + dy * dy + dz * dz).sqrt();
-            let s = self.stiffness * (r - l0) / (l0 * r);
-            f.fx[i] += s * dx;
-            f.fy[i] += s * dy;
-            f.fz[i] += s * dz;
-            f.fx[j] -= s * dx;
-            f.fy[j] -= s * dy;
-            f.fz[j] -= s * dz;
+        for (bonds, rest) in bonds.chunks(BLOCK).zip(rest.chunks(BLOCK)) {
+            let mut d = [[0.0; BLOCK]; 3];
+            let mut l0 = [1.0; BLOCK];
+            for (k, (b, &l)) in bonds.iter().zip(rest).enumerate() {
+                let (i, j) = (b[0] as usize, b[1] as usize);
+                d[0][k] = c.x[j] - c.x[i];
+                d[1][k] = c.y[j] - c.y[i];
+                d[2][k] = c.z[j] - c.z[i];
+                l0[k] = l;
+            }
+            let mut s = [0.0; BLOCK];
+            for k in 0..BLOCK {
+                let r = (d[0][k] * d[0][k] + d[1][k] * d[1][k] + d[2][k] * d[2][k]).sqrt();
+                s[k] = self.stiffness * (r - l0[k]) / (l0[k] * r);
+            }
+            for (k, b) in bonds.iter().enumerate() {
+                let (i, j) = (b[0] as usize, b[1] as usize);
+                let (gx, gy, gz) = (s[k] * d[0][k], s[k] * d[1][k], s[k] * d[2][k]);
+                f.fx[i] += gx;
+                f.fy[i] += gy;
+                f.fz[i] += gz;
+                f.fx[j] -= gx;
+                f.fy[j] -= gy;
+                f.fz[j] -= gz;
+            }
         }
     }
 
@@ -104,16 +121,66 @@ pub struct AngleSpring {
     pub clamp: f64,
 }
 
+/// Coefficients of `asin(s) = s + s^3 (A[0] + A[1] s^2 + ... + A[8] s^16)`:
+/// `C(2n, n) / (4^n (2n + 1))` for n = 1..9. For `|s| <= ASIN_SERIES_LIMIT` the first omitted
+/// term is below 1e-20 of `s`.
+pub const ASIN_SERIES: [f64; 9] = [
+    1.666_666_666_666_666_6e-1,
+    7.5e-2,
+    4.464_285_714_285_714_4e-2,
+    3.038_194_444_444_444_4e-2,
+    2.237_215_909_090_909_2e-2,
+    1.735_276_442_307_692_4e-2,
+    1.396_484_375e-2,
+    1.155_180_089_613_970_5e-2,
+    9.761_609_529_194_078e-3,
+];
+
+/// Largest `|sin(theta - theta0)|` (about 7 degrees) for which the series replaces `acos`.
+pub const ASIN_SERIES_LIMIT: f64 = 0.125;
+
+/// `asin(s)` for `|s| <= ASIN_SERIES_LIMIT` by its Taylor series, evaluated by Estrin's scheme
+/// in `t = s^2` (short dependency chains).
+#[inline(always)]
+fn asin_small(s: f64) -> f64 {
+    let a = &ASIN_SERIES;
+    let t = s * s;
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let p03 = (a[0] + a[1] * t) + (a[2] + a[3] * t) * t2;
+    let p47 = (a[4] + a[5] * t) + (a[6] + a[7] * t) * t2;
+    let p = p03 + (p47 + a[8] * t4) * t4;
+    s + s * t * p
+}
+
 impl AngleSpring {
+    /// The end forces of one angle with arms `a`, `b` and rest angle `theta0`, with
+    /// `theta = acos(cos)`: the reference form, kept as the oracle that the fast kernel of
+    /// [`ConservativeTerm::add_forces`] is tested against.
     #[inline(always)]
-    fn angle_force(&self, a: [f64; 3], b: [f64; 3], theta0: f64) -> ([f64; 3], [f64; 3]) {
+    pub fn angle_force_acos(&self, a: [f64; 3], b: [f64; 3], theta0: f64) -> ([f64; 3], [f64; 3]) {
         let aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
         let bb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
         let ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         let cos = (ab / (aa * bb).sqrt()).clamp(-self.clamp, self.clamp);
         let theta = cos.acos();
         let d = (aa * bb - ab * ab + self.epsilon).sqrt();
-        let s = self.stiffness * (theta - theta0) / d;
+        self.end_forces(a, b, aa, bb, ab, d, theta - theta0)
+    }
+
+    /// `k delta (b - (a.b/|a|^2) a) / d` and the same with `a`, `b` exchanged.
+    #[inline(always)]
+    fn end_forces(
+        &self,
+        a: [f64; 3],
+        b: [f64; 3],
+        aa: f64,
+        bb: f64,
+        ab: f64,
+        d: f64,
+        delta: f64,
+    ) -> ([f64; 3], [f64; 3]) {
+        let s = self.stiffness * delta / d;
         let ca = ab / aa;
         let cb = ab / bb;
         (
@@ -129,6 +196,19 @@ impl AngleSpring {
             ],
         )
     }
+
+    /// Adds the angle forces of one cell computed with [`AngleSpring::angle_force_acos`]: the
+    /// reference the tests compare [`ConservativeTerm::add_forces`] against.
+    pub fn add_forces_acos(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        let angles = c.mesh.topology().angles();
+        let rest = c.mesh.rest().angle_values();
+        for (an, &t0) in angles.iter().zip(rest) {
+            let (v, p, q) = (an.vertex as usize, an.ends[0] as usize, an.ends[1] as usize);
+            let a = [c.x[p] - c.x[v], c.y[p] - c.y[v], c.z[p] - c.z[v]];
+            let b = [c.x[q] - c.x[v], c.y[q] - c.y[v], c.z[q] - c.z[v]];
+            f.add_angle(v, p, q, self.angle_force_acos(a, b, t0));
+        }
+    }
 }
 
 impl ConservativeTerm for AngleSpring {
@@ -136,25 +216,84 @@ impl ConservativeTerm for AngleSpring {
         "bond angle"
     }
 
-    #[inline]
+    /// Blocks of [`BLOCK`] angles: gather the arms, compute `theta - theta0` and the end forces
+    /// in loops the compiler vectorises, then add to the three nodes in angle order.
+    ///
+    /// `theta - theta0` comes without `acos` where it can: with `sin(theta)` from
+    /// `|a x b|^2 = |a|^2 |b|^2 - (a.b)^2`, `sin(theta - theta0)` and `cos(theta - theta0)` follow
+    /// from the rest angle's sine and cosine, and for deviations up to about 7 degrees (nearly
+    /// all) `asin` of the former is a short series. Larger deviations and clamped angles take
+    /// `acos` in a scalar pass, as [`AngleSpring::angle_force_acos`] does everywhere; the two
+    /// agree to rounding (tested).
+    #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let angles = c.mesh.topology().angles();
-        let rest = c.mesh.rest().angle_values();
-        for (an, &t0) in angles.iter().zip(rest) {
-            let v = an.vertex as usize;
-            let (p, q) = (an.ends[0] as usize, an.ends[1] as usize);
-            let a = [c.x[p] - c.x[v], c.y[p] - c.y[v], c.z[p] - c.z[v]];
-            let b = [c.x[q] - c.x[v], c.y[q] - c.y[v], c.z[q] - c.z[v]];
-            let (fp, fq) = self.angle_force(a, b, t0);
-            f.fx[p] += fp[0];
-            f.fy[p] += fp[1];
-            f.fz[p] += fp[2];
-            f.fx[q] += fq[0];
-            f.fy[q] += fq[1];
-            f.fz[q] += fq[2];
-            f.fx[v] -= fp[0] + fq[0];
-            f.fy[v] -= fp[1] + fq[1];
-            f.fz[v] -= fp[2] + fq[2];
+        let rest = c.mesh.rest();
+        let blocks = angles
+            .chunks(BLOCK)
+            .zip(rest.angle_values().chunks(BLOCK))
+            .zip(rest.angle_cos_sin().chunks(BLOCK));
+        for ((angles, theta0), cs) in blocks {
+            let n = angles.len();
+            // Padding lanes hold a harmless right angle at rest.
+            let mut a = [[1.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]];
+            let mut b = [[0.0; BLOCK], [1.0; BLOCK], [0.0; BLOCK]];
+            let mut rc = [0.0; BLOCK];
+            let mut rs = [1.0; BLOCK];
+            for (k, an) in angles.iter().enumerate() {
+                let (v, p, q) = (an.vertex as usize, an.ends[0] as usize, an.ends[1] as usize);
+                a[0][k] = c.x[p] - c.x[v];
+                a[1][k] = c.y[p] - c.y[v];
+                a[2][k] = c.z[p] - c.z[v];
+                b[0][k] = c.x[q] - c.x[v];
+                b[1][k] = c.y[q] - c.y[v];
+                b[2][k] = c.z[q] - c.z[v];
+                rc[k] = cs[k][0];
+                rs[k] = cs[k][1];
+            }
+            let (mut aa, mut bb, mut ab) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
+            let (mut cos, mut delta, mut d) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
+            let mut slow = [0u8; BLOCK];
+            for k in 0..BLOCK {
+                aa[k] = a[0][k] * a[0][k] + a[1][k] * a[1][k] + a[2][k] * a[2][k];
+                bb[k] = b[0][k] * b[0][k] + b[1][k] * b[1][k] + b[2][k] * b[2][k];
+                ab[k] = a[0][k] * b[0][k] + a[1][k] * b[1][k] + a[2][k] * b[2][k];
+                let q = aa[k] * bb[k];
+                let w = q - ab[k] * ab[k];
+                cos[k] = ab[k] / q.sqrt();
+                let sin = (w.max(0.0) / q).sqrt();
+                let ds = sin * rc[k] - cos[k] * rs[k];
+                let dc = cos[k] * rc[k] + sin * rs[k];
+                delta[k] = asin_small(ds);
+                let fast =
+                    (cos[k].abs() < self.clamp) & (dc > 0.0) & (ds.abs() <= ASIN_SERIES_LIMIT);
+                slow[k] = u8::from(!fast);
+                d[k] = (w + self.epsilon).sqrt();
+            }
+            for k in 0..n {
+                if slow[k] != 0 {
+                    delta[k] = cos[k].clamp(-self.clamp, self.clamp).acos() - theta0[k];
+                }
+            }
+            let mut fp = [[0.0; BLOCK]; 3];
+            let mut fq = [[0.0; BLOCK]; 3];
+            for k in 0..BLOCK {
+                let s = self.stiffness * delta[k] / d[k];
+                let ca = ab[k] / aa[k];
+                let cb = ab[k] / bb[k];
+                for x in 0..3 {
+                    fp[x][k] = s * (b[x][k] - ca * a[x][k]);
+                    fq[x][k] = s * (a[x][k] - cb * b[x][k]);
+                }
+            }
+            for (k, an) in angles.iter().enumerate() {
+                let (v, p, q) = (an.vertex as usize, an.ends[0] as usize, an.ends[1] as usize);
+                let e = (
+                    [fp[0][k], fp[1][k], fp[2][k]],
+                    [fq[0][k], fq[1][k], fq[2][k]],
+                );
+                f.add_angle(v, p, q, e);
+            }
         }
     }
 
@@ -196,7 +335,7 @@ impl DrivingTerm for RadialPressure {
         "radial pressure"
     }
 
-    #[inline]
+    #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let s = self.factor * c.pressure;
         let [cx, cy, cz] = c.centre;
@@ -222,7 +361,7 @@ impl ConservativeTerm for SurfacePressure {
         "surface pressure"
     }
 
-    #[inline]
+    #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         cellsim_mesh::geometry::add_volume_gradient(
             c.mesh.topology(),
@@ -292,7 +431,7 @@ impl ConservativeTerm for Contact {
         "contact"
     }
 
-    #[inline]
+    #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         for p in c.pairs {
             let i = p.node as usize;
@@ -340,7 +479,7 @@ impl ConservativeTerm for Walls {
         "walls"
     }
 
-    #[inline]
+    #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         for a in 0..3 {
             if let crate::Axis::Wall { lo, hi } = c.domain.axes[a] {
@@ -385,7 +524,7 @@ impl DissipativeTerm for InternalDamping {
         "internal damping"
     }
 
-    #[inline]
+    #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let g = self.coefficient;
         for b in c.mesh.topology().bonds() {
@@ -415,7 +554,7 @@ impl DissipativeTerm for MediumDrag {
         "medium drag"
     }
 
-    #[inline]
+    #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let g = self.coefficient;
         for i in 0..NODES {
@@ -440,7 +579,7 @@ impl DissipativeTerm for MembraneFriction {
         "inter-membrane friction"
     }
 
-    #[inline]
+    #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let g = self.coefficient;
         for p in c.pairs {

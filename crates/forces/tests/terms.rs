@@ -370,3 +370,106 @@ fn node_node_zero_force_distance_matches_reference() {
         assert!(c(ka).magnitude(r0 - 1e-4) > 0.0 && c(ka).magnitude(r0 + 1e-4) < 0.0);
     }
 }
+
+/// Largest strain of `strained_cell` is 0.02 per coordinate; this one reaches 0.08, so some
+/// angles deviate beyond the series range of the fast angle form and take its `acos` branch.
+fn strongly_strained_cell() -> impl Strategy<Value = Cells> {
+    (
+        strategies::cell(),
+        proptest::collection::vec(-0.08..0.08f64, 3 * NODES),
+    )
+        .prop_map(|(mut c, d)| {
+            for i in 0..NODES {
+                c.x[i] += d[3 * i];
+                c.y[i] += d[3 * i + 1];
+                c.z[i] += d[3 * i + 2];
+            }
+            c
+        })
+}
+
+/// The angle forces of the fast form (series for `theta - theta0`) against the `acos` oracle:
+/// the largest difference on any node, relative to the largest angle force.
+fn angle_fast_vs_acos(c: &Cells, term: AngleSpring) -> f64 {
+    let m = mesh();
+    let mut field = CellSim3dField::new(m, ForceParams::default(), Domain::open());
+    let nodes = nodes_of(c);
+    let centres = nodes.centres();
+    field.prepare(&nodes, &centres);
+    let mut fast = ForceBuffer::zeros(nodes.len());
+    let mut slow = ForceBuffer::zeros(nodes.len());
+    let ctx = field.context(0, &nodes, &centres, 0.0);
+    term.add_forces(&ctx, &mut fast.cell_mut(0));
+    term.add_forces_acos(&ctx, &mut slow.cell_mut(0));
+    let mut fmax = 0.0f64;
+    let mut dmax = 0.0f64;
+    for i in 0..nodes.len() {
+        for (a, b) in [
+            (fast.fx[i], slow.fx[i]),
+            (fast.fy[i], slow.fy[i]),
+            (fast.fz[i], slow.fz[i]),
+        ] {
+            fmax = fmax.max(b.abs());
+            dmax = dmax.max((a - b).abs());
+        }
+    }
+    dmax / fmax
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, .. ProptestConfig::default() })]
+
+    /// Tolerance 1e-13 of the largest force (measured: below 1e-15): both forms round differently only in
+    /// `theta - theta0` (a few 1e-16 absolute), and forces reach k |b| / d ~ 1e4 per radian.
+    #[test]
+    fn fast_angle_form_matches_acos_oracle(small in strategies::strained_cell(), large in strongly_strained_cell()) {
+        for c in [&small, &large] {
+            for term in [
+                AngleSpring { stiffness: 1000.0, epsilon: 1e-3, clamp: 0.995 },
+                AngleSpring { stiffness: 1000.0, epsilon: 0.0, clamp: 1.0 },
+            ] {
+                let r = angle_fast_vs_acos(c, term);
+                prop_assert!(r < 1e-13, "relative difference {r:e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn asin_series_branch_and_acos_branch_are_both_taken() {
+    // A strongly strained cell has angles on both sides of the series limit, so the oracle test
+    // above exercises both branches; check that on one fixed state.
+    let mesh = CellMesh::c180();
+    let rest = mesh.rest();
+    let (mut x, mut y, mut z) = rest.coordinates();
+    let mut rng = 12345u64;
+    let mut next = || {
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for i in 0..NODES {
+        x[i] += 0.16 * next();
+        y[i] += 0.16 * next();
+        z[i] += 0.16 * next();
+    }
+    let (mut small, mut large) = (0, 0);
+    for (an, &t0) in mesh.topology().angles().iter().zip(rest.angle_values()) {
+        let (v, p, q) = (an.vertex as usize, an.ends[0] as usize, an.ends[1] as usize);
+        let a = [x[p] - x[v], y[p] - y[v], z[p] - z[v]];
+        let b = [x[q] - x[v], y[q] - y[v], z[q] - z[v]];
+        let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let nb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+        if ((dot / (na * nb)).acos() - t0).sin().abs() <= 0.25 {
+            small += 1;
+        } else {
+            large += 1;
+        }
+    }
+    assert!(
+        small > 100 && large > 10,
+        "{small} small, {large} large deviations"
+    );
+}

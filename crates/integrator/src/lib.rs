@@ -36,7 +36,7 @@
 //! assert!(r > cellsim_mesh::REST_RADIUS);
 //! ```
 
-use cellsim_forces::{ForceBuffer, ForceField, Nodes, random};
+use cellsim_forces::{ForceBuffer, ForceField, Nodes, random, simd_dispatch};
 use cellsim_mesh::{CellMesh, NODES, Vec3};
 use rayon::prelude::*;
 
@@ -245,7 +245,7 @@ impl Dynamics {
                     let r = Nodes::range(c);
                     for (k, (x, v)) in [(x, vx), (y, vy), (z, vz)].into_iter().enumerate() {
                         let f = [axis(fc, k), axis(fd, k), axis(fr, k)].map(|f| &f[r.clone()]);
-                        kick_drift(x, v, f[0], f[1], f[2], dt, sdt, half);
+                        simd_dispatch!(kick_drift, x, v, f[0], f[1], f[2], dt, sdt, half);
                     }
                 },
             );
@@ -289,7 +289,7 @@ impl Dynamics {
                 let r = Nodes::range(c);
                 for (k, v) in vs.into_iter().enumerate() {
                     let f = [axis(fc, k), axis(fd, k), axis(fr, k)].map(|f| &f[r.clone()]);
-                    kick(v, f[0], f[1], f[2], dt, sdt, half);
+                    simd_dispatch!(kick, v, f[0], f[1], f[2], dt, sdt, half);
                 }
             });
         }

@@ -82,6 +82,7 @@ pub struct RestShape {
     positions: Vec<Vec3>,
     bond_lengths: Vec<f64>,
     angle_values: Vec<f64>,
+    angle_cos_sin: Vec<[f64; 2]>,
 }
 
 impl RestShape {
@@ -100,7 +101,7 @@ impl RestShape {
             .iter()
             .map(|&[i, j]| norm(sub(positions[i as usize], positions[j as usize])))
             .collect();
-        let angle_values = topology
+        let angle_values: Vec<f64> = topology
             .angles()
             .iter()
             .map(|a| {
@@ -110,10 +111,12 @@ impl RestShape {
                 (dot(p, q) / (norm(p) * norm(q))).clamp(-1.0, 1.0).acos()
             })
             .collect();
+        let angle_cos_sin = angle_values.iter().map(|t| [t.cos(), t.sin()]).collect();
         RestShape {
             positions,
             bond_lengths,
             angle_values,
+            angle_cos_sin,
         }
     }
 
@@ -139,6 +142,11 @@ impl RestShape {
     /// Rest value (radians) of each angle, in [`Topology::angles`] order.
     pub fn angle_values(&self) -> &[f64] {
         &self.angle_values
+    }
+
+    /// `[cos, sin]` of each rest angle, in [`Topology::angles`] order.
+    pub fn angle_cos_sin(&self) -> &[[f64; 2]] {
+        &self.angle_cos_sin
     }
 }
 

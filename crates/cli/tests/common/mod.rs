@@ -1,8 +1,9 @@
 //! Helpers shared by the CLI integration tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
 
 /// The `cellsim` binary under test.
 pub fn cellsim() -> Command {
@@ -26,4 +27,43 @@ pub fn input_error(o: &std::process::Output) -> String {
         String::from_utf8_lossy(&o.stderr)
     );
     String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// Waits until `checkpoints` holds a checkpoint at step `min_step` or later, then kills `child`
+/// with SIGKILL (panics if the child ends first or no checkpoint appears within 120 s).
+pub fn kill_after_checkpoint(child: &mut Child, checkpoints: &Path, min_step: u64) {
+    let t0 = Instant::now();
+    loop {
+        let newest = std::fs::read_dir(checkpoints)
+            .map(|rd| {
+                rd.filter_map(Result::ok)
+                    .filter_map(|e| {
+                        let n = e.file_name().into_string().ok()?;
+                        n.strip_prefix("checkpoint-")?
+                            .strip_suffix(".ckpt")?
+                            .parse::<u64>()
+                            .ok()
+                    })
+                    .max()
+            })
+            .ok()
+            .flatten();
+        if newest.is_some_and(|s| s >= min_step) {
+            break;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it could be killed"
+        );
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "no checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let k = Command::new("kill")
+        .args(["-KILL", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(k.success());
 }

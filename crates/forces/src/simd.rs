@@ -1,0 +1,61 @@
+//! Instruction-set selection at run time for the numeric kernels.
+//!
+//! Kernels are written once, as plain Rust over slices, and called through [`run`]: it compiles
+//! the call twice, for the baseline target and inside a function with AVX2 enabled, and takes the
+//! AVX2 version when the processor has it (detected once, then a cached flag). Both versions
+//! execute the same IEEE-754 operations in the same order — Rust never contracts `a * b + c`
+//! into a fused multiply-add and never reassociates — so results are bit-identical whichever
+//! version runs, on any machine; the wider registers only let the compiler do several nodes at
+//! once. Kernels meant for this are `#[inline(always)]` so that they are compiled into the AVX2
+//! function.
+
+#![allow(unsafe_code)]
+
+/// True when the processor supports AVX2 (cached after the first call).
+#[inline]
+pub fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Evaluates the expression `kernel(args...)` compiled with AVX2 when the processor has it,
+/// else compiled for the baseline: `simd_dispatch!(my_kernel(x, y))`.
+///
+/// `kernel` must be a function (`#[inline(always)]`, so that it is compiled into the AVX2 copy).
+/// The macro expands to a call of a local `#[target_feature(enable = "avx2")]` function behind a
+/// run-time check; the `unsafe` it needs is confined to this expansion.
+#[macro_export]
+macro_rules! simd_dispatch {
+    ($kernel:path, $($arg:expr),* $(,)?) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2")]
+            #[inline]
+            fn wide<A, R>(f: A) -> R
+            where
+                A: FnOnce() -> R,
+            {
+                f()
+            }
+            if $crate::simd::has_avx2() {
+                // SAFETY: the processor supports AVX2 (checked just above), the only
+                // requirement of calling a function compiled with `target_feature(avx2)`.
+                #[allow(unsafe_code)]
+                let r = unsafe { wide(|| $kernel($($arg),*)) };
+                r
+            } else {
+                $kernel($($arg),*)
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            $kernel($($arg),*)
+        }
+    }};
+}
