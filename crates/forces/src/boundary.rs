@@ -83,7 +83,9 @@ impl Domain {
 /// Applies the minimum image to a displacement component given the period (0 = not periodic).
 #[inline(always)]
 pub fn minimum_image(d: f64, period: f64) -> f64 {
-    if period > 0.0 {
+    // Displacements shorter than half the period (nearly all) are their own image; skipping the
+    // division for them gives the same value.
+    if period > 0.0 && d.abs() >= 0.5 * period {
         d - period * (d / period).round()
     } else {
         d

@@ -143,6 +143,13 @@ impl ForceBuffer {
         }
     }
 
+    /// Resizes to `n` nodes; components kept keep their values, new ones are zero.
+    pub fn resize(&mut self, n: usize) {
+        for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
+            v.resize(n, 0.0);
+        }
+    }
+
     /// Resizes to `n` nodes and sets every component to zero.
     pub fn reset(&mut self, n: usize) {
         for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
@@ -769,26 +776,34 @@ impl ForceField for CellSim3dField {
         pressures: &[f64],
         out: &mut ForceBuffer,
     ) {
-        out.reset(nodes.len());
+        out.resize(nodes.len());
         out.fx
             .par_chunks_mut(NODES)
             .zip(out.fy.par_chunks_mut(NODES))
             .zip(out.fz.par_chunks_mut(NODES))
             .enumerate()
             .for_each(|(c, ((fx, fy), fz))| {
+                // Zeroed here, while the cell's slices are in cache.
+                for v in [&mut *fx, &mut *fy, &mut *fz] {
+                    v.fill(0.0);
+                }
                 let ctx = self.context(c, nodes, centres, pressures[c]);
                 self.conservative_cell(&ctx, &mut CellForces { fx, fy, fz });
             });
     }
 
     fn dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer) {
-        out.reset(nodes.len());
+        out.resize(nodes.len());
         out.fx
             .par_chunks_mut(NODES)
             .zip(out.fy.par_chunks_mut(NODES))
             .zip(out.fz.par_chunks_mut(NODES))
             .enumerate()
             .for_each(|(c, ((fx, fy), fz))| {
+                // Zeroed here, while the cell's slices are in cache.
+                for v in [&mut *fx, &mut *fy, &mut *fz] {
+                    v.fill(0.0);
+                }
                 let ctx = self.context(c, nodes, centres, 0.0);
                 self.dissipative_cell(&ctx, &mut CellForces { fx, fy, fz });
             });
