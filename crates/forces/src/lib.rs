@@ -240,8 +240,6 @@ pub struct CellContext<'a> {
     pub centre: Vec3,
     /// Internal pressure of the cell.
     pub pressure: f64,
-    /// Outward unit normal of each node.
-    pub normals: &'a [Vec3],
     /// Contacts of this cell's nodes with nodes of other cells.
     pub pairs: &'a [Pair],
 }
@@ -317,7 +315,7 @@ impl Default for ForceParams {
 /// A force field the integrator can drive: conservative (with driving) forces from positions,
 /// dissipative forces from velocities.
 pub trait ForceField: Sync {
-    /// Refreshes position-dependent caches (contact pairs, normals) after positions changed.
+    /// Refreshes position-dependent caches (contact pairs) after positions changed.
     /// `centres` are the cells' centres of mass.
     fn prepare(&mut self, nodes: &Nodes, centres: &[Vec3]);
     /// Writes (overwrites) the conservative and driving force on every node.
@@ -359,7 +357,6 @@ pub struct CellSim3dField {
     friction: MembraneFriction,
     grid: grid::NodeGrid,
     pairs: Vec<Vec<Pair>>,
-    normals: Vec<Vec3>,
     static_contacts: Option<Arc<dyn StaticContacts>>,
     verlet: VerletList,
 }
@@ -424,7 +421,6 @@ impl CellSim3dField {
             domain,
             grid: grid::NodeGrid::new(),
             pairs: Vec::new(),
-            normals: Vec::new(),
             static_contacts: None,
             verlet: VerletList {
                 skin: DEFAULT_SKIN,
@@ -487,7 +483,6 @@ impl CellSim3dField {
                 .map(|p| p.capacity() * std::mem::size_of::<Pair>())
                 .sum::<usize>()
             + self.pairs.capacity() * std::mem::size_of::<Vec<Pair>>()
-            + self.normals.capacity() * 24
             + self.verlet.reference.capacity() * 24
             + self.verlet.near_static.capacity()
             + self
@@ -521,7 +516,6 @@ impl CellSim3dField {
             all_vz: &nodes.vz,
             centre: centres[c],
             pressure,
-            normals: &self.normals[r],
             pairs: &self.pairs[c],
         }
     }
@@ -740,33 +734,18 @@ impl ForceField for CellSim3dField {
         }
         self.pairs.resize_with(cells, Vec::new);
         self.pairs.truncate(cells);
-        self.normals.resize(nodes.len(), [0.0; 3]);
         let mut pairs = std::mem::take(&mut self.pairs);
-        let mut normals = std::mem::take(&mut self.normals);
-        let topology = self.mesh.topology();
-        pairs
-            .par_iter_mut()
-            .zip(normals.par_chunks_mut(NODES))
-            .enumerate()
-            .for_each(|(c, (p, n))| {
-                let r = Nodes::range(c);
-                cellsim_mesh::geometry::node_normals(
-                    topology,
-                    &nodes.x[r.clone()],
-                    &nodes.y[r.clone()],
-                    &nodes.z[r.clone()],
-                    n,
-                );
-                self.pairs_from_candidates(
-                    c,
-                    nodes,
-                    &self.verlet.candidates[c],
-                    &self.verlet.near_static[r],
-                    p,
-                );
-            });
+        pairs.par_iter_mut().enumerate().for_each(|(c, p)| {
+            let r = Nodes::range(c);
+            self.pairs_from_candidates(
+                c,
+                nodes,
+                &self.verlet.candidates[c],
+                &self.verlet.near_static[r],
+                p,
+            );
+        });
         self.pairs = pairs;
-        self.normals = normals;
     }
 
     fn conservative(

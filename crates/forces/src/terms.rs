@@ -6,6 +6,7 @@
 //! computed by its own cell only and the sum order is fixed.
 
 use cellsim_mesh::NODES;
+use cellsim_mesh::geometry::node_normal;
 
 use crate::{CellContext, CellForces};
 
@@ -582,6 +583,7 @@ impl DissipativeTerm for MembraneFriction {
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let g = self.coefficient;
+        let neighbours = c.mesh.topology().neighbours();
         for p in c.pairs {
             let i = p.node as usize;
             let j = p.other as usize;
@@ -593,7 +595,7 @@ impl DissipativeTerm for MembraneFriction {
             let vx = c.vx[i] - wx;
             let vy = c.vy[i] - wy;
             let vz = c.vz[i] - wz;
-            let n = c.normals[i];
+            let n = node_normal(c.x, c.y, c.z, &neighbours[i]);
             let vn = vx * n[0] + vy * n[1] + vz * n[2];
             f.fx[i] -= g * (vx - vn * n[0]);
             f.fy[i] -= g * (vy - vn * n[1]);

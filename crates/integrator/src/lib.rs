@@ -144,6 +144,35 @@ impl Dynamics {
     }
 
     /// Records a cell's pressure and id and gives its nodes zero stored forces.
+    /// Reserves room for exactly `cells` more cells in every per-node and per-cell array (a
+    /// colony created at once then holds no slack; growth afterwards reallocates as usual).
+    pub fn reserve_cells(&mut self, cells: usize) {
+        let n = cells * NODES;
+        let nodes = &mut self.nodes;
+        for v in [
+            &mut nodes.x,
+            &mut nodes.y,
+            &mut nodes.z,
+            &mut nodes.vx,
+            &mut nodes.vy,
+            &mut nodes.vz,
+        ] {
+            v.reserve_exact(n);
+        }
+        for b in [
+            &mut self.conservative,
+            &mut self.dissipative,
+            &mut self.random,
+        ] {
+            for v in [&mut b.fx, &mut b.fy, &mut b.fz] {
+                v.reserve_exact(n);
+            }
+        }
+        self.centres.reserve_exact(cells);
+        self.pressures.reserve_exact(cells);
+        self.ids.reserve_exact(cells);
+    }
+
     fn register_cell(&mut self, id: u64, pressure: f64) {
         self.pressures.push(pressure);
         self.ids.push(id);

@@ -76,7 +76,9 @@ impl Simulation {
         let step_params = config.step_params();
         let division = config.division_params();
         let mut dynamics = Dynamics::new();
-        for (k, c) in config.initial_centres().iter().enumerate() {
+        let centres = config.initial_centres();
+        dynamics.reserve_cells(centres.len());
+        for (k, c) in centres.iter().enumerate() {
             dynamics.push_cell(
                 &mesh,
                 *c,
