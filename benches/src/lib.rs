@@ -1,5 +1,7 @@
 //! Shared set-ups of the criterion benchmarks in `benches/`.
 
+pub mod lammps;
+
 use cellsim_sim::{Config, Simulation};
 
 /// A confluent monolayer of `n x n` inflated cells on a square grid of spacing 1.8 in the
