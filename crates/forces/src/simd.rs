@@ -1,15 +1,13 @@
 //! Instruction-set selection at run time for the numeric kernels.
 //!
-//! Kernels are written once, as plain Rust over slices, and called through [`run`]: it compiles
-//! the call twice, for the baseline target and inside a function with AVX2 enabled, and takes the
+//! Kernels are written once, as plain Rust over slices, and called through
+//! [`simd_dispatch!`](crate::simd_dispatch): it compiles the call twice, for the baseline target and inside a function with AVX2 enabled, and takes the
 //! AVX2 version when the processor has it (detected once, then a cached flag). Both versions
 //! execute the same IEEE-754 operations in the same order — Rust never contracts `a * b + c`
 //! into a fused multiply-add and never reassociates — so results are bit-identical whichever
 //! version runs, on any machine; the wider registers only let the compiler do several nodes at
 //! once. Kernels meant for this are `#[inline(always)]` so that they are compiled into the AVX2
 //! function.
-
-#![allow(unsafe_code)]
 
 /// True when the processor supports AVX2 (cached after the first call).
 #[inline]

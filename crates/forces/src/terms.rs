@@ -52,7 +52,7 @@ impl ConservativeTerm for BondSpring {
         "bond spring"
     }
 
-    /// Blocks of [`BLOCK`] bonds: gather the bond vectors, compute the scalar factors (a loop the
+    /// Blocks of 64 bonds: gather the bond vectors, compute the scalar factors (a loop the
     /// compiler vectorises), then add to both ends in bond order.
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
@@ -217,7 +217,7 @@ impl ConservativeTerm for AngleSpring {
         "bond angle"
     }
 
-    /// Blocks of [`BLOCK`] angles: gather the arms, compute `theta - theta0` and the end forces
+    /// Blocks of 64 angles: gather the arms, compute `theta - theta0` and the end forces
     /// in loops the compiler vectorises, then add to the three nodes in angle order.
     ///
     /// `theta - theta0` comes without `acos` where it can: with `sin(theta)` from
