@@ -1,25 +1,36 @@
 //! Instruction-set selection at run time for the numeric kernels.
 //!
 //! Kernels are written once, as plain Rust over slices, and called through
-//! [`simd_dispatch!`](crate::simd_dispatch): it compiles the call twice, for the baseline target and inside a function with AVX2 enabled, and takes the
-//! AVX2 version when the processor has it (detected once, then a cached flag). Both versions
-//! execute the same IEEE-754 operations in the same order — Rust never contracts `a * b + c`
-//! into a fused multiply-add and never reassociates — so results are bit-identical whichever
-//! version runs, on any machine; the wider registers only let the compiler do several nodes at
-//! once. Kernels meant for this are `#[inline(always)]` so that they are compiled into the AVX2
-//! function.
+//! [`simd_dispatch!`](crate::simd_dispatch): it compiles the call twice, for the baseline target
+//! and inside a function with AVX2 enabled, and takes the AVX2 version when the processor has it
+//! (detected once, then a cached flag). Both versions execute the same IEEE-754 operations in
+//! the same order — Rust never contracts `a * b + c` into a fused multiply-add and never
+//! reassociates — so results are bit-identical whichever version runs, on any machine; the
+//! wider registers only let the compiler do several nodes at once. Kernels meant for this are
+//! `#[inline(always)]` so that they are compiled into the AVX2 function.
 
-/// True when the processor supports AVX2 (cached after the first call).
+/// Name of the environment variable that, when set (to anything) before the first kernel runs,
+/// forces the baseline build everywhere: the way to check that both builds give the same bits.
+pub const BASELINE_ENV: &str = "CELLSIM_BASELINE_KERNELS";
+
+/// True when the AVX2 build is to run: the processor supports AVX2 and [`BASELINE_ENV`] is not
+/// set (decided once, then a cached flag).
 #[inline]
 pub fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    static WIDE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *WIDE.get_or_init(|| {
+        let supported = {
+            #[cfg(target_arch = "x86_64")]
+            {
+                std::arch::is_x86_feature_detected!("avx2")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            {
+                false
+            }
+        };
+        supported && std::env::var_os(BASELINE_ENV).is_none()
+    })
 }
 
 /// Evaluates the expression `kernel(args...)` compiled with AVX2 when the processor has it,

@@ -161,3 +161,56 @@ fn colony_from_one_cell_in_the_slab_reaches_sixteen_cells_side_by_side() {
         );
     }
 }
+
+/// FNV-1a of the node state after 600 steps of the dividing grid (divisions, contacts, noise).
+fn dividing_grid_hash() -> u64 {
+    let mut s = Simulation::new(dividing_grid());
+    for _ in 0..600 {
+        s.step();
+    }
+    assert!(s.cells() > 4, "the grid divided");
+    bits(&s).iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The kernels run an AVX2 build where the processor has it and the baseline build elsewhere
+/// (`cellsim_forces::simd`); both must give the same bits. The test reruns itself in child
+/// processes, once with the baseline forced by its environment variable, and compares.
+#[test]
+fn baseline_and_avx2_kernels_give_identical_bits() {
+    const CHILD: &str = "CELLSIM_TEST_PRINT_HASH";
+    if std::env::var_os(CHILD).is_some() {
+        println!("HASH {:016x}", dividing_grid_hash());
+        return;
+    }
+    let me = std::env::current_exe().unwrap();
+    let hash = |baseline: bool| {
+        let mut c = std::process::Command::new(&me);
+        c.args([
+            "--exact",
+            "baseline_and_avx2_kernels_give_identical_bits",
+            "--nocapture",
+            "--test-threads",
+            "1",
+        ])
+        .env(CHILD, "1");
+        if baseline {
+            c.env(cellsim_forces::simd::BASELINE_ENV, "1");
+        } else {
+            c.env_remove(cellsim_forces::simd::BASELINE_ENV);
+        }
+        let out = c.output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        text.lines()
+            .find_map(|l| l.split_once("HASH ").map(|(_, h)| h.trim().to_string()))
+            .unwrap_or_else(|| panic!("no hash in the child's output: {text}"))
+    };
+    let (base, wide) = (hash(true), hash(false));
+    assert_eq!(base, wide, "baseline and AVX2 builds differ");
+}
