@@ -29,6 +29,30 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
+/// Stops of a perceptually ordered map (viridis) for plots with more series than [`COLORS`].
+const SEQUENTIAL: [(u8, u8, u8); 5] = [
+    (68, 1, 84),
+    (59, 82, 139),
+    (33, 145, 140),
+    (94, 201, 98),
+    (253, 231, 37),
+];
+
+/// Colour of series `i` of `n`: the categorical colours while they suffice, else evenly spaced
+/// colours of the sequential map (so that, say, eleven successive fronts are eleven colours in
+/// time order).
+fn series_color(i: usize, n: usize) -> RGBColor {
+    if n <= COLORS.len() {
+        return COLORS[i];
+    }
+    let t = i as f64 / (n - 1) as f64 * (SEQUENTIAL.len() - 1) as f64;
+    let k = (t.floor() as usize).min(SEQUENTIAL.len() - 2);
+    let f = t - k as f64;
+    let (a, b) = (SEQUENTIAL[k], SEQUENTIAL[k + 1]);
+    let mix = |x: u8, y: u8| (x as f64 + f * (y as f64 - x as f64)).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
 /// One data series of a plot: points (x, y, standard error).
 #[derive(Debug, Clone)]
 pub struct Series {
@@ -152,7 +176,7 @@ fn draw<DB: DrawingBackend>(
         .draw()
         .map_err(e)?;
     for (i, s) in p.series.iter().enumerate() {
-        let c = COLORS[i % COLORS.len()];
+        let c = series_color(i, p.series.len());
         let pts: Vec<(f64, f64, f64)> = s
             .points
             .iter()
@@ -444,4 +468,23 @@ pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn series_colours_are_distinct_for_many_series() {
+        for n in [1, 6, 7, 11, 30] {
+            let c: Vec<RGBColor> = (0..n).map(|i| series_color(i, n)).collect();
+            for i in 0..n {
+                for j in i + 1..n {
+                    assert_ne!(c[i], c[j], "series {i} and {j} of {n} share a colour");
+                }
+            }
+        }
+        assert_eq!(series_color(0, 11), RGBColor(68, 1, 84));
+        assert_eq!(series_color(10, 11), RGBColor(253, 231, 37));
+    }
 }
