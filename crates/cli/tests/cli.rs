@@ -74,14 +74,7 @@ fn config_errors_reach_the_user_with_file_key_and_suggestion() {
     let dir = temp_dir("cfg");
     let f = dir.join("bad.toml");
     std::fs::write(&f, "[run]\nstepz = 10\n").unwrap();
-    let o = cellsim()
-        .arg("run")
-        .arg(&f)
-        .args(["-q", "--out"])
-        .arg(dir.join("o"))
-        .output()
-        .unwrap();
-    let e = common::input_error(&o);
+    let e = run_rejected(&f, &dir.join("o"));
     assert!(
         e.contains("bad.toml")
             && e.contains("unknown field `stepz`")
@@ -192,17 +185,22 @@ fn ctrl_c_stops_cleanly_with_every_output_written() {
 fn unreadable_config_file_is_a_clear_error() {
     // A directory cannot be read as a file, even by root.
     let dir = temp_dir("unreadable");
-    let o = cellsim()
-        .arg("run")
-        .arg(&dir)
-        .args(["-q", "--out"])
-        .arg(dir.join("o"))
-        .output()
-        .unwrap();
-    let e = common::input_error(&o);
+    let e = run_rejected(&dir, &dir.join("o"));
     assert!(
         e.starts_with("error: cannot read the configuration file"),
         "{e}"
     );
     assert!(e.contains(&dir.display().to_string()), "{e}");
+}
+
+/// `cellsim run CONFIG -q --out OUT`, which must fail as bad input; its standard error.
+fn run_rejected(config: &std::path::Path, out: &std::path::Path) -> String {
+    let o = cellsim()
+        .arg("run")
+        .arg(config)
+        .args(["-q", "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    common::input_error(&o)
 }
