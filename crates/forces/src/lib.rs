@@ -370,8 +370,11 @@ struct VerletList {
     candidates: Vec<Vec<(u16, u32)>>,
     /// Per node: a pinned partner was within r_A + skin at the last build.
     near_static: Vec<bool>,
-    /// Positions at the last build.
-    reference: Vec<Vec3>,
+    /// Positions at the last build, rounded to f32 (12 bytes per node instead of 24).
+    reference: Vec<[f32; 3]>,
+    /// Bound on the distance between a node's position at the last build and its f32
+    /// reference: the staleness test subtracts it from the allowed displacement.
+    reference_slack: f64,
     builds: u64,
 }
 
@@ -483,7 +486,7 @@ impl CellSim3dField {
                 .map(|p| p.capacity() * std::mem::size_of::<Pair>())
                 .sum::<usize>()
             + self.pairs.capacity() * std::mem::size_of::<Vec<Pair>>()
-            + self.verlet.reference.capacity() * 24
+            + self.verlet.reference.capacity() * std::mem::size_of::<[f32; 3]>()
             + self.verlet.near_static.capacity()
             + self
                 .verlet
@@ -653,13 +656,17 @@ impl CellSim3dField {
             return true;
         }
         let periods = self.domain.periods();
-        let limit = 0.25 * v.skin * v.skin;
+        let allowed = 0.5 * v.skin - v.reference_slack;
+        if allowed <= 0.0 {
+            return true;
+        }
+        let limit = allowed * allowed;
         let max = (0..nodes.cells())
             .into_par_iter()
             .map(|c| {
                 let mut m = 0.0f64;
                 for i in Nodes::range(c) {
-                    let r = v.reference[i];
+                    let r = v.reference[i].map(f64::from);
                     let dx = minimum_image(nodes.x[i] - r[0], periods[0]);
                     let dy = minimum_image(nodes.y[i] - r[1], periods[1]);
                     let dz = minimum_image(nodes.z[i] - r[2], periods[2]);
@@ -690,9 +697,16 @@ impl CellSim3dField {
         self.verlet.candidates = candidates;
         self.verlet.near_static = near;
         self.verlet.reference.clear();
-        self.verlet
-            .reference
-            .extend((0..nodes.len()).map(|i| [nodes.x[i], nodes.y[i], nodes.z[i]]));
+        self.verlet.reference.extend(
+            (0..nodes.len()).map(|i| [nodes.x[i] as f32, nodes.y[i] as f32, nodes.z[i] as f32]),
+        );
+        // Rounding to f32 moves a coordinate by at most |x| 2^-24; twice that per axis, over
+        // three axes, also covers the rounding of the f64 subtraction in the staleness test.
+        let largest = [&nodes.x, &nodes.y, &nodes.z]
+            .iter()
+            .flat_map(|a| a.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        self.verlet.reference_slack = 3f64.sqrt() * largest * 2f64.powi(-23);
         self.verlet.builds += 1;
     }
 }
@@ -744,6 +758,11 @@ impl ForceField for CellSim3dField {
                 &self.verlet.near_static[r],
                 p,
             );
+            // A cell that once had many contacts (a squeezed start, a division) gives the
+            // slack back, so the lists hold about what is in use.
+            if p.capacity() > 4 * p.len().max(8) {
+                p.shrink_to(2 * p.len());
+            }
         });
         self.pairs = pairs;
     }

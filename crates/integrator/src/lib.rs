@@ -122,7 +122,6 @@ pub struct Dynamics {
     pub random: ForceBuffer,
     /// Steps taken so far.
     pub step: u64,
-    scratch: ForceBuffer,
 }
 
 impl Dynamics {
@@ -288,14 +287,15 @@ impl Dynamics {
                 *p += params.pressure_growth;
             }
         }
-        // 4. Forces at x_{n+1}; dissipative with v_half; fresh noise.
+        // 4. Forces at x_{n+1}; dissipative with v_half (into the dissipative buffer, whose
+        //    Fd(x_n, v_n) the kick of 1. has consumed); fresh noise.
         field.conservative(
             &self.nodes,
             &self.centres,
             &self.pressures,
             &mut self.conservative,
         );
-        field.dissipative(&self.nodes, &self.centres, &mut self.scratch);
+        field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
         let sigma = params.noise.sigma();
         if sigma == 0.0 {
             self.random.reset(self.nodes.len());
@@ -312,7 +312,7 @@ impl Dynamics {
         }
         // 5.-6. Conservative + random kick, then the dissipative kick with Fd(x, v_half).
         {
-            let (fc, fd, fr) = (&self.conservative, &self.scratch, &self.random);
+            let (fc, fd, fr) = (&self.conservative, &self.dissipative, &self.random);
             let n = &mut self.nodes;
             per_cell_mut3([&mut n.vx, &mut n.vy, &mut n.vz], |c, vs| {
                 let r = Nodes::range(c);
@@ -326,13 +326,12 @@ impl Dynamics {
         field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
     }
 
-    /// Bytes held per node by the state (positions, velocities, three stored forces, scratch).
+    /// Bytes held by the state (positions, velocities, the three stored forces, per-cell data).
     pub fn heap_bytes(&self) -> usize {
         8 * (self.nodes.x.capacity() * 6
             + self.conservative.fx.capacity() * 3
             + self.dissipative.fx.capacity() * 3
-            + self.random.fx.capacity() * 3
-            + self.scratch.fx.capacity() * 3)
+            + self.random.fx.capacity() * 3)
             + self.centres.capacity() * 24
             + self.pressures.capacity() * 8
             + self.ids.capacity() * 8
