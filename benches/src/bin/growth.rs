@@ -2,27 +2,61 @@
 //! with the default physics of `cellsim run` (every term, pressure growth, division), reporting
 //! the wall time, the steps and the node-steps per second, with progress on the way.
 //!
-//! `cargo run --release -p cellsim-benches --bin growth -- [CELLS] [THREADS]`
+//! `cargo run --release -p cellsim-benches --bin growth -- [CELLS] [THREADS] [--checkpoint DIR]
+//! [--every SECONDS]`
+//!
+//! With `--checkpoint DIR` the state is saved into DIR every ten minutes (`--every`) of wall time together
+//! with the wall time and node-steps so far, and a later invocation with the same DIR continues
+//! from the newest checkpoint (bit for bit the run an uninterrupted invocation makes); the wall
+//! time reported is then the sum over the segments, each of which is listed.
 
+use std::path::PathBuf;
 use std::time::Instant;
 
+use cellsim_sim::checkpoint;
 use cellsim_sim::{Config, Simulation};
 
+/// Wall time between checkpoints unless `--every` says otherwise.
+const CHECKPOINT_EVERY_S: f64 = 600.0;
+
+fn usage(msg: &str) -> ! {
+    eprintln!("{msg}\nusage: growth [CELLS >= 2] [THREADS] [--checkpoint DIR] [--every SECONDS]");
+    std::process::exit(2);
+}
+
 fn main() {
+    let mut positional = Vec::new();
+    let mut dir: Option<PathBuf> = None;
+    let mut every = CHECKPOINT_EVERY_S;
     let mut args = std::env::args().skip(1);
-    let target: usize = match args.next().map(|s| s.parse()) {
+    while let Some(a) = args.next() {
+        if a == "--every" {
+            every = match args.next().map(|v| v.parse::<f64>()) {
+                Some(Ok(v)) if v > 0.0 => v,
+                _ => usage("--every needs a positive number of seconds"),
+            };
+        } else if a == "--checkpoint" {
+            let Some(d) = args.next() else {
+                usage("--checkpoint needs a directory");
+            };
+            dir = Some(PathBuf::from(d));
+        } else {
+            positional.push(a);
+        }
+    }
+    let target: usize = match positional.first().map(|s| s.parse()) {
         None => 10_000,
         Some(Ok(n)) if n >= 2 => n,
-        Some(_) => {
-            eprintln!("usage: growth [CELLS >= 2] [THREADS]");
-            std::process::exit(2);
-        }
+        Some(_) => usage(&format!(
+            "CELLS must be an integer >= 2, not {:?}",
+            positional[0]
+        )),
     };
-    if let Some(t) = args.next() {
-        let threads: usize = t.parse().unwrap_or_else(|_| {
-            eprintln!("THREADS must be a positive integer, not {t:?}");
-            std::process::exit(2);
-        });
+    if let Some(t) = positional.get(1) {
+        let threads: usize = match t.parse() {
+            Ok(n) if n > 0 => n,
+            _ => usage(&format!("THREADS must be a positive integer, not {t:?}")),
+        };
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build_global()
@@ -30,20 +64,85 @@ fn main() {
     }
     let mut config = Config::default();
     config.run.max_cells = target;
-    let mut sim = Simulation::new(config);
-    let started = Instant::now();
+
+    // Continue from DIR's newest checkpoint when there is one.
+    let mut earlier_wall = 0.0;
     let mut node_steps = 0u64;
+    let mut segments: Vec<String> = Vec::new();
+    let mut sim = None;
+    if let Some(d) = &dir {
+        if let Err(e) = std::fs::create_dir_all(d) {
+            usage(&format!("cannot create {}: {e}", d.display()));
+        }
+        if checkpoint::list(d).is_ok_and(|l| !l.is_empty()) {
+            let (ckpt, path, rejected) = checkpoint::load_latest(d).unwrap_or_else(|e| {
+                eprintln!("{e}");
+                std::process::exit(1);
+            });
+            for r in rejected {
+                eprintln!("{r}");
+            }
+            let s = Simulation::from_checkpoint(&ckpt).unwrap_or_else(|e| {
+                eprintln!("{}: {e}", path.display());
+                std::process::exit(1);
+            });
+            if s.config().run.max_cells != target {
+                usage(&format!(
+                    "{} holds a growth to {} cells, not {target}: use another directory",
+                    d.display(),
+                    s.config().run.max_cells
+                ));
+            }
+            earlier_wall = ckpt
+                .meta("growth_wall_seconds")
+                .map_or(0.0, |v| v.parse().unwrap_or(0.0));
+            node_steps = ckpt
+                .meta("growth_node_steps")
+                .map_or(0, |v| v.parse().unwrap_or(0));
+            segments = ckpt
+                .meta("growth_segments")
+                .map(|v| v.split(';').map(String::from).collect())
+                .unwrap_or_default();
+            eprintln!(
+                "continuing from {} (step {}, {} cells, {:.0} s of wall time before)",
+                path.display(),
+                s.step_count(),
+                s.cells(),
+                earlier_wall
+            );
+            sim = Some(s);
+        }
+    }
+    let mut sim = sim.unwrap_or_else(|| Simulation::new(config));
+    let threads = rayon::current_num_threads();
+    let segment_start_step = sim.step_count();
+    let started = Instant::now();
     let mut last = Instant::now();
-    eprintln!(
-        "growing one cell to {target} cells on {} threads",
-        rayon::current_num_threads()
-    );
+    let mut last_checkpoint = Instant::now();
+    eprintln!("growing one cell to {target} cells on {threads} threads");
+    let save = |sim: &Simulation, wall: f64, node_steps: u64, segments: &[String]| {
+        let Some(d) = &dir else { return };
+        let mut ckpt = sim.checkpoint();
+        ckpt.set_meta("growth_wall_seconds", format!("{wall}"));
+        ckpt.set_meta("growth_node_steps", node_steps.to_string());
+        ckpt.set_meta("growth_segments", segments.join(";"));
+        if let Err(e) = checkpoint::save(d, &ckpt, 2) {
+            eprintln!("checkpoint not saved: {e}");
+        }
+    };
+    let segment = |sim: &Simulation, seconds: f64| {
+        format!(
+            "steps {}-{} on {threads} threads in {seconds:.0} s",
+            segment_start_step,
+            sim.step_count()
+        )
+    };
     while sim.cells() < target {
         node_steps += sim.dynamics.nodes.len() as u64;
         sim.step();
+        let wall = earlier_wall + started.elapsed().as_secs_f64();
         if last.elapsed().as_secs_f64() >= 30.0 {
             last = Instant::now();
-            let wall = started.elapsed().as_secs_f64();
             eprintln!(
                 "step {:>7}  t = {:6.2}  {:>6} cells  {:>7.0} s  {:.2} M node-steps/s",
                 sim.step_count(),
@@ -53,16 +152,30 @@ fn main() {
                 node_steps as f64 / wall / 1e6
             );
         }
+        if dir.is_some() && last_checkpoint.elapsed().as_secs_f64() >= every {
+            last_checkpoint = Instant::now();
+            let mut all = segments.clone();
+            all.push(segment(&sim, started.elapsed().as_secs_f64()));
+            save(&sim, wall, node_steps, &all);
+        }
     }
-    let wall = started.elapsed().as_secs_f64();
+    let wall = earlier_wall + started.elapsed().as_secs_f64();
+    segments.push(segment(&sim, started.elapsed().as_secs_f64()));
+    save(&sim, wall, node_steps, &segments);
+    if segments.len() > 1 {
+        for s in &segments {
+            println!("segment: {s}");
+        }
+    }
     println!(
-        "{} cells after {} steps (t = {:.2}): {:.0} s wall, {:.3e} node-steps, {:.2} M node-steps/s, {} threads",
+        "{} cells after {} steps (t = {:.2}): {:.0} s wall, {:.3e} node-steps, {:.2} M node-steps/s, {} threads, {:.0} bytes per node",
         sim.cells(),
         sim.step_count(),
         sim.time(),
         wall,
         node_steps as f64,
         node_steps as f64 / wall / 1e6,
-        rayon::current_num_threads()
+        threads,
+        cellsim_benches::bytes_per_node(&sim)
     );
 }

@@ -183,11 +183,23 @@ fn checkpoint_every(steps: u64, output_every: u64) -> u64 {
 }
 
 /// The newest good checkpoint of replicate `k` if it belongs to exactly `config` and records
-/// its time-series length; anything else means starting over.
-fn resumable(dir: &Path, config: &Config) -> Option<(Checkpoint, u64)> {
-    let (ck, _, _) = checkpoint::load_latest(&dir.join(CHECKPOINTS)).ok()?;
-    let len = ck.meta("len.timeseries")?.parse().ok()?;
-    (ck.config_toml == config.to_toml()).then_some((ck, len))
+/// its time-series length; anything else means starting over: `Err(None)` when there is no
+/// checkpoint at all, `Err(Some(why))` when there are checkpoints that cannot be used.
+fn resumable(dir: &Path, config: &Config) -> Result<(Checkpoint, u64), Option<String>> {
+    let ckdir = dir.join(CHECKPOINTS);
+    if checkpoint::list(&ckdir).map_or(true, |l| l.is_empty()) {
+        return Err(None);
+    }
+    let (ck, path, _) = checkpoint::load_latest(&ckdir).map_err(|e| Some(e.to_string()))?;
+    let shown = path.display();
+    let len = ck
+        .meta("len.timeseries")
+        .and_then(|v| v.parse().ok())
+        .ok_or_else(|| Some(format!("{shown} does not record the time-series length")))?;
+    if ck.config_toml != config.to_toml() {
+        return Err(Some(format!("{shown} belongs to another configuration")));
+    }
+    Ok((ck, len))
 }
 
 /// Runs replicate `k` of `master` into its directory. A replicate interrupted earlier continues
@@ -210,13 +222,16 @@ pub fn run_replicate(
     let ck_every = checkpoint_every(steps, every);
     let tpath = dir.join("timeseries.csv");
     let (mut sim, mut ts, prior_wall) = match resumable(&dir, &config) {
-        Some((ck, len)) => {
+        Ok((ck, len)) => {
             let sim = Simulation::from_checkpoint(&ck).map_err(|e| e.to_string())?;
             let ts = PartialFile::reopen(&tpath, len)?;
             let wall = ck.meta("wall_seconds").and_then(|v| v.parse().ok());
             (sim, ts, wall.unwrap_or(0.0))
         }
-        None => {
+        Err(why) => {
+            if let Some(why) = why {
+                eprintln!("replicate {k}: cannot continue ({why}); starting it over");
+            }
             let _ = std::fs::remove_dir_all(dir.join(CHECKPOINTS));
             let cpath = dir.join("config.toml");
             let mut cf = AtomicFile::create(&cpath).map_err(err)?;

@@ -305,5 +305,27 @@ fn a_killed_replicate_continues_from_its_checkpoint_and_equals_an_uninterrupted_
         !killed.join("run-000/checkpoints").exists(),
         "checkpoints removed when done"
     );
+
+    // Checkpoints that cannot be read: the replicate says so and starts over, same result.
+    let spoiled = dir.join("spoiled");
+    let mut child = args(&spoiled)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let ckdir = spoiled.join("run-000/checkpoints");
+    common::kill_after_checkpoint(&mut child, &ckdir, 1000);
+    assert!(!child.wait().unwrap().success(), "killed mid-run");
+    for e in std::fs::read_dir(&ckdir).unwrap() {
+        std::fs::write(e.unwrap().path(), b"not a checkpoint").unwrap();
+    }
+    let again = ok(&args(&spoiled).output().unwrap());
+    assert!(
+        again.contains("replicate 0: cannot continue") && again.contains("starting it over"),
+        "{again}"
+    );
+    assert_eq!(
+        std::fs::read(straight.join("run-000/timeseries.csv")).unwrap(),
+        std::fs::read(spoiled.join("run-000/timeseries.csv")).unwrap(),
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

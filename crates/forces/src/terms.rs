@@ -584,6 +584,9 @@ impl DissipativeTerm for MembraneFriction {
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let g = self.coefficient;
         let neighbours = c.mesh.topology().neighbours();
+        // Pairs come grouped by node: each normal is computed once per group.
+        let mut last = usize::MAX;
+        let mut n = [0.0; 3];
         for p in c.pairs {
             let i = p.node as usize;
             let j = p.other as usize;
@@ -595,7 +598,10 @@ impl DissipativeTerm for MembraneFriction {
             let vx = c.vx[i] - wx;
             let vy = c.vy[i] - wy;
             let vz = c.vz[i] - wz;
-            let n = node_normal(c.x, c.y, c.z, &neighbours[i]);
+            if i != last {
+                n = node_normal(c.x, c.y, c.z, &neighbours[i]);
+                last = i;
+            }
             let vn = vx * n[0] + vy * n[1] + vz * n[2];
             f.fx[i] -= g * (vx - vn * n[0]);
             f.fy[i] -= g * (vy - vn * n[1]);

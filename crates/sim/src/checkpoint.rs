@@ -299,7 +299,8 @@ impl Checkpoint {
         let conservative = buf()?;
         let dissipative = buf()?;
         let random = buf()?;
-        let n_events = d.len(64)?;
+        // An event is 7 words: step, mother, two daughters, three normal components.
+        let n_events = d.len(56)?;
         let mut events = Vec::with_capacity(n_events);
         for _ in 0..n_events {
             events.push(DivisionEvent {

@@ -262,3 +262,23 @@ fn resumed_simulation_with_pins_is_bit_identical_and_frames_carry_the_pins() {
     assert_eq!(frame.pins.len(), 5);
     assert_eq!(&frame.pins[..], straight.pins().unwrap().centres());
 }
+
+#[test]
+fn checkpoint_with_many_divisions_and_no_bookkeeping_round_trips() {
+    // The events are the largest variable part after the state: a colony that divided hundreds
+    // of times must decode however little follows them.
+    let mut ck = Simulation::new(Config::default()).checkpoint();
+    ck.events = (0..300u64)
+        .map(|k| cellsim_sim::DivisionEvent {
+            step: 1000 + k,
+            mother: k,
+            daughters: [2 * k + 1, 2 * k + 2],
+            normal: [0.6, -0.8, k as f64 * 1e-3],
+        })
+        .collect();
+    assert!(ck.meta.is_empty());
+    let back = Checkpoint::decode(&ck.encode(), "memory").unwrap();
+    assert_eq!(back, ck);
+    ck.set_meta("note", "x");
+    assert_eq!(Checkpoint::decode(&ck.encode(), "memory").unwrap(), ck);
+}
