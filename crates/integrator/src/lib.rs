@@ -261,25 +261,29 @@ impl Dynamics {
         let half = 0.5 / params.mass;
         let sdt = dt.sqrt();
         self.step += 1;
-        // 1. Kick with stored forces, drift.
+        // 1. Kick with stored forces, drift; 2. the new centre of mass of each cell while its
+        //    positions are in cache.
         {
             let (fc, fd, fr) = (&self.conservative, &self.dissipative, &self.random);
             let n = &mut self.nodes;
-            per_cell_mut6(
+            self.centres = per_cell_mut6(
                 [
                     &mut n.x, &mut n.y, &mut n.z, &mut n.vx, &mut n.vy, &mut n.vz,
                 ],
                 |c, [x, y, z, vx, vy, vz]| {
                     let r = Nodes::range(c);
-                    for (k, (x, v)) in [(x, vx), (y, vy), (z, vz)].into_iter().enumerate() {
+                    for (k, (x, v)) in [(&mut *x, vx), (&mut *y, vy), (&mut *z, vz)]
+                        .into_iter()
+                        .enumerate()
+                    {
                         let f = [axis(fc, k), axis(fd, k), axis(fr, k)].map(|f| &f[r.clone()]);
                         simd_dispatch!(kick_drift, x, v, f[0], f[1], f[2], dt, sdt, half);
                     }
+                    cellsim_mesh::geometry::centre_of_mass(x, y, z)
                 },
             );
         }
-        // 2. Centres and contact caches.
-        self.update_centres();
+        // 2. Contact caches.
         field.prepare(&self.nodes, &self.centres);
         // 3. Pressure growth.
         for p in &mut self.pressures {
@@ -296,31 +300,34 @@ impl Dynamics {
             &mut self.conservative,
         );
         field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
-        let sigma = params.noise.sigma();
-        if sigma == 0.0 {
-            self.random.reset(self.nodes.len());
-        } else {
-            let (seed, step, ids) = (params.seed, self.step, &self.ids);
-            let r = &mut self.random;
-            r.fx.par_chunks_mut(NODES)
-                .zip(r.fy.par_chunks_mut(NODES))
-                .zip(r.fz.par_chunks_mut(NODES))
-                .enumerate()
-                .for_each(|(c, ((fx, fy), fz))| {
-                    random::node_noise(seed, step, ids[c], sigma, fx, fy, fz);
-                });
-        }
-        // 5.-6. Conservative + random kick, then the dissipative kick with Fd(x, v_half).
+        // 5.-6. Per cell: fresh noise (while the kick needs it in cache), the conservative +
+        //    random kick, then the dissipative kick with Fd(x, v_half).
         {
-            let (fc, fd, fr) = (&self.conservative, &self.dissipative, &self.random);
+            let sigma = params.noise.sigma();
+            let (seed, step, ids) = (params.seed, self.step, &self.ids);
+            let (fc, fd) = (&self.conservative, &self.dissipative);
+            let r = &mut self.random;
+            r.resize(self.nodes.len());
             let n = &mut self.nodes;
-            per_cell_mut3([&mut n.vx, &mut n.vy, &mut n.vz], |c, vs| {
-                let r = Nodes::range(c);
-                for (k, v) in vs.into_iter().enumerate() {
-                    let f = [axis(fc, k), axis(fd, k), axis(fr, k)].map(|f| &f[r.clone()]);
-                    simd_dispatch!(kick, v, f[0], f[1], f[2], dt, sdt, half);
-                }
-            });
+            per_cell_mut6(
+                [
+                    &mut n.vx, &mut n.vy, &mut n.vz, &mut r.fx, &mut r.fy, &mut r.fz,
+                ],
+                |c, [vx, vy, vz, rx, ry, rz]| {
+                    if sigma == 0.0 {
+                        for v in [&mut *rx, &mut *ry, &mut *rz] {
+                            v.fill(0.0);
+                        }
+                    } else {
+                        random::node_noise(seed, step, ids[c], sigma, rx, ry, rz);
+                    }
+                    let r = Nodes::range(c);
+                    for (k, (v, fr)) in [(vx, rx), (vy, ry), (vz, rz)].into_iter().enumerate() {
+                        let f = [axis(fc, k), axis(fd, k)].map(|f| &f[r.clone()]);
+                        simd_dispatch!(kick, v, f[0], f[1], fr, dt, sdt, half);
+                    }
+                },
+            );
         }
         // 7. Dissipative forces with v_{n+1}.
         field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
@@ -375,7 +382,11 @@ fn kick(v: &mut [f64], fc: &[f64], fd: &[f64], fr: &[f64], dt: f64, sdt: f64, ha
     }
 }
 
-fn per_cell_mut6(arrays: [&mut Vec<f64>; 6], f: impl Fn(usize, [&mut [f64]; 6]) + Sync) {
+/// Runs `f` on every cell's slices of six per-node arrays and collects its results in cell order.
+fn per_cell_mut6<T: Send>(
+    arrays: [&mut Vec<f64>; 6],
+    f: impl Fn(usize, [&mut [f64]; 6]) -> T + Sync,
+) -> Vec<T> {
     let [a, b, c, d, e, g] = arrays;
     a.par_chunks_mut(NODES)
         .zip(b.par_chunks_mut(NODES))
@@ -384,14 +395,6 @@ fn per_cell_mut6(arrays: [&mut Vec<f64>; 6], f: impl Fn(usize, [&mut [f64]; 6]) 
         .zip(e.par_chunks_mut(NODES))
         .zip(g.par_chunks_mut(NODES))
         .enumerate()
-        .for_each(|(k, (((((a, b), c), d), e), g))| f(k, [a, b, c, d, e, g]));
-}
-
-fn per_cell_mut3(arrays: [&mut Vec<f64>; 3], f: impl Fn(usize, [&mut [f64]; 3]) + Sync) {
-    let [a, b, c] = arrays;
-    a.par_chunks_mut(NODES)
-        .zip(b.par_chunks_mut(NODES))
-        .zip(c.par_chunks_mut(NODES))
-        .enumerate()
-        .for_each(|(k, ((a, b), c))| f(k, [a, b, c]));
+        .map(|(k, (((((a, b), c), d), e), g))| f(k, [a, b, c, d, e, g]))
+        .collect()
 }
