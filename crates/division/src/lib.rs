@@ -23,8 +23,8 @@
 //! ```
 
 use cellsim_forces::random::{self, Purpose};
-use cellsim_mesh::geometry::Shape;
-use cellsim_mesh::{NODES, Vec3};
+use cellsim_mesh::geometry::{self, Shape};
+use cellsim_mesh::{NODES, Topology, Vec3};
 
 /// How the division plane's normal is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,6 +77,16 @@ impl DivisionParams {
             }
         }
         Ok(())
+    }
+
+    /// [`DivisionParams::should_divide`] for the cell with node coordinates `x`, `y`, `z`,
+    /// computing the area only when the sphericity condition needs it.
+    pub fn cell_divides(&self, topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> bool {
+        if self.sphericity_tolerance.is_some() {
+            self.should_divide(&geometry::shape(topology, x, y, z))
+        } else {
+            geometry::volume(topology, x, y, z) > self.volume_threshold
+        }
     }
 
     /// The division trigger: `V > V_div` and, if enabled, `|1 - psi| <= tolerance`.

@@ -48,6 +48,18 @@ impl Shape {
 /// volume is the sum of the signed tetrahedra `(c, a_f, p_k, p_{k+1})` with `c` the centre of mass,
 /// which for a closed, consistently oriented surface does not depend on `c`.
 pub fn shape(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> Shape {
+    shape_parts::<true>(topology, x, y, z)
+}
+
+/// The volume of [`shape`] alone (bit for bit the same number), without the cost of the area.
+pub fn volume(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> f64 {
+    shape_parts::<false>(topology, x, y, z).volume
+}
+
+/// The 540 fan tetrahedra about the centre of mass (apex of each face's fan at the mean of its
+/// vertices); the area only when `AREA`.
+#[inline(always)]
+fn shape_parts<const AREA: bool>(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> Shape {
     let c = centre_of_mass(x, y, z);
     let mut volume = 0.0;
     let mut area = 0.0;
@@ -63,7 +75,9 @@ pub fn shape(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> Shape {
             let p = sub(at(x, y, z, v[k] as usize), c);
             let q = sub(at(x, y, z, v[(k + 1) % v.len()] as usize), c);
             volume += dot(a, cross(p, q));
-            area += norm(cross(sub(p, a), sub(q, a)));
+            if AREA {
+                area += norm(cross(sub(p, a), sub(q, a)));
+            }
         }
     }
     Shape {

@@ -130,6 +130,9 @@ fn signed_volume_equals_cellsim3d_absolute_volume_on_star_shaped_cells() {
         let signed = shape(mesh.topology(), &xs, &ys, &zs).volume;
         let abs = absolute_volume(mesh.topology(), &xs, &ys, &zs);
         assert!((signed - abs).abs() < 1e-12 * abs, "{signed} vs {abs}");
+        // The volume-only routine the division trigger uses gives the very same bits.
+        let alone = geometry::volume(mesh.topology(), &xs, &ys, &zs);
+        assert_eq!(alone.to_bits(), signed.to_bits());
         let expected = 0.786_615 * s * s * s * 1.2 * 0.8;
         assert!((signed - expected).abs() < 1e-4, "{signed} vs {expected}");
     }

@@ -168,9 +168,14 @@ impl Simulation {
         if max > 0 && self.cells() >= max {
             return;
         }
-        let shapes = self.shapes();
+        let (n, t) = (&self.dynamics.nodes, self.mesh.topology());
         let mut dividing: Vec<usize> = (0..self.cells())
-            .filter(|&c| self.division.should_divide(&shapes[c]))
+            .into_par_iter()
+            .filter(|&c| {
+                let r = Nodes::range(c);
+                let (x, y, z) = (&n.x[r.clone()], &n.y[r.clone()], &n.z[r]);
+                self.division.cell_divides(t, x, y, z)
+            })
             .collect();
         if dividing.is_empty() {
             return;
