@@ -80,13 +80,14 @@ impl DivisionParams {
     }
 
     /// [`DivisionParams::should_divide`] for the cell with node coordinates `x`, `y`, `z`,
-    /// computing the area only when the sphericity condition needs it.
+    /// computing the area only for a cell above the volume threshold when the sphericity
+    /// condition needs it (most cells on most steps need the volume alone).
     pub fn cell_divides(&self, topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> bool {
-        if self.sphericity_tolerance.is_some() {
-            self.should_divide(&geometry::shape(topology, x, y, z))
-        } else {
-            geometry::volume(topology, x, y, z) > self.volume_threshold
+        let above = geometry::volume(topology, x, y, z) > self.volume_threshold;
+        if !above || self.sphericity_tolerance.is_none() {
+            return above;
         }
+        self.should_divide(&geometry::shape(topology, x, y, z))
     }
 
     /// The division trigger: `V > V_div` and, if enabled, `|1 - psi| <= tolerance`.

@@ -66,14 +66,17 @@ fn shape_parts<const AREA: bool>(topology: &Topology, x: &[f64], y: &[f64], z: &
     for f in topology.faces() {
         let v = f.vertices();
         let inv = 1.0 / v.len() as f64;
+        // The face's vertices relative to the centre (at most six), each computed once.
+        let mut pts = [[0.0; 3]; 6];
         let mut a = [0.0; 3];
-        for &k in v {
-            a = add(a, sub(at(x, y, z, k as usize), c));
+        for (p, &k) in pts.iter_mut().zip(v) {
+            *p = sub(at(x, y, z, k as usize), c);
+            a = add(a, *p);
         }
         a = scale(a, inv);
-        for k in 0..v.len() {
-            let p = sub(at(x, y, z, v[k] as usize), c);
-            let q = sub(at(x, y, z, v[(k + 1) % v.len()] as usize), c);
+        let pts = &pts[..v.len()];
+        for (k, &p) in pts.iter().enumerate() {
+            let q = if k + 1 == pts.len() { pts[0] } else { pts[k + 1] };
             volume += dot(a, cross(p, q));
             if AREA {
                 area += norm(cross(sub(p, a), sub(q, a)));
