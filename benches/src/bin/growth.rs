@@ -168,7 +168,7 @@ fn main() {
         }
     }
     println!(
-        "{} cells after {} steps (t = {:.2}): {:.0} s wall, {:.3e} node-steps, {:.2} M node-steps/s, {} threads, {:.0} bytes per node",
+        "{} cells after {} steps (t = {:.2}): {:.0} s wall, {:.3e} node-steps, {:.2} M node-steps/s, {} threads, {:.0} bytes per node, {} contact-list builds",
         sim.cells(),
         sim.step_count(),
         sim.time(),
@@ -176,6 +176,7 @@ fn main() {
         node_steps as f64,
         node_steps as f64 / wall / 1e6,
         threads,
-        cellsim_benches::bytes_per_node(&sim)
+        cellsim_benches::bytes_per_node(&sim),
+        sim.field().list_builds()
     );
 }
