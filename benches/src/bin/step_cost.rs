@@ -3,6 +3,9 @@
 //! heap bytes per node. For sizes criterion would take too long over (100,000 cells).
 //!
 //! `cargo run --release -p cellsim-benches --bin step_cost -- [SIDE...]` (default 10 32 100 316)
+//!
+//! On Linux it also reports the share of CPU time the hypervisor took away while it ran (steal
+//! time from `/proc/stat`): on a shared virtual machine a large share makes the figures low.
 
 use std::time::Instant;
 
@@ -33,7 +36,21 @@ fn time(pool: &rayon::ThreadPool, side: usize) -> (Vec<f64>, f64) {
     })
 }
 
+/// Total and steal jiffies of all CPUs so far (`/proc/stat`), where the system reports them.
+fn cpu_jiffies() -> Option<(u64, u64)> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let fields: Vec<u64> = stat
+        .lines()
+        .next()?
+        .split_whitespace()
+        .skip(1)
+        .map(|v| v.parse().ok())
+        .collect::<Option<_>>()?;
+    Some((fields.iter().sum(), *fields.get(7)?))
+}
+
 fn main() {
+    let jiffies_before = cpu_jiffies();
     let sides: Vec<usize> = {
         let given: Vec<usize> = std::env::args()
             .skip(1)
@@ -93,4 +110,11 @@ fn main() {
         "largest / smallest mean cost per node-step on {all} threads: {:.2}",
         hi / lo
     );
+    if let (Some((t0, s0)), Some((t1, s1))) = (jiffies_before, cpu_jiffies()) {
+        let share = (s1 - s0) as f64 / (t1 - t0).max(1) as f64;
+        println!(
+            "CPU time stolen by the hypervisor meanwhile: {:.0} %",
+            100.0 * share
+        );
+    }
 }

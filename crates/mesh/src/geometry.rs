@@ -76,7 +76,11 @@ fn shape_parts<const AREA: bool>(topology: &Topology, x: &[f64], y: &[f64], z: &
         a = scale(a, inv);
         let pts = &pts[..v.len()];
         for (k, &p) in pts.iter().enumerate() {
-            let q = if k + 1 == pts.len() { pts[0] } else { pts[k + 1] };
+            let q = if k + 1 == pts.len() {
+                pts[0]
+            } else {
+                pts[k + 1]
+            };
             volume += dot(a, cross(p, q));
             if AREA {
                 area += norm(cross(sub(p, a), sub(q, a)));
