@@ -137,6 +137,12 @@ pub const ASIN_SERIES: [f64; 9] = [
     9.761_609_529_194_078e-3,
 ];
 
+/// Vertices per block of the angle kernel (180 = 5 blocks).
+const VERTEX_BLOCK: usize = 36;
+
+/// The arms (neighbour slots) of the three angles at a vertex, in topology order.
+const ANGLE_ARMS: [(usize, usize); 3] = [(0, 1), (1, 2), (0, 2)];
+
 /// Largest `|sin(theta - theta0)|` (about 7 degrees) for which the series replaces `acos`.
 pub const ASIN_SERIES_LIMIT: f64 = 0.125;
 
@@ -217,8 +223,10 @@ impl ConservativeTerm for AngleSpring {
         "bond angle"
     }
 
-    /// Blocks of 64 angles: gather the arms, compute `theta - theta0` and the end forces
-    /// in loops the compiler vectorises, then add to the three nodes in angle order.
+    /// Blocks of [`VERTEX_BLOCK`] vertices, each with its three angles (the topology lists them
+    /// vertex after vertex as `(n1, v, n2)`, `(n2, v, n3)`, `(n1, v, n3)`): gather the three arms
+    /// of every vertex, compute `theta - theta0` and the end forces in loops the compiler
+    /// vectorises, then add to the four nodes of each vertex.
     ///
     /// `theta - theta0` comes without `acos` where it can: with `sin(theta)` from
     /// `|a x b|^2 = |a|^2 |b|^2 - (a.b)^2`, `sin(theta - theta0)` and `cos(theta - theta0)` follow
@@ -226,74 +234,99 @@ impl ConservativeTerm for AngleSpring {
     /// all) `asin` of the former is a short series. Larger deviations and clamped angles take
     /// `acos` in a scalar pass, as [`AngleSpring::angle_force_acos`] does everywhere; the two
     /// agree to rounding (tested).
+    ///
+    /// Each arm's `|a|^2` is computed once for the two angles that share it, and each of the
+    /// four nodes of a vertex is loaded and stored once: its updates are applied in registers in
+    /// the order of the angle-by-angle sum (the vertex and its three neighbours are distinct, a
+    /// topology invariant), so the result is bit for bit that of adding angle after angle.
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-        let angles = c.mesh.topology().angles();
+        let topo = c.mesh.topology();
+        let neighbours = topo.neighbours();
         let rest = c.mesh.rest();
-        let blocks = angles
-            .chunks(BLOCK)
-            .zip(rest.angle_values().chunks(BLOCK))
-            .zip(rest.angle_cos_sin().chunks(BLOCK));
-        for ((angles, theta0), cs) in blocks {
-            let n = angles.len();
-            // Padding lanes hold a harmless right angle at rest.
-            let mut a = [[1.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]];
-            let mut b = [[0.0; BLOCK], [1.0; BLOCK], [0.0; BLOCK]];
-            let mut rc = [0.0; BLOCK];
-            let mut rs = [1.0; BLOCK];
-            for (k, an) in angles.iter().enumerate() {
-                let (v, p, q) = (an.vertex as usize, an.ends[0] as usize, an.ends[1] as usize);
-                a[0][k] = c.x[p] - c.x[v];
-                a[1][k] = c.y[p] - c.y[v];
-                a[2][k] = c.z[p] - c.z[v];
-                b[0][k] = c.x[q] - c.x[v];
-                b[1][k] = c.y[q] - c.y[v];
-                b[2][k] = c.z[q] - c.z[v];
-                rc[k] = cs[k][0];
-                rs[k] = cs[k][1];
+        let (theta0, cs) = (rest.angle_values(), rest.angle_cos_sin());
+        debug_assert_eq!(topo.angles().len(), 3 * neighbours.len());
+        for v0 in (0..neighbours.len()).step_by(VERTEX_BLOCK) {
+            let m = (neighbours.len() - v0).min(VERTEX_BLOCK);
+            let nb = &neighbours[v0..v0 + m];
+            // Arms e[arm][axis][k] from vertex v0 + k to its neighbour `arm`; padding lanes hold
+            // three orthogonal unit arms (right angles at rest).
+            let mut e = [[[0.0; VERTEX_BLOCK]; 3]; 3];
+            for (arm, e) in e.iter_mut().enumerate() {
+                e[arm] = [1.0; VERTEX_BLOCK];
             }
-            let (mut aa, mut bb, mut ab) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
-            let (mut cos, mut delta, mut d) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
-            let mut slow = [0u8; BLOCK];
-            for k in 0..BLOCK {
-                aa[k] = a[0][k] * a[0][k] + a[1][k] * a[1][k] + a[2][k] * a[2][k];
-                bb[k] = b[0][k] * b[0][k] + b[1][k] * b[1][k] + b[2][k] * b[2][k];
-                ab[k] = a[0][k] * b[0][k] + a[1][k] * b[1][k] + a[2][k] * b[2][k];
-                let q = aa[k] * bb[k];
-                let w = q - ab[k] * ab[k];
-                cos[k] = ab[k] / q.sqrt();
-                let sin = (w.max(0.0) / q).sqrt();
-                let ds = sin * rc[k] - cos[k] * rs[k];
-                let dc = cos[k] * rc[k] + sin * rs[k];
-                delta[k] = asin_small(ds);
-                let fast =
-                    (cos[k].abs() < self.clamp) & (dc > 0.0) & (ds.abs() <= ASIN_SERIES_LIMIT);
-                slow[k] = u8::from(!fast);
-                d[k] = (w + self.epsilon).sqrt();
-            }
-            for k in 0..n {
-                if slow[k] != 0 {
-                    delta[k] = cos[k].clamp(-self.clamp, self.clamp).acos() - theta0[k];
+            let mut rc = [[0.0; VERTEX_BLOCK]; 3];
+            let mut rs = [[1.0; VERTEX_BLOCK]; 3];
+            for (k, n) in nb.iter().enumerate() {
+                let v = v0 + k;
+                for arm in 0..3 {
+                    let p = n[arm] as usize;
+                    e[arm][0][k] = c.x[p] - c.x[v];
+                    e[arm][1][k] = c.y[p] - c.y[v];
+                    e[arm][2][k] = c.z[p] - c.z[v];
+                    rc[arm][k] = cs[3 * v + arm][0];
+                    rs[arm][k] = cs[3 * v + arm][1];
                 }
             }
-            let mut fp = [[0.0; BLOCK]; 3];
-            let mut fq = [[0.0; BLOCK]; 3];
-            for k in 0..BLOCK {
-                let s = self.stiffness * delta[k] / d[k];
-                let ca = ab[k] / aa[k];
-                let cb = ab[k] / bb[k];
-                for x in 0..3 {
-                    fp[x][k] = s * (b[x][k] - ca * a[x][k]);
-                    fq[x][k] = s * (a[x][k] - cb * b[x][k]);
+            let mut ee = [[0.0; VERTEX_BLOCK]; 3];
+            for (ee, e) in ee.iter_mut().zip(&e) {
+                for k in 0..VERTEX_BLOCK {
+                    ee[k] = e[0][k] * e[0][k] + e[1][k] * e[1][k] + e[2][k] * e[2][k];
                 }
             }
-            for (k, an) in angles.iter().enumerate() {
-                let (v, p, q) = (an.vertex as usize, an.ends[0] as usize, an.ends[1] as usize);
-                let e = (
-                    [fp[0][k], fp[1][k], fp[2][k]],
-                    [fq[0][k], fq[1][k], fq[2][k]],
-                );
-                f.add_angle(v, p, q, e);
+            // Per angle slot: the end forces on its two ends.
+            let mut fp = [[[0.0; VERTEX_BLOCK]; 3]; 3];
+            let mut fq = [[[0.0; VERTEX_BLOCK]; 3]; 3];
+            for (slot, &(ia, ib)) in ANGLE_ARMS.iter().enumerate() {
+                let (a, b) = (&e[ia], &e[ib]);
+                let (aa, bb) = (&ee[ia], &ee[ib]);
+                let (mut ab, mut cos) = ([0.0; VERTEX_BLOCK], [0.0; VERTEX_BLOCK]);
+                let (mut delta, mut d) = ([0.0; VERTEX_BLOCK], [0.0; VERTEX_BLOCK]);
+                let mut slow = [0u8; VERTEX_BLOCK];
+                for k in 0..VERTEX_BLOCK {
+                    ab[k] = a[0][k] * b[0][k] + a[1][k] * b[1][k] + a[2][k] * b[2][k];
+                    let q = aa[k] * bb[k];
+                    let w = q - ab[k] * ab[k];
+                    cos[k] = ab[k] / q.sqrt();
+                    let sin = (w.max(0.0) / q).sqrt();
+                    let (rc, rs) = (rc[slot][k], rs[slot][k]);
+                    let ds = sin * rc - cos[k] * rs;
+                    let dc = cos[k] * rc + sin * rs;
+                    delta[k] = asin_small(ds);
+                    let fast =
+                        (cos[k].abs() < self.clamp) & (dc > 0.0) & (ds.abs() <= ASIN_SERIES_LIMIT);
+                    slow[k] = u8::from(!fast);
+                    d[k] = (w + self.epsilon).sqrt();
+                }
+                for k in 0..m {
+                    if slow[k] != 0 {
+                        delta[k] = cos[k].clamp(-self.clamp, self.clamp).acos()
+                            - theta0[3 * (v0 + k) + slot];
+                    }
+                }
+                for k in 0..VERTEX_BLOCK {
+                    let s = self.stiffness * delta[k] / d[k];
+                    let ca = ab[k] / aa[k];
+                    let cb = ab[k] / bb[k];
+                    for x in 0..3 {
+                        fp[slot][x][k] = s * (b[x][k] - ca * a[x][k]);
+                        fq[slot][x][k] = s * (a[x][k] - cb * b[x][k]);
+                    }
+                }
+            }
+            for (k, n) in nb.iter().enumerate() {
+                let v = v0 + k;
+                let [n1, n2, n3] = n.map(usize::from);
+                for (x, out) in [&mut *f.fx, &mut *f.fy, &mut *f.fz].into_iter().enumerate() {
+                    let [p1, p2, p3] = [fp[0][x][k], fp[1][x][k], fp[2][x][k]];
+                    let [q1, q2, q3] = [fq[0][x][k], fq[1][x][k], fq[2][x][k]];
+                    // The additions of angles (n1 v n2), (n2 v n3), (n1 v n3), per node in
+                    // that order.
+                    out[n1] = out[n1] + p1 + p3;
+                    out[n2] = out[n2] + q1 + p2;
+                    out[n3] = out[n3] + q2 + q3;
+                    out[v] = out[v] - (p1 + q1) - (p2 + q2) - (p3 + q3);
+                }
             }
         }
     }
