@@ -328,6 +328,21 @@ pub trait ForceField: Sync {
     );
     /// Writes (overwrites) the dissipative force on every node from the current velocities.
     fn dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer);
+    /// [`ForceField::prepare`], then [`ForceField::conservative`] into `conservative` and
+    /// [`ForceField::dissipative`] into `dissipative`: the same numbers, which a field may
+    /// compute in one pass over the cells while each cell's data is in cache.
+    fn prepare_and_forces(
+        &mut self,
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        conservative: &mut ForceBuffer,
+        dissipative: &mut ForceBuffer,
+    ) {
+        self.prepare(nodes, centres);
+        self.conservative(nodes, centres, pressures, conservative);
+        self.dissipative(nodes, centres, dissipative);
+    }
     /// Recomputes both forces for the listed cells only (after a local change such as a division),
     /// leaving other cells' entries as they are.
     fn refresh_cells(
@@ -504,6 +519,18 @@ impl CellSim3dField {
         centres: &[Vec3],
         pressure: f64,
     ) -> CellContext<'a> {
+        self.context_with_pairs(c, nodes, centres, pressure, &self.pairs[c])
+    }
+
+    /// The context of cell `c` with the contact pairs `pairs`.
+    fn context_with_pairs<'a>(
+        &'a self,
+        c: usize,
+        nodes: &'a Nodes,
+        centres: &[Vec3],
+        pressure: f64,
+        pairs: &'a [Pair],
+    ) -> CellContext<'a> {
         let r = Nodes::range(c);
         CellContext {
             mesh: &self.mesh,
@@ -519,7 +546,7 @@ impl CellSim3dField {
             all_vz: &nodes.vz,
             centre: centres[c],
             pressure,
-            pairs: &self.pairs[c],
+            pairs,
         }
     }
 
@@ -601,6 +628,23 @@ impl CellSim3dField {
                 }
                 None => false,
             };
+        }
+    }
+
+    /// Rebuilds the contact pairs of cell `c` into `p` from the candidate list.
+    fn refresh_pairs(&self, c: usize, nodes: &Nodes, p: &mut Vec<Pair>) {
+        let r = Nodes::range(c);
+        self.pairs_from_candidates(
+            c,
+            nodes,
+            &self.verlet.candidates[c],
+            &self.verlet.near_static[r],
+            p,
+        );
+        // A cell that once had many contacts (a squeezed start, a division) gives the slack
+        // back, so the lists hold about what is in use.
+        if p.capacity() > 4 * p.len().max(8) {
+            p.shrink_to(2 * p.len());
         }
     }
 
@@ -749,21 +793,67 @@ impl ForceField for CellSim3dField {
         self.pairs.resize_with(cells, Vec::new);
         self.pairs.truncate(cells);
         let mut pairs = std::mem::take(&mut self.pairs);
-        pairs.par_iter_mut().enumerate().for_each(|(c, p)| {
-            let r = Nodes::range(c);
-            self.pairs_from_candidates(
-                c,
-                nodes,
-                &self.verlet.candidates[c],
-                &self.verlet.near_static[r],
-                p,
-            );
-            // A cell that once had many contacts (a squeezed start, a division) gives the
-            // slack back, so the lists hold about what is in use.
-            if p.capacity() > 4 * p.len().max(8) {
-                p.shrink_to(2 * p.len());
-            }
-        });
+        pairs
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(c, p)| self.refresh_pairs(c, nodes, p));
+        self.pairs = pairs;
+    }
+
+    /// One pass over the cells: each cell's contact pairs, then its conservative and its
+    /// dissipative forces (each cell's forces read only its own pairs).
+    fn prepare_and_forces(
+        &mut self,
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        conservative: &mut ForceBuffer,
+        dissipative: &mut ForceBuffer,
+    ) {
+        let cells = nodes.cells();
+        if self.list_is_stale(nodes) {
+            self.rebuild_candidates(nodes);
+        }
+        self.pairs.resize_with(cells, Vec::new);
+        self.pairs.truncate(cells);
+        let mut pairs = std::mem::take(&mut self.pairs);
+        conservative.resize(nodes.len());
+        dissipative.resize(nodes.len());
+        let this = &*self;
+        pairs
+            .par_iter_mut()
+            .zip(conservative.fx.par_chunks_mut(NODES))
+            .zip(conservative.fy.par_chunks_mut(NODES))
+            .zip(conservative.fz.par_chunks_mut(NODES))
+            .zip(dissipative.fx.par_chunks_mut(NODES))
+            .zip(dissipative.fy.par_chunks_mut(NODES))
+            .zip(dissipative.fz.par_chunks_mut(NODES))
+            .enumerate()
+            .for_each(|(c, ((((((p, cx), cy), cz), dx), dy), dz))| {
+                this.refresh_pairs(c, nodes, p);
+                // Zeroed here, while the cell's slices are in cache.
+                for v in [&mut *cx, &mut *cy, &mut *cz, &mut *dx, &mut *dy, &mut *dz] {
+                    v.fill(0.0);
+                }
+                let ctx = this.context_with_pairs(c, nodes, centres, pressures[c], p);
+                this.conservative_cell(
+                    &ctx,
+                    &mut CellForces {
+                        fx: cx,
+                        fy: cy,
+                        fz: cz,
+                    },
+                );
+                let ctx = this.context_with_pairs(c, nodes, centres, 0.0, p);
+                this.dissipative_cell(
+                    &ctx,
+                    &mut CellForces {
+                        fx: dx,
+                        fy: dy,
+                        fz: dz,
+                    },
+                );
+            });
         self.pairs = pairs;
     }
 

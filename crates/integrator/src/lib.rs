@@ -261,7 +261,7 @@ impl Dynamics {
         let half = 0.5 / params.mass;
         let sdt = dt.sqrt();
         self.step += 1;
-        // 1. Kick with stored forces, drift; 2. the new centre of mass of each cell while its
+        // 1. Kick with stored forces, drift, and the new centre of mass of each cell while its
         //    positions are in cache.
         {
             let (fc, fd, fr) = (&self.conservative, &self.dissipative, &self.random);
@@ -283,24 +283,22 @@ impl Dynamics {
                 },
             );
         }
-        // 2. Contact caches.
-        field.prepare(&self.nodes, &self.centres);
-        // 3. Pressure growth.
+        // 2. Pressure growth.
         for p in &mut self.pressures {
             if *p < params.pressure_max {
                 *p += params.pressure_growth;
             }
         }
-        // 4. Forces at x_{n+1}; dissipative with v_half (into the dissipative buffer, whose
-        //    Fd(x_n, v_n) the kick of 1. has consumed); fresh noise.
-        field.conservative(
+        // 3. Contact caches and the forces at x_{n+1}: conservative, and dissipative with v_half
+        //    (into the dissipative buffer, whose Fd(x_n, v_n) the kick of 1. has consumed).
+        field.prepare_and_forces(
             &self.nodes,
             &self.centres,
             &self.pressures,
             &mut self.conservative,
+            &mut self.dissipative,
         );
-        field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
-        // 5.-6. Per cell: fresh noise (while the kick needs it in cache), the conservative +
+        // 4. Per cell: fresh noise (while the kick needs it in cache), the conservative +
         //    random kick, then the dissipative kick with Fd(x, v_half).
         {
             let sigma = params.noise.sigma();
@@ -329,7 +327,7 @@ impl Dynamics {
                 },
             );
         }
-        // 7. Dissipative forces with v_{n+1}.
+        // 5. Dissipative forces with v_{n+1}.
         field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
     }
 
