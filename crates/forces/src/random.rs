@@ -221,31 +221,33 @@ fn node_noise_body(
         step,
         cell_id as u128 * nodes as u128 * WORDS_PER_NODE,
     );
-    // Blocks of BLOCK pairs: draw the words, transform, then scatter x, y, z.
+    // Blocks of BLOCK pairs (64 nodes): draw the words, transform, then write x, y, z. The
+    // words are the keystream's consecutive little-endian u64s (the word position is even, so
+    // `fill_bytes` yields what successive `next_u64` calls would).
     const BLOCK: usize = 96;
     let total = 3 * nodes;
-    let mut words = [0u64; 2 * BLOCK];
+    let mut bytes = [0u8; 16 * BLOCK];
     let mut normals = [0.0f64; 2 * BLOCK];
     let mut k0 = 0;
     while k0 < total {
         let pairs = (total - k0).div_ceil(2).min(BLOCK);
-        for w in &mut words[..2 * pairs] {
-            *w = rng.next_u64();
-        }
+        rng.fill_bytes(&mut bytes[..16 * pairs]);
+        let word = |w: usize| {
+            let b: [u8; 8] = bytes[8 * w..8 * w + 8].try_into().expect("8 bytes");
+            u64::from_le_bytes(b)
+        };
         for j in 0..pairs {
-            let (a, b) = gaussian_pair_fast(words[2 * j], words[2 * j + 1]);
+            let (a, b) = gaussian_pair_fast(word(2 * j), word(2 * j + 1));
             normals[2 * j] = sigma * a;
             normals[2 * j + 1] = sigma * b;
         }
         let n = (2 * pairs).min(total - k0);
-        for (d, &v) in normals[..n].iter().enumerate() {
-            let k = k0 + d;
-            let (i, c) = (k / 3, k % 3);
-            match c {
-                0 => fx[i] = v,
-                1 => fy[i] = v,
-                _ => fz[i] = v,
-            }
+        // Blocks hold whole nodes: 2 * BLOCK and the total 3 n are multiples of 3.
+        let first = k0 / 3;
+        for (i, v) in normals[..n].chunks_exact(3).enumerate() {
+            fx[first + i] = v[0];
+            fy[first + i] = v[1];
+            fz[first + i] = v[2];
         }
         k0 += n;
     }

@@ -56,7 +56,7 @@ macro_rules! simd_dispatch {
                 // SAFETY: the processor supports AVX2 (checked just above), the only
                 // requirement of calling a function compiled with `target_feature(avx2)`.
                 #[allow(unsafe_code)]
-                let r = unsafe { wide(|| $kernel($($arg),*)) };
+                let r = unsafe { wide(#[inline(always)] || $kernel($($arg),*)) };
                 r
             } else {
                 $kernel($($arg),*)
