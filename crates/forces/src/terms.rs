@@ -373,14 +373,17 @@ impl DrivingTerm for RadialPressure {
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let s = self.factor * c.pressure;
         let [cx, cy, cz] = c.centre;
+        // Slices of the known length, so that the loop has no bounds checks and vectorises.
+        let (x, y, z) = (&c.x[..NODES], &c.y[..NODES], &c.z[..NODES]);
+        let (fx, fy, fz) = (&mut f.fx[..NODES], &mut f.fy[..NODES], &mut f.fz[..NODES]);
         for i in 0..NODES {
-            let dx = c.x[i] - cx;
-            let dy = c.y[i] - cy;
-            let dz = c.z[i] - cz;
+            let dx = x[i] - cx;
+            let dy = y[i] - cy;
+            let dz = z[i] - cz;
             let k = s / (dx * dx + dy * dy + dz * dz).sqrt();
-            f.fx[i] += k * dx;
-            f.fy[i] += k * dy;
-            f.fz[i] += k * dz;
+            fx[i] += k * dx;
+            fy[i] += k * dy;
+            fz[i] += k * dz;
         }
     }
 }
@@ -591,10 +594,10 @@ impl DissipativeTerm for MediumDrag {
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let g = self.coefficient;
-        for i in 0..NODES {
-            f.fx[i] -= g * c.vx[i];
-            f.fy[i] -= g * c.vy[i];
-            f.fz[i] -= g * c.vz[i];
+        for (out, v) in [(&mut *f.fx, c.vx), (&mut *f.fy, c.vy), (&mut *f.fz, c.vz)] {
+            for (o, v) in out.iter_mut().zip(v) {
+                *o -= g * v;
+            }
         }
     }
 }
