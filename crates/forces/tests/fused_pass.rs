@@ -1,0 +1,75 @@
+//! The one-pass `prepare_and_forces` gives bit for bit what `prepare`, `conservative` and
+//! `dissipative` give in turn.
+
+use std::sync::Arc;
+
+use cellsim_forces::*;
+use cellsim_mesh::CellMesh;
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+
+fn uniform(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn bits(f: &ForceBuffer) -> Vec<u64> {
+    [&f.fx, &f.fy, &f.fz]
+        .iter()
+        .flat_map(|a| a.iter().map(|v| v.to_bits()))
+        .collect()
+}
+
+#[test]
+fn one_pass_equals_the_three_calls_bit_for_bit() {
+    let mesh = Arc::new(CellMesh::c180());
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let domain = Domain {
+        axes: [
+            Axis::Periodic { lo: 0.0, hi: 6.0 },
+            Axis::Wall { lo: 0.0, hi: 6.0 },
+            Axis::Wall { lo: 0.0, hi: 1.8 },
+        ],
+    };
+    let mut nodes = Nodes::default();
+    for c in 0..9 {
+        let centre = [0.2 + 1.9 * (c % 3) as f64, 1.2 + 1.8 * (c / 3) as f64, 0.9];
+        nodes.push_cell(&mesh, centre, 1.8);
+    }
+    for i in 0..nodes.len() {
+        nodes.x[i] += 0.1 * (uniform(&mut rng) - 0.5);
+        nodes.y[i] += 0.1 * (uniform(&mut rng) - 0.5);
+        nodes.vx[i] = uniform(&mut rng) - 0.5;
+        nodes.vy[i] = uniform(&mut rng) - 0.5;
+        nodes.vz[i] = uniform(&mut rng) - 0.5;
+    }
+    let pressures: Vec<f64> = (0..nodes.cells()).map(|c| 50.0 + c as f64).collect();
+    let mut three = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
+    let mut one = three.clone();
+    let mut contacts = 0;
+    // Small moves keep the candidate list, larger ones make it stale.
+    for (round, step) in [0.0, 0.002, 0.002, 0.08, 0.002].into_iter().enumerate() {
+        for i in 0..nodes.len() {
+            nodes.x[i] += step * (uniform(&mut rng) - 0.5);
+            nodes.y[i] += step * (uniform(&mut rng) - 0.5);
+            nodes.z[i] += step * (uniform(&mut rng) - 0.5);
+        }
+        let centres = nodes.centres();
+        let n = nodes.len();
+        let (mut c3, mut d3) = (ForceBuffer::zeros(n), ForceBuffer::zeros(n));
+        three.prepare(&nodes, &centres);
+        three.conservative(&nodes, &centres, &pressures, &mut c3);
+        three.dissipative(&nodes, &centres, &mut d3);
+        // Stale contents must be overwritten, not added to.
+        let (mut c1, mut d1) = (ForceBuffer::zeros(n), ForceBuffer::zeros(n));
+        c1.fx.iter_mut().for_each(|v| *v = 1.0);
+        d1.fz.iter_mut().for_each(|v| *v = -1.0);
+        one.prepare_and_forces(&nodes, &centres, &pressures, &mut c1, &mut d1);
+        assert_eq!(bits(&c1), bits(&c3), "conservative, round {round}");
+        assert_eq!(bits(&d1), bits(&d3), "dissipative, round {round}");
+        assert_eq!(one.pairs(), three.pairs(), "pairs, round {round}");
+        assert_eq!(one.list_builds(), three.list_builds());
+        contacts += one.pairs().iter().map(Vec::len).sum::<usize>();
+    }
+    assert!(one.list_builds() >= 2, "the list was rebuilt on the way");
+    assert!(contacts > 100, "the cells touch ({contacts} pairs)");
+}
