@@ -372,6 +372,10 @@ impl DrivingTerm for RadialPressure {
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let s = self.factor * c.pressure;
+        if s == 0.0 {
+            // Nothing to add (adding the zeros would at most turn a force of -0 into +0).
+            return;
+        }
         let [cx, cy, cz] = c.centre;
         // Slices of the known length, so that the loop has no bounds checks and vectorises.
         let (x, y, z) = (&c.x[..NODES], &c.y[..NODES], &c.z[..NODES]);
