@@ -58,9 +58,12 @@ impl ConservativeTerm for BondSpring {
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let bonds = c.mesh.topology().bonds();
         let rest = c.mesh.rest().bond_lengths();
+        // The arrays serve every block; lanes a short last block does not fill keep earlier
+        // values and are never scattered.
+        let mut d = [[0.0; BLOCK]; 3];
+        let mut l0 = [1.0; BLOCK];
+        let mut s = [0.0; BLOCK];
         for (bonds, rest) in bonds.chunks(BLOCK).zip(rest.chunks(BLOCK)) {
-            let mut d = [[0.0; BLOCK]; 3];
-            let mut l0 = [1.0; BLOCK];
             for (k, (b, &l)) in bonds.iter().zip(rest).enumerate() {
                 let (i, j) = (b[0] as usize, b[1] as usize);
                 d[0][k] = c.x[j] - c.x[i];
@@ -68,7 +71,6 @@ impl ConservativeTerm for BondSpring {
                 d[2][k] = c.z[j] - c.z[i];
                 l0[k] = l;
             }
-            let mut s = [0.0; BLOCK];
             for k in 0..BLOCK {
                 let r = (d[0][k] * d[0][k] + d[1][k] * d[1][k] + d[2][k] * d[2][k]).sqrt();
                 s[k] = self.stiffness * (r - l0[k]) / (l0[k] * r);
@@ -246,17 +248,25 @@ impl ConservativeTerm for AngleSpring {
         let rest = c.mesh.rest();
         let (theta0, cs) = (rest.angle_values(), rest.angle_cos_sin());
         debug_assert_eq!(topo.angles().len(), 3 * neighbours.len());
+        // Arms e[arm][axis][k] from vertex v0 + k to its neighbour `arm`. The arrays serve every
+        // block; lanes a short last block does not fill hold three orthogonal unit arms (right
+        // angles at rest) or a previous block's arms: finite either way, and never scattered.
+        let mut e = [[[0.0; VERTEX_BLOCK]; 3]; 3];
+        for (arm, e) in e.iter_mut().enumerate() {
+            e[arm] = [1.0; VERTEX_BLOCK];
+        }
+        let mut rc = [[0.0; VERTEX_BLOCK]; 3];
+        let mut rs = [[1.0; VERTEX_BLOCK]; 3];
+        let mut ee = [[0.0; VERTEX_BLOCK]; 3];
+        // Per angle slot: the end forces on its two ends.
+        let mut fp = [[[0.0; VERTEX_BLOCK]; 3]; 3];
+        let mut fq = [[[0.0; VERTEX_BLOCK]; 3]; 3];
+        let (mut ab, mut cos) = ([0.0; VERTEX_BLOCK], [0.0; VERTEX_BLOCK]);
+        let (mut delta, mut d) = ([0.0; VERTEX_BLOCK], [0.0; VERTEX_BLOCK]);
+        let mut slow = [0u8; VERTEX_BLOCK];
         for v0 in (0..neighbours.len()).step_by(VERTEX_BLOCK) {
             let m = (neighbours.len() - v0).min(VERTEX_BLOCK);
             let nb = &neighbours[v0..v0 + m];
-            // Arms e[arm][axis][k] from vertex v0 + k to its neighbour `arm`; padding lanes hold
-            // three orthogonal unit arms (right angles at rest).
-            let mut e = [[[0.0; VERTEX_BLOCK]; 3]; 3];
-            for (arm, e) in e.iter_mut().enumerate() {
-                e[arm] = [1.0; VERTEX_BLOCK];
-            }
-            let mut rc = [[0.0; VERTEX_BLOCK]; 3];
-            let mut rs = [[1.0; VERTEX_BLOCK]; 3];
             for (k, n) in nb.iter().enumerate() {
                 let v = v0 + k;
                 for arm in 0..3 {
@@ -268,21 +278,14 @@ impl ConservativeTerm for AngleSpring {
                     rs[arm][k] = cs[3 * v + arm][1];
                 }
             }
-            let mut ee = [[0.0; VERTEX_BLOCK]; 3];
             for (ee, e) in ee.iter_mut().zip(&e) {
                 for k in 0..VERTEX_BLOCK {
                     ee[k] = e[0][k] * e[0][k] + e[1][k] * e[1][k] + e[2][k] * e[2][k];
                 }
             }
-            // Per angle slot: the end forces on its two ends.
-            let mut fp = [[[0.0; VERTEX_BLOCK]; 3]; 3];
-            let mut fq = [[[0.0; VERTEX_BLOCK]; 3]; 3];
             for (slot, &(ia, ib)) in ANGLE_ARMS.iter().enumerate() {
                 let (a, b) = (&e[ia], &e[ib]);
                 let (aa, bb) = (&ee[ia], &ee[ib]);
-                let (mut ab, mut cos) = ([0.0; VERTEX_BLOCK], [0.0; VERTEX_BLOCK]);
-                let (mut delta, mut d) = ([0.0; VERTEX_BLOCK], [0.0; VERTEX_BLOCK]);
-                let mut slow = [0u8; VERTEX_BLOCK];
                 for k in 0..VERTEX_BLOCK {
                     ab[k] = a[0][k] * b[0][k] + a[1][k] * b[1][k] + a[2][k] * b[2][k];
                     let q = aa[k] * bb[k];
