@@ -36,7 +36,9 @@ pub fn has_avx2() -> bool {
 /// Evaluates the expression `kernel(args...)` compiled with AVX2 when the processor has it,
 /// else compiled for the baseline: `simd_dispatch!(my_kernel(x, y))`.
 ///
-/// `kernel` must be a function (`#[inline(always)]`, so that it is compiled into the AVX2 copy).
+/// `kernel` must be a function (`#[inline(always)]`, so that it is compiled into the AVX2 copy;
+/// the closure that calls it is `#[inline(always)]` too, or a large kernel stays in a
+/// separate baseline function and the AVX2 copy runs baseline code).
 /// The macro expands to a call of a local `#[target_feature(enable = "avx2")]` function behind a
 /// run-time check; the `unsafe` it needs is confined to this expansion.
 #[macro_export]
