@@ -225,7 +225,7 @@ impl ConservativeTerm for AngleSpring {
         "bond angle"
     }
 
-    /// Blocks of [`VERTEX_BLOCK`] vertices, each with its three angles (the topology lists them
+    /// Blocks of 36 vertices, each with its three angles (the topology lists them
     /// vertex after vertex as `(n1, v, n2)`, `(n2, v, n3)`, `(n1, v, n3)`): gather the three arms
     /// of every vertex, compute `theta - theta0` and the end forces in loops the compiler
     /// vectorises, then add to the four nodes of each vertex.
