@@ -631,6 +631,19 @@ impl CellSim3dField {
         }
     }
 
+    /// Rebuilds the candidate list if the nodes have moved too far, then hands out the per-cell
+    /// pair lists (one per cell, to be refilled by [`CellSim3dField::refresh_pairs`] and put
+    /// back into `self.pairs`).
+    fn take_pairs(&mut self, nodes: &Nodes) -> Vec<Vec<Pair>> {
+        let cells = nodes.cells();
+        if self.list_is_stale(nodes) {
+            self.rebuild_candidates(nodes);
+        }
+        self.pairs.resize_with(cells, Vec::new);
+        self.pairs.truncate(cells);
+        std::mem::take(&mut self.pairs)
+    }
+
     /// Rebuilds the contact pairs of cell `c` into `p` from the candidate list.
     fn refresh_pairs(&self, c: usize, nodes: &Nodes, p: &mut Vec<Pair>) {
         let r = Nodes::range(c);
@@ -786,13 +799,7 @@ fn dissipative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut Ce
 
 impl ForceField for CellSim3dField {
     fn prepare(&mut self, nodes: &Nodes, _centres: &[Vec3]) {
-        let cells = nodes.cells();
-        if self.list_is_stale(nodes) {
-            self.rebuild_candidates(nodes);
-        }
-        self.pairs.resize_with(cells, Vec::new);
-        self.pairs.truncate(cells);
-        let mut pairs = std::mem::take(&mut self.pairs);
+        let mut pairs = self.take_pairs(nodes);
         pairs
             .par_iter_mut()
             .enumerate()
@@ -810,13 +817,7 @@ impl ForceField for CellSim3dField {
         conservative: &mut ForceBuffer,
         dissipative: &mut ForceBuffer,
     ) {
-        let cells = nodes.cells();
-        if self.list_is_stale(nodes) {
-            self.rebuild_candidates(nodes);
-        }
-        self.pairs.resize_with(cells, Vec::new);
-        self.pairs.truncate(cells);
-        let mut pairs = std::mem::take(&mut self.pairs);
+        let mut pairs = self.take_pairs(nodes);
         conservative.resize(nodes.len());
         dissipative.resize(nodes.len());
         let this = &*self;
