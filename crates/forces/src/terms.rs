@@ -237,10 +237,13 @@ impl ConservativeTerm for AngleSpring {
     /// `acos` in a scalar pass, as [`AngleSpring::angle_force_acos`] does everywhere; the two
     /// agree to rounding (tested).
     ///
-    /// Each arm's `|a|^2` is computed once for the two angles that share it, and each of the
-    /// four nodes of a vertex is loaded and stored once: its updates are applied in registers in
-    /// the order of the angle-by-angle sum (the vertex and its three neighbours are distinct, a
-    /// topology invariant), so the result is bit for bit that of adding angle after angle.
+    /// Each arm's `|a|^2`, `1/|a|^2` and `1/|a|` are computed once for the two angles that share
+    /// it, so that `cos(theta)`, `sin(theta)` and the two projections take multiplications: 2
+    /// divisions and 3 square roots per angle instead of the oracle's 5 and 3 (the forces differ
+    /// from the oracle's by rounding; tested to 1e-13 of the largest force). Each of the four
+    /// nodes of a vertex is loaded and stored once: its updates are applied in registers in the
+    /// order of the angle-by-angle sum (the vertex and its three neighbours are distinct, a
+    /// topology invariant), so the result is that of adding angle after angle.
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let topo = c.mesh.topology();
@@ -258,6 +261,9 @@ impl ConservativeTerm for AngleSpring {
         let mut rc = [[0.0; VERTEX_BLOCK]; 3];
         let mut rs = [[1.0; VERTEX_BLOCK]; 3];
         let mut ee = [[0.0; VERTEX_BLOCK]; 3];
+        // Per arm: 1/|a|^2 and 1/|a|, shared by the two angles of the arm.
+        let mut inv2 = [[0.0; VERTEX_BLOCK]; 3];
+        let mut inv = [[0.0; VERTEX_BLOCK]; 3];
         // Per angle slot: the end forces on its two ends.
         let mut fp = [[[0.0; VERTEX_BLOCK]; 3]; 3];
         let mut fq = [[[0.0; VERTEX_BLOCK]; 3]; 3];
@@ -278,20 +284,25 @@ impl ConservativeTerm for AngleSpring {
                     rs[arm][k] = cs[3 * v + arm][1];
                 }
             }
-            for (ee, e) in ee.iter_mut().zip(&e) {
+            for arm in 0..3 {
+                let e = &e[arm];
                 for k in 0..VERTEX_BLOCK {
-                    ee[k] = e[0][k] * e[0][k] + e[1][k] * e[1][k] + e[2][k] * e[2][k];
+                    let aa = e[0][k] * e[0][k] + e[1][k] * e[1][k] + e[2][k] * e[2][k];
+                    inv2[arm][k] = 1.0 / aa;
+                    inv[arm][k] = inv2[arm][k].sqrt();
+                    ee[arm][k] = aa;
                 }
             }
             for (slot, &(ia, ib)) in ANGLE_ARMS.iter().enumerate() {
                 let (a, b) = (&e[ia], &e[ib]);
+                let (ia2, ib2) = (&inv2[ia], &inv2[ib]);
+                let (ia1, ib1) = (&inv[ia], &inv[ib]);
                 let (aa, bb) = (&ee[ia], &ee[ib]);
                 for k in 0..VERTEX_BLOCK {
                     ab[k] = a[0][k] * b[0][k] + a[1][k] * b[1][k] + a[2][k] * b[2][k];
-                    let q = aa[k] * bb[k];
-                    let w = q - ab[k] * ab[k];
-                    cos[k] = ab[k] / q.sqrt();
-                    let sin = (w.max(0.0) / q).sqrt();
+                    let w = aa[k] * bb[k] - ab[k] * ab[k];
+                    cos[k] = ab[k] * (ia1[k] * ib1[k]);
+                    let sin = (w.max(0.0) * (ia2[k] * ib2[k])).sqrt();
                     let (rc, rs) = (rc[slot][k], rs[slot][k]);
                     let ds = sin * rc - cos[k] * rs;
                     let dc = cos[k] * rc + sin * rs;
@@ -309,8 +320,8 @@ impl ConservativeTerm for AngleSpring {
                 }
                 for k in 0..VERTEX_BLOCK {
                     let s = self.stiffness * delta[k] / d[k];
-                    let ca = ab[k] / aa[k];
-                    let cb = ab[k] / bb[k];
+                    let ca = ab[k] * ia2[k];
+                    let cb = ab[k] * ib2[k];
                     for x in 0..3 {
                         fp[slot][x][k] = s * (b[x][k] - ca * a[x][k]);
                         fq[slot][x][k] = s * (a[x][k] - cb * b[x][k]);

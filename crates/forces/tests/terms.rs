@@ -419,8 +419,10 @@ fn angle_fast_vs_acos(c: &Cells, term: AngleSpring) -> f64 {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 16, .. ProptestConfig::default() })]
 
-    /// Tolerance 1e-13 of the largest force (measured: below 1e-15): both forms round differently only in
-    /// `theta - theta0` (a few 1e-16 absolute), and forces reach k |b| / d ~ 1e4 per radian.
+    /// Tolerance 1e-13 of the largest force (measured over 1,600 cells: at most 1.2e-14, the
+    /// largest without regularisation, where `d` is smallest): both forms round differently in
+    /// `theta - theta0` (a few 1e-16 absolute) and in the fast form's reciprocals of the arm
+    /// lengths, and forces reach k |b| / d ~ 1e4 per radian.
     #[test]
     fn fast_angle_form_matches_acos_oracle(small in strategies::strained_cell(), large in strongly_strained_cell()) {
         for c in [&small, &large] {
