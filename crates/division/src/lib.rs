@@ -90,6 +90,26 @@ impl DivisionParams {
         self.should_divide(&geometry::shape(topology, x, y, z))
     }
 
+    /// [`DivisionParams::cell_divides`] for [`geometry::VOLUME_LANES`] cells at once, given their
+    /// coordinates and centres of mass (the same decisions: the volumes are bit for bit those of
+    /// [`geometry::volume`]). To ask about fewer cells, repeat one of them.
+    pub fn cells_divide(
+        &self,
+        topology: &Topology,
+        cells: [[&[f64]; 3]; geometry::VOLUME_LANES],
+        centres: [Vec3; geometry::VOLUME_LANES],
+    ) -> [bool; geometry::VOLUME_LANES] {
+        let volumes = geometry::volumes_about(topology, cells, centres);
+        std::array::from_fn(|l| {
+            let above = volumes[l] > self.volume_threshold;
+            if !above || self.sphericity_tolerance.is_none() {
+                return above;
+            }
+            let [x, y, z] = cells[l];
+            self.should_divide(&geometry::shape(topology, x, y, z))
+        })
+    }
+
     /// The division trigger: `V > V_div` and, if enabled, `|1 - psi| <= tolerance`.
     pub fn should_divide(&self, shape: &Shape) -> bool {
         shape.volume > self.volume_threshold

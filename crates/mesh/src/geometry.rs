@@ -56,41 +56,83 @@ pub fn volume(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> f64 {
     shape_parts::<false>(topology, x, y, z).volume
 }
 
+/// Cells whose volumes [`volumes_about`] computes together.
+pub const VOLUME_LANES: usize = 4;
+
+/// The volumes of [`VOLUME_LANES`] cells at once, each bit for bit [`volume`] of that cell when
+/// `centres` are the cells' [`centre_of_mass`] (as the caller holds them after a step).
+///
+/// Each cell's 540 tetrahedra are summed in the same order with the same operations as
+/// [`volume`] does; the cells sit side by side so that the four sums advance together, instead
+/// of one long chain of dependent additions after another.
+pub fn volumes_about(
+    topology: &Topology,
+    cells: [[&[f64]; 3]; VOLUME_LANES],
+    centres: [Vec3; VOLUME_LANES],
+) -> [f64; VOLUME_LANES] {
+    shape_lanes::<VOLUME_LANES, false>(topology, cells, centres).map(|s| s.volume)
+}
+
 /// The 540 fan tetrahedra about the centre of mass (apex of each face's fan at the mean of its
 /// vertices); the area only when `AREA`.
 #[inline(always)]
 fn shape_parts<const AREA: bool>(topology: &Topology, x: &[f64], y: &[f64], z: &[f64]) -> Shape {
     let c = centre_of_mass(x, y, z);
-    let mut volume = 0.0;
-    let mut area = 0.0;
+    shape_lanes::<1, AREA>(topology, [[x, y, z]], [c])[0]
+}
+
+/// [`shape_parts`] of `L` cells about the given centres, lane by lane the same operations in
+/// the same order (lanes innermost, so that the compiler may put them in one vector register).
+#[inline(always)]
+fn shape_lanes<const L: usize, const AREA: bool>(
+    topology: &Topology,
+    cells: [[&[f64]; 3]; L],
+    c: [Vec3; L],
+) -> [Shape; L] {
+    let mut volume = [0.0; L];
+    let mut area = [0.0; L];
+    // Lane l of pts[k][axis] and a[axis] belongs to cell l.
+    let lane = |v: &[[f64; L]; 3], l: usize| [v[0][l], v[1][l], v[2][l]];
     for f in topology.faces() {
         let v = f.vertices();
         let inv = 1.0 / v.len() as f64;
         // The face's vertices relative to the centre (at most six), each computed once.
-        let mut pts = [[0.0; 3]; 6];
-        let mut a = [0.0; 3];
+        let mut pts = [[[0.0; L]; 3]; 6];
+        let mut a = [[0.0; L]; 3];
         for (p, &k) in pts.iter_mut().zip(v) {
-            *p = sub(at(x, y, z, k as usize), c);
-            a = add(a, *p);
+            let k = k as usize;
+            for axis in 0..3 {
+                for l in 0..L {
+                    p[axis][l] = cells[l][axis][k] - c[l][axis];
+                    a[axis][l] += p[axis][l];
+                }
+            }
         }
-        a = scale(a, inv);
+        for a in &mut a {
+            for a in a.iter_mut() {
+                *a *= inv;
+            }
+        }
         let pts = &pts[..v.len()];
-        for (k, &p) in pts.iter().enumerate() {
+        for (k, p) in pts.iter().enumerate() {
             let q = if k + 1 == pts.len() {
-                pts[0]
+                &pts[0]
             } else {
-                pts[k + 1]
+                &pts[k + 1]
             };
-            volume += dot(a, cross(p, q));
-            if AREA {
-                area += norm(cross(sub(p, a), sub(q, a)));
+            for l in 0..L {
+                let (p, q, a) = (lane(p, l), lane(q, l), lane(&a, l));
+                volume[l] += dot(a, cross(p, q));
+                if AREA {
+                    area[l] += norm(cross(sub(p, a), sub(q, a)));
+                }
             }
         }
     }
-    Shape {
-        volume: volume / 6.0,
-        area: area / 2.0,
-    }
+    std::array::from_fn(|l| Shape {
+        volume: volume[l] / 6.0,
+        area: area[l] / 2.0,
+    })
 }
 
 /// CellSim3D's volume: the same 540 tetrahedra taken with absolute values (independent of face

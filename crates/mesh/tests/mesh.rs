@@ -1,7 +1,7 @@
 //! Tests of the generated C180 mesh, its geometry and the CellSim3D file parser.
 
 use cellsim_mesh::cellsim3d::{self, Cellsim3dFiles, Cellsim3dMeshError};
-use cellsim_mesh::geometry::{self, absolute_volume, shape};
+use cellsim_mesh::geometry::{self, absolute_volume, centre_of_mass, shape};
 use cellsim_mesh::{CellMesh, MeshStatistics, NODES, TopologyError};
 
 #[test]
@@ -136,6 +136,48 @@ fn signed_volume_equals_cellsim3d_absolute_volume_on_star_shaped_cells() {
         let expected = 0.786_615 * s * s * s * 1.2 * 0.8;
         assert!((signed - expected).abs() < 1e-4, "{signed} vs {expected}");
     }
+}
+
+#[test]
+fn volumes_of_four_cells_at_once_are_bit_for_bit_the_volumes_one_by_one() {
+    let mesh = CellMesh::c180();
+    let (x, y, z) = mesh.rest().coordinates();
+    // Four different cells: stretched, shifted and deformed node by node.
+    let cells: Vec<[Vec<f64>; 3]> = (0..geometry::VOLUME_LANES)
+        .map(|k| {
+            let s = 1.0 + 0.17 * k as f64;
+            let wobble = |i: usize| 0.01 * ((i * (k + 3)) % 7) as f64;
+            [
+                x.iter()
+                    .enumerate()
+                    .map(|(i, v)| v * s + 2.0 * k as f64 + wobble(i))
+                    .collect(),
+                y.iter()
+                    .enumerate()
+                    .map(|(i, v)| v * s * 0.9 - wobble(i))
+                    .collect(),
+                z.iter().map(|v| v / s).collect(),
+            ]
+        })
+        .collect();
+    let coords = std::array::from_fn(|l| [&cells[l][0][..], &cells[l][1][..], &cells[l][2][..]]);
+    let centres = std::array::from_fn(|l| centre_of_mass(&cells[l][0], &cells[l][1], &cells[l][2]));
+    let together = geometry::volumes_about(mesh.topology(), coords, centres);
+    for (l, c) in cells.iter().enumerate() {
+        let alone = geometry::volume(mesh.topology(), &c[0], &c[1], &c[2]);
+        assert_eq!(
+            together[l].to_bits(),
+            alone.to_bits(),
+            "cell {l}: {} vs {alone}",
+            together[l]
+        );
+        assert_eq!(
+            alone.to_bits(),
+            shape(mesh.topology(), &c[0], &c[1], &c[2]).volume.to_bits()
+        );
+    }
+    // The cells differ, so a mix-up of lanes would show.
+    assert!(together.windows(2).all(|w| w[0] != w[1]), "{together:?}");
 }
 
 #[test]

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use cellsim_division::{DivisionParams, split};
 use cellsim_forces::{Axis, CellSim3dField, ForceField, Nodes, PINNED};
 use cellsim_integrator::{Dynamics, StepParams};
-use cellsim_mesh::geometry::{Shape, shape};
+use cellsim_mesh::geometry::{Shape, VOLUME_LANES, shape};
 use cellsim_mesh::{CellMesh, NODES};
 use rayon::prelude::*;
 
@@ -168,13 +168,25 @@ impl Simulation {
         if max > 0 && self.cells() >= max {
             return;
         }
+        // The trigger of every cell, VOLUME_LANES cells at a time (a short last group repeats
+        // its last cell), about the centres of mass the step has just computed.
         let (n, t) = (&self.dynamics.nodes, self.mesh.topology());
-        let mut dividing: Vec<usize> = (0..self.cells())
+        let (cells, centres) = (self.cells(), &self.dynamics.centres);
+        let mut dividing: Vec<usize> = (0..cells.div_ceil(VOLUME_LANES))
             .into_par_iter()
-            .filter(|&c| {
-                let r = Nodes::range(c);
-                let (x, y, z) = (&n.x[r.clone()], &n.y[r.clone()], &n.z[r]);
-                self.division.cell_divides(t, x, y, z)
+            .flat_map_iter(|g| {
+                let ids: [usize; VOLUME_LANES] =
+                    std::array::from_fn(|l| (g * VOLUME_LANES + l).min(cells - 1));
+                let coords = ids.map(|c| {
+                    let r = Nodes::range(c);
+                    [&n.x[r.clone()], &n.y[r.clone()], &n.z[r]]
+                });
+                let divides = self
+                    .division
+                    .cells_divide(t, coords, ids.map(|c| centres[c]));
+                (0..VOLUME_LANES)
+                    .filter(move |&l| divides[l] && g * VOLUME_LANES + l < cells)
+                    .map(move |l| g * VOLUME_LANES + l)
             })
             .collect();
         if dividing.is_empty() {
