@@ -74,7 +74,6 @@ impl ShapeIndex {
                     node,
                     other: cellsim_forces::PINNED,
                     d,
-                    r: r2.sqrt(),
                 });
             }
         };

@@ -165,8 +165,8 @@ fn the_index_finds_exactly_the_pairs_of_brute_force() {
             .map(|g| {
                 assert_eq!((g.node, g.other), (7, PINNED));
                 let r = (g.d[0] * g.d[0] + g.d[1] * g.d[1] + g.d[2] * g.d[2]).sqrt();
-                assert!((r - g.r).abs() < 1e-12);
-                (g.r.to_bits(), 0, 0)
+                assert_eq!(r.to_bits(), g.r().to_bits());
+                (g.r().to_bits(), 0, 0)
             })
             .collect();
         want.sort();

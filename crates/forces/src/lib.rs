@@ -50,8 +50,18 @@ pub use terms::{
     InternalDamping, MediumDrag, MembraneFriction, RadialPressure, SurfacePressure, Walls,
 };
 
-/// Default Verlet skin of the contact search (length units).
+/// Default Verlet skin of the contact search (length units): the smallest the adaptive skin
+/// takes.
 pub const DEFAULT_SKIN: f64 = 0.05;
+
+/// Largest adaptive skin, as a multiple of the smallest.
+const SKIN_GROWTH_LIMIT: f64 = 2.0;
+/// A list outlived by nodes moving faster than this many steps per build widens the skin ...
+const SHORT_LIST_LIFE: u64 = 40;
+/// ... and one that lasts longer than this narrows it again.
+const LONG_LIST_LIFE: u64 = 160;
+/// Factor of each widening or narrowing.
+const SKIN_STEP: f64 = 1.2;
 
 /// Marker in [`Pair::other`] for a partner node that belongs to a pinned (immobile) cell.
 pub const PINNED: u32 = u32::MAX;
@@ -207,8 +217,16 @@ pub struct Pair {
     pub other: u32,
     /// Minimum-image displacement `x_node - x_other`.
     pub d: Vec3,
-    /// Its length.
-    pub r: f64,
+}
+
+impl Pair {
+    /// The length of the displacement, `sqrt(dx^2 + dy^2 + dz^2)` (the value the contact search
+    /// compares with the cut-off, recomputed rather than stored: 8 bytes less per pair).
+    #[inline(always)]
+    pub fn r(&self) -> f64 {
+        let d = self.d;
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+    }
 }
 
 /// Everything a term may read about one cell.
@@ -381,6 +399,11 @@ pub struct CellSim3dField {
 #[derive(Clone, Debug, Default)]
 struct VerletList {
     skin: f64,
+    /// The skin's range: `skin` adapts within it to how long lists last (see
+    /// [`CellSim3dField::take_pairs`]); equal bounds fix it.
+    skin_range: (f64, f64),
+    /// Lists handed out since the last build.
+    uses: u64,
     /// Per cell: (local node, global partner) sorted, within r_A + skin at the last build.
     candidates: Vec<Vec<(u16, u32)>>,
     /// Per node: a pinned partner was within r_A + skin at the last build.
@@ -442,16 +465,19 @@ impl CellSim3dField {
             static_contacts: None,
             verlet: VerletList {
                 skin: DEFAULT_SKIN,
+                skin_range: (DEFAULT_SKIN, DEFAULT_SKIN * SKIN_GROWTH_LIMIT),
                 ..VerletList::default()
             },
         }
     }
 
-    /// Sets the Verlet skin (length): candidate pairs are found within `r_A + skin` and reused
-    /// until some node has moved more than `skin / 2`. Results do not depend on it beyond
-    /// floating-point summation order; 0 searches the grid every step.
+    /// Fixes the Verlet skin (length; by default it adapts between [`DEFAULT_SKIN`] and 2
+    /// times that): candidate pairs are found within `r_A + skin` and reused until some node has
+    /// moved more than `skin / 2`. Results do not depend on it: the pairs are exactly those
+    /// within r_A, in the same order; 0 searches the grid every step.
     pub fn with_skin(mut self, skin: f64) -> CellSim3dField {
         self.verlet.skin = skin.max(0.0);
+        self.verlet.skin_range = (self.verlet.skin, self.verlet.skin);
         self.verlet.reference.clear();
         self
     }
@@ -629,16 +655,37 @@ impl CellSim3dField {
                 None => false,
             };
         }
+        // A list that once held many more (a squeezed start, a wider skin) gives the slack back.
+        if out.capacity() > 2 * out.len().max(8) {
+            out.shrink_to(out.len() + out.len() / 4);
+        }
     }
 
     /// Rebuilds the candidate list if the nodes have moved too far, then hands out the per-cell
     /// pair lists (one per cell, to be refilled by [`CellSim3dField::refresh_pairs`] and put
     /// back into `self.pairs`).
+    ///
+    /// The skin adapts to the motion: a list the nodes outgrow within [`SHORT_LIST_LIFE`] uses
+    /// widens it for the next (fewer grid searches while a colony spreads), one that lasts
+    /// beyond [`LONG_LIST_LIFE`] narrows it (fewer candidates to filter every step in a still
+    /// one). Lists ended by a change of the node count (a division) leave it as it is.
     fn take_pairs(&mut self, nodes: &Nodes) -> Vec<Vec<Pair>> {
         let cells = nodes.cells();
-        if self.list_is_stale(nodes) {
-            self.rebuild_candidates(nodes);
+        match self.list_is_stale(nodes) {
+            Staleness::Fresh => {}
+            Staleness::Moved => {
+                let v = &mut self.verlet;
+                let (lo, hi) = v.skin_range;
+                if v.uses < SHORT_LIST_LIFE {
+                    v.skin = (v.skin * SKIN_STEP).min(hi);
+                } else if v.uses > LONG_LIST_LIFE {
+                    v.skin = (v.skin / SKIN_STEP).max(lo);
+                }
+                self.rebuild_candidates(nodes);
+            }
+            Staleness::Resized => self.rebuild_candidates(nodes),
         }
+        self.verlet.uses += 1;
         self.pairs.resize_with(cells, Vec::new);
         self.pairs.truncate(cells);
         std::mem::take(&mut self.pairs)
@@ -688,7 +735,6 @@ impl CellSim3dField {
                     node: local,
                     other: j as u32,
                     d: [dx, dy, dz],
-                    r: r2.sqrt(),
                 });
             }
         }
@@ -706,16 +752,16 @@ impl CellSim3dField {
         }
     }
 
-    /// True when the candidate list no longer covers every pair within r_A.
-    fn list_is_stale(&self, nodes: &Nodes) -> bool {
+    /// Whether the candidate list still covers every pair within r_A, and if not, why.
+    fn list_is_stale(&self, nodes: &Nodes) -> Staleness {
         let v = &self.verlet;
         if v.reference.len() != nodes.len() || v.candidates.len() != nodes.cells() {
-            return true;
+            return Staleness::Resized;
         }
         let periods = self.domain.periods();
         let allowed = 0.5 * v.skin - v.reference_slack;
         if allowed <= 0.0 {
-            return true;
+            return Staleness::Moved;
         }
         let limit = allowed * allowed;
         let max = (0..nodes.cells())
@@ -733,7 +779,11 @@ impl CellSim3dField {
             })
             .reduce(|| 0.0, f64::max);
         // NaN positions also force a rebuild.
-        max.is_nan() || max > limit
+        if max.is_nan() || max > limit {
+            Staleness::Moved
+        } else {
+            Staleness::Fresh
+        }
     }
 
     fn rebuild_candidates(&mut self, nodes: &Nodes) {
@@ -765,7 +815,18 @@ impl CellSim3dField {
             .fold(0.0f64, |m, v| m.max(v.abs()));
         self.verlet.reference_slack = 3f64.sqrt() * largest * 2f64.powi(-23);
         self.verlet.builds += 1;
+        self.verlet.uses = 0;
     }
+}
+
+/// The state of the candidate list before a step's pairs are taken from it.
+enum Staleness {
+    /// Every pair within r_A is among the candidates.
+    Fresh,
+    /// Some node has moved more than half the skin since the list was built.
+    Moved,
+    /// The cells (and their nodes) are not those the list was built for.
+    Resized,
 }
 
 /// Every conservative term on one cell, in the fixed order of the model.

@@ -490,7 +490,8 @@ impl ConservativeTerm for Contact {
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         for p in c.pairs {
             let i = p.node as usize;
-            let s = self.magnitude(p.r) / p.r;
+            let r = p.r();
+            let s = self.magnitude(r) / r;
             f.fx[i] += s * p.d[0];
             f.fy[i] += s * p.d[1];
             f.fz[i] += s * p.d[2];
@@ -498,7 +499,7 @@ impl ConservativeTerm for Contact {
     }
 
     fn energy(&self, c: &CellContext<'_>) -> f64 {
-        c.pairs.iter().map(|p| 0.5 * self.pair_energy(p.r)).sum()
+        c.pairs.iter().map(|p| 0.5 * self.pair_energy(p.r())).sum()
     }
 }
 

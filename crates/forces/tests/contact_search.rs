@@ -104,7 +104,7 @@ fn grid_contacts_equal_brute_force_on_random_configurations() {
                     minimum_image(nodes.z[i] - nodes.z[j], per[2]),
                 ];
                 assert_eq!(p.d, d);
-                assert!(p.r < 0.3);
+                assert!(p.r() < 0.3);
             }
         }
     }
@@ -141,7 +141,9 @@ fn verlet_candidates_stay_exact_while_nodes_move() {
             ]
         })
         .collect();
-    let mut field = CellSim3dField::new(mesh, ForceParams::default(), domain);
+    let mut field = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
+    let mut fixed =
+        CellSim3dField::new(mesh, ForceParams::default(), domain).with_skin(DEFAULT_SKIN);
     for step in 0..200 {
         for i in 0..nodes.len() {
             nodes.x[i] += 0.002 * velocity[i][0];
@@ -149,14 +151,24 @@ fn verlet_candidates_stay_exact_while_nodes_move() {
             nodes.z[i] += 0.002 * velocity[i][2];
         }
         field.prepare(&nodes, &nodes.centres());
+        fixed.prepare(&nodes, &nodes.centres());
         let mut expect = brute_force(&nodes, &domain, 0.3);
         expect.sort();
         assert_eq!(grid_pairs(&field), expect, "step {step}");
+        // The adaptive skin hands out the very pairs of the fixed one, in the same order.
+        assert_eq!(field.pairs(), fixed.pairs(), "step {step}");
     }
-    // Nodes move at most 0.002 * sqrt(3) / 2 per step: a build lasts at least 14 steps.
+    // Nodes move at most 0.002 * sqrt(3) / 2 per step: a build with the smallest skin lasts at
+    // least 14 steps; lists that short make the adaptive skin wider, so it builds fewer.
     assert!(
-        field.list_builds() > 1 && field.list_builds() <= 200 / 14 + 1,
+        fixed.list_builds() > 1 && fixed.list_builds() <= 200 / 14 + 1,
         "{} builds",
-        field.list_builds()
+        fixed.list_builds()
+    );
+    assert!(
+        field.list_builds() > 1 && field.list_builds() < fixed.list_builds(),
+        "{} adaptive against {} fixed builds",
+        field.list_builds(),
+        fixed.list_builds()
     );
 }
