@@ -346,6 +346,20 @@ pub trait ForceField: Sync {
     );
     /// Writes (overwrites) the dissipative force on every node from the current velocities.
     fn dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer);
+    /// Whether the dissipative force splits into a part that depends on a cell's own velocities
+    /// alone ([`ForceField::own_dissipative`]) and the rest ([`ForceField::add_pair_dissipative`]),
+    /// which added in that order give [`ForceField::dissipative`] bit for bit: an integrator may
+    /// then compute the first part of a cell while it updates that cell's velocities. Default:
+    /// no, and the two methods below are never called.
+    fn splits_dissipative(&self) -> bool {
+        false
+    }
+    /// Writes (overwrites) the part of cell `c`'s dissipative force that depends on its own
+    /// velocities `v` alone (only called where [`ForceField::splits_dissipative`]).
+    fn own_dissipative(&self, _c: usize, _v: [&[f64]; 3], _out: &mut CellForces<'_>) {}
+    /// Adds the rest of the dissipative force to `out`, which holds the own parts of every cell
+    /// (only called where [`ForceField::splits_dissipative`]).
+    fn add_pair_dissipative(&self, _nodes: &Nodes, _centres: &[Vec3], _out: &mut ForceBuffer) {}
     /// [`ForceField::prepare`], then [`ForceField::conservative`] into `conservative` and
     /// [`ForceField::dissipative`] into `dissipative`: the same numbers, which a field may
     /// compute in one pass over the cells while each cell's data is in cache.
@@ -847,12 +861,24 @@ fn conservative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut C
 /// Every dissipative term on one cell (terms with a zero coefficient are skipped).
 #[inline(always)]
 fn dissipative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+    own_dissipative_body(field, [c.vx, c.vy, c.vz], f);
+    pair_dissipative_body(field, c, f);
+}
+
+/// The dissipative terms that read only the cell's own velocities, in the model's order.
+#[inline(always)]
+fn own_dissipative_body(field: &CellSim3dField, v: [&[f64]; 3], f: &mut CellForces<'_>) {
     if field.damping.coefficient != 0.0 {
-        field.damping.add_forces(c, f);
+        field.damping.add_from(field.mesh.topology().bonds(), v, f);
     }
     if field.drag.coefficient != 0.0 {
-        field.drag.add_forces(c, f);
+        field.drag.add_from(v, f);
     }
+}
+
+/// The dissipative terms of the contact pairs, added after the others.
+#[inline(always)]
+fn pair_dissipative_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
     if field.friction.coefficient != 0.0 {
         field.friction.add_forces(c, f);
     }
@@ -939,6 +965,36 @@ impl ForceField for CellSim3dField {
                 }
                 let ctx = self.context(c, nodes, centres, pressures[c]);
                 self.conservative_cell(&ctx, &mut CellForces { fx, fy, fz });
+            });
+    }
+
+    fn splits_dissipative(&self) -> bool {
+        true
+    }
+
+    fn own_dissipative(&self, _c: usize, v: [&[f64]; 3], out: &mut CellForces<'_>) {
+        for f in [&mut *out.fx, &mut *out.fy, &mut *out.fz] {
+            f.fill(0.0);
+        }
+        crate::simd_dispatch!(own_dissipative_body, self, v, out)
+    }
+
+    fn add_pair_dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer) {
+        if self.friction.coefficient == 0.0 {
+            return;
+        }
+        out.fx
+            .par_chunks_mut(NODES)
+            .zip(out.fy.par_chunks_mut(NODES))
+            .zip(out.fz.par_chunks_mut(NODES))
+            .enumerate()
+            .for_each(|(c, ((fx, fy), fz))| {
+                if self.pairs[c].is_empty() {
+                    return;
+                }
+                let ctx = self.context(c, nodes, centres, 0.0);
+                let f = &mut CellForces { fx, fy, fz };
+                crate::simd_dispatch!(pair_dissipative_body, self, &ctx, f)
             });
     }
 

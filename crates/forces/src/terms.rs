@@ -582,12 +582,21 @@ impl DissipativeTerm for InternalDamping {
 
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        self.add_from(c.mesh.topology().bonds(), [c.vx, c.vy, c.vz], f);
+    }
+}
+
+impl InternalDamping {
+    /// [`DissipativeTerm::add_forces`] from the cell's bonds and velocities alone.
+    #[inline(always)]
+    pub fn add_from(&self, bonds: &[[u16; 2]], v: [&[f64]; 3], f: &mut CellForces<'_>) {
         let g = self.coefficient;
-        for b in c.mesh.topology().bonds() {
+        let [vx, vy, vz] = v;
+        for b in bonds {
             let (i, j) = (b[0] as usize, b[1] as usize);
-            let dx = g * (c.vx[i] - c.vx[j]);
-            let dy = g * (c.vy[i] - c.vy[j]);
-            let dz = g * (c.vz[i] - c.vz[j]);
+            let dx = g * (vx[i] - vx[j]);
+            let dy = g * (vy[i] - vy[j]);
+            let dz = g * (vz[i] - vz[j]);
             f.fx[i] -= dx;
             f.fy[i] -= dy;
             f.fz[i] -= dz;
@@ -612,8 +621,17 @@ impl DissipativeTerm for MediumDrag {
 
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        self.add_from([c.vx, c.vy, c.vz], f);
+    }
+}
+
+impl MediumDrag {
+    /// [`DissipativeTerm::add_forces`] from the cell's velocities alone.
+    #[inline(always)]
+    pub fn add_from(&self, v: [&[f64]; 3], f: &mut CellForces<'_>) {
         let g = self.coefficient;
-        for (out, v) in [(&mut *f.fx, c.vx), (&mut *f.fy, c.vy), (&mut *f.fz, c.vz)] {
+        let [vx, vy, vz] = v;
+        for (out, v) in [(&mut *f.fx, vx), (&mut *f.fy, vy), (&mut *f.fz, vz)] {
             for (o, v) in out.iter_mut().zip(v) {
                 *o -= g * v;
             }

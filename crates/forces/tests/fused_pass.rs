@@ -1,5 +1,5 @@
 //! The one-pass `prepare_and_forces` gives bit for bit what `prepare`, `conservative` and
-//! `dissipative` give in turn.
+//! `dissipative` give in turn, and so do the two parts of the split dissipative force.
 
 use std::sync::Arc;
 
@@ -68,6 +68,28 @@ fn one_pass_equals_the_three_calls_bit_for_bit() {
         assert_eq!(bits(&d1), bits(&d3), "dissipative, round {round}");
         assert_eq!(one.pairs(), three.pairs(), "pairs, round {round}");
         assert_eq!(one.list_builds(), three.list_builds());
+        // The split the integrator uses: each cell's own part over stale contents, then the
+        // pair part added.
+        assert!(one.splits_dissipative());
+        let mut split = ForceBuffer::zeros(n);
+        split.fy.iter_mut().for_each(|v| *v = 2.0);
+        for c in 0..nodes.cells() {
+            let r = Nodes::range(c);
+            let v = [
+                &nodes.vx[r.clone()],
+                &nodes.vy[r.clone()],
+                &nodes.vz[r.clone()],
+            ];
+            let mut f = split.cell_mut(c);
+            one.own_dissipative(c, v, &mut f);
+        }
+        assert_ne!(bits(&split), bits(&d3), "the pair part is still to come");
+        one.add_pair_dissipative(&nodes, &centres, &mut split);
+        assert_eq!(
+            bits(&split),
+            bits(&d3),
+            "own + pair dissipative, round {round}"
+        );
         contacts += one.pairs().iter().map(Vec::len).sum::<usize>();
     }
     assert!(one.list_builds() >= 2, "the list was rebuilt on the way");

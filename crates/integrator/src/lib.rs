@@ -36,7 +36,7 @@
 //! assert!(r > cellsim_mesh::REST_RADIUS);
 //! ```
 
-use cellsim_forces::{ForceBuffer, ForceField, Nodes, random, simd_dispatch};
+use cellsim_forces::{CellForces, ForceBuffer, ForceField, Nodes, random, simd_dispatch};
 use cellsim_mesh::{CellMesh, NODES, Vec3};
 use rayon::prelude::*;
 
@@ -266,7 +266,7 @@ impl Dynamics {
         {
             let (fc, fd, fr) = (&self.conservative, &self.dissipative, &self.random);
             let n = &mut self.nodes;
-            self.centres = per_cell_mut6(
+            self.centres = per_cell_mut(
                 [
                     &mut n.x, &mut n.y, &mut n.z, &mut n.vx, &mut n.vy, &mut n.vz,
                 ],
@@ -299,19 +299,23 @@ impl Dynamics {
             &mut self.dissipative,
         );
         // 4. Per cell: fresh noise (while the kick needs it in cache), the conservative +
-        //    random kick, then the dissipative kick with Fd(x, v_half).
+        //    random kick, then the dissipative kick with Fd(x, v_half); where the field allows,
+        //    also the part of Fd(x, v_{n+1}) that needs only the cell's own new velocities.
+        let split = field.splits_dissipative();
         {
             let sigma = params.noise.sigma();
             let (seed, step, ids) = (params.seed, self.step, &self.ids);
-            let (fc, fd) = (&self.conservative, &self.dissipative);
-            let r = &mut self.random;
+            let fc = &self.conservative;
+            let (r, fd) = (&mut self.random, &mut self.dissipative);
             r.resize(self.nodes.len());
             let n = &mut self.nodes;
-            per_cell_mut6(
+            let field = &*field;
+            per_cell_mut(
                 [
-                    &mut n.vx, &mut n.vy, &mut n.vz, &mut r.fx, &mut r.fy, &mut r.fz,
+                    &mut n.vx, &mut n.vy, &mut n.vz, &mut r.fx, &mut r.fy, &mut r.fz, &mut fd.fx,
+                    &mut fd.fy, &mut fd.fz,
                 ],
-                |c, [vx, vy, vz, rx, ry, rz]| {
+                |c, [vx, vy, vz, rx, ry, rz, dx, dy, dz]| {
                     if sigma == 0.0 {
                         for v in [&mut *rx, &mut *ry, &mut *rz] {
                             v.fill(0.0);
@@ -320,15 +324,31 @@ impl Dynamics {
                         random::node_noise(seed, step, ids[c], sigma, rx, ry, rz);
                     }
                     let r = Nodes::range(c);
-                    for (k, (v, fr)) in [(vx, rx), (vy, ry), (vz, rz)].into_iter().enumerate() {
-                        let f = [axis(fc, k), axis(fd, k)].map(|f| &f[r.clone()]);
-                        simd_dispatch!(kick, v, f[0], f[1], fr, dt, sdt, half);
+                    for (k, (v, (fr, fd))) in
+                        [(&mut *vx, (rx, &*dx)), (vy, (ry, dy)), (vz, (rz, dz))]
+                            .into_iter()
+                            .enumerate()
+                    {
+                        let fc = &axis(fc, k)[r.clone()];
+                        simd_dispatch!(kick, v, fc, fd, fr, dt, sdt, half);
+                    }
+                    if split {
+                        let f = &mut CellForces {
+                            fx: dx,
+                            fy: dy,
+                            fz: dz,
+                        };
+                        field.own_dissipative(c, [vx, vy, vz], f);
                     }
                 },
             );
         }
-        // 5. Dissipative forces with v_{n+1}.
-        field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
+        // 5. Dissipative forces with v_{n+1} (the rest of them where 4. computed a part).
+        if split {
+            field.add_pair_dissipative(&self.nodes, &self.centres, &mut self.dissipative);
+        } else {
+            field.dissipative(&self.nodes, &self.centres, &mut self.dissipative);
+        }
     }
 
     /// Bytes held by the state (positions, velocities, the three stored forces, per-cell data).
@@ -380,19 +400,21 @@ fn kick(v: &mut [f64], fc: &[f64], fd: &[f64], fr: &[f64], dt: f64, sdt: f64, ha
     }
 }
 
-/// Runs `f` on every cell's slices of six per-node arrays and collects its results in cell order.
-fn per_cell_mut6<T: Send>(
-    arrays: [&mut Vec<f64>; 6],
-    f: impl Fn(usize, [&mut [f64]; 6]) -> T + Sync,
+/// Runs `f` on every cell's slices of `N` per-node arrays (all of the same length) and collects
+/// its results in cell order.
+fn per_cell_mut<const N: usize, T: Send>(
+    arrays: [&mut Vec<f64>; N],
+    f: impl Fn(usize, [&mut [f64]; N]) -> T + Sync,
 ) -> Vec<T> {
-    let [a, b, c, d, e, g] = arrays;
-    a.par_chunks_mut(NODES)
-        .zip(b.par_chunks_mut(NODES))
-        .zip(c.par_chunks_mut(NODES))
-        .zip(d.par_chunks_mut(NODES))
-        .zip(e.par_chunks_mut(NODES))
-        .zip(g.par_chunks_mut(NODES))
+    let cells = arrays[0].len() / NODES;
+    debug_assert!(arrays.iter().all(|a| a.len() == cells * NODES));
+    let mut chunks = arrays.map(|a| a.chunks_exact_mut(NODES));
+    let slices: Vec<[&mut [f64]; N]> = (0..cells)
+        .map(|_| std::array::from_fn(|k| chunks[k].next().unwrap_or_default()))
+        .collect();
+    slices
+        .into_par_iter()
         .enumerate()
-        .map(|(k, (((((a, b), c), d), e), g))| f(k, [a, b, c, d, e, g]))
+        .map(|(k, s)| f(k, s))
         .collect()
 }
