@@ -56,11 +56,7 @@ pub const DEFAULT_SKIN: f64 = 0.05;
 
 /// Largest adaptive skin, as a multiple of the smallest.
 const SKIN_GROWTH_LIMIT: f64 = 2.0;
-/// A list outlived by nodes moving faster than this many steps per build widens the skin ...
-const SHORT_LIST_LIFE: u64 = 40;
-/// ... and one that lasts longer than this narrows it again.
-const LONG_LIST_LIFE: u64 = 160;
-/// Factor of each widening or narrowing.
+/// Factor of each widening or narrowing of the adaptive skin.
 const SKIN_STEP: f64 = 1.2;
 
 /// Marker in [`Pair::other`] for a partner node that belongs to a pinned (immobile) cell.
@@ -418,6 +414,10 @@ struct VerletList {
     skin_range: (f64, f64),
     /// Lists handed out since the last build.
     uses: u64,
+    /// Grid entries the last build looked at (its cost).
+    build_checks: u64,
+    /// Candidates of the last build (the cost of filtering them, every step).
+    candidate_count: u64,
     /// Per cell: (local node, global partner) sorted, within r_A + skin at the last build.
     candidates: Vec<Vec<(u16, u32)>>,
     /// Per node: a pinned partner was within r_A + skin at the last build.
@@ -635,8 +635,9 @@ impl CellSim3dField {
         cut: f64,
         out: &mut Vec<(u16, u32)>,
         near_static: &mut [bool],
-    ) {
+    ) -> u64 {
         out.clear();
+        let mut checks = 0;
         let periods = self.domain.periods();
         let cut2 = cut * cut;
         let own = Nodes::range(c);
@@ -646,6 +647,7 @@ impl CellSim3dField {
             let local = (i - own.start) as u16;
             let first = out.len();
             self.grid.for_each_near(self.grid.bucket_of(i), |items| {
+                checks += items.len() as u64;
                 for &j in items {
                     let j = j as usize;
                     if j >= own.start && j < own.end {
@@ -673,16 +675,19 @@ impl CellSim3dField {
         if out.capacity() > 2 * out.len().max(8) {
             out.shrink_to(out.len() + out.len() / 4);
         }
+        checks
     }
 
     /// Rebuilds the candidate list if the nodes have moved too far, then hands out the per-cell
     /// pair lists (one per cell, to be refilled by [`CellSim3dField::refresh_pairs`] and put
     /// back into `self.pairs`).
     ///
-    /// The skin adapts to the motion: a list the nodes outgrow within [`SHORT_LIST_LIFE`] uses
-    /// widens it for the next (fewer grid searches while a colony spreads), one that lasts
-    /// beyond [`LONG_LIST_LIFE`] narrows it (fewer candidates to filter every step in a still
-    /// one). Lists ended by a change of the node count (a division) leave it as it is.
+    /// The skin adapts to the motion, balancing the two costs of the list by counts (so that it
+    /// is the same on every machine and thread count): where the grid entries a build looked at,
+    /// spread over the steps the list lasted, outnumber the candidates filtered every step, the
+    /// next list gets a wider skin (fewer builds while a colony spreads); where they are fewer
+    /// than half of them, a narrower one (fewer candidates in a still colony). Lists ended by a
+    /// change of the node count (a division) leave it as it is.
     fn take_pairs(&mut self, nodes: &Nodes) -> Vec<Vec<Pair>> {
         let cells = nodes.cells();
         match self.list_is_stale(nodes) {
@@ -690,9 +695,10 @@ impl CellSim3dField {
             Staleness::Moved => {
                 let v = &mut self.verlet;
                 let (lo, hi) = v.skin_range;
-                if v.uses < SHORT_LIST_LIFE {
+                let build_per_step = v.build_checks / v.uses.max(1);
+                if build_per_step > v.candidate_count {
                     v.skin = (v.skin * SKIN_STEP).min(hi);
-                } else if v.uses > LONG_LIST_LIFE {
+                } else if 2 * build_per_step < v.candidate_count {
                     v.skin = (v.skin / SKIN_STEP).max(lo);
                 }
                 self.rebuild_candidates(nodes);
@@ -810,11 +816,13 @@ impl CellSim3dField {
         candidates.truncate(nodes.cells());
         near.clear();
         near.resize(nodes.len(), false);
-        candidates
+        self.verlet.build_checks = candidates
             .par_iter_mut()
             .zip(near.par_chunks_mut(NODES))
             .enumerate()
-            .for_each(|(c, (cand, flags))| self.find_candidates(c, nodes, cut, cand, flags));
+            .map(|(c, (cand, flags))| self.find_candidates(c, nodes, cut, cand, flags))
+            .sum();
+        self.verlet.candidate_count = candidates.iter().map(|c| c.len() as u64).sum();
         self.verlet.candidates = candidates;
         self.verlet.near_static = near;
         self.verlet.reference.clear();
