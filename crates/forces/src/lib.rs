@@ -841,6 +841,24 @@ impl CellSim3dField {
     }
 }
 
+/// Runs `f` in parallel on every cell's slices of `out`.
+fn per_cell_forces(out: &mut ForceBuffer, f: impl Fn(usize, CellForces<'_>) + Sync + Send) {
+    out.fx
+        .par_chunks_mut(NODES)
+        .zip(out.fy.par_chunks_mut(NODES))
+        .zip(out.fz.par_chunks_mut(NODES))
+        .enumerate()
+        .for_each(|(c, ((fx, fy), fz))| f(c, CellForces { fx, fy, fz }));
+}
+
+/// Zeroes a cell's forces (done per cell, while its slices are in cache).
+#[inline]
+fn zero(f: &mut CellForces<'_>) {
+    for v in [&mut *f.fx, &mut *f.fy, &mut *f.fz] {
+        v.fill(0.0);
+    }
+}
+
 /// The state of the candidate list before a step's pairs are taken from it.
 enum Staleness {
     /// Every pair within r_A is among the candidates.
@@ -961,19 +979,11 @@ impl ForceField for CellSim3dField {
         out: &mut ForceBuffer,
     ) {
         out.resize(nodes.len());
-        out.fx
-            .par_chunks_mut(NODES)
-            .zip(out.fy.par_chunks_mut(NODES))
-            .zip(out.fz.par_chunks_mut(NODES))
-            .enumerate()
-            .for_each(|(c, ((fx, fy), fz))| {
-                // Zeroed here, while the cell's slices are in cache.
-                for v in [&mut *fx, &mut *fy, &mut *fz] {
-                    v.fill(0.0);
-                }
-                let ctx = self.context(c, nodes, centres, pressures[c]);
-                self.conservative_cell(&ctx, &mut CellForces { fx, fy, fz });
-            });
+        per_cell_forces(out, |c, mut f| {
+            zero(&mut f);
+            let ctx = self.context(c, nodes, centres, pressures[c]);
+            self.conservative_cell(&ctx, &mut f);
+        });
     }
 
     fn splits_dissipative(&self) -> bool {
@@ -981,9 +991,7 @@ impl ForceField for CellSim3dField {
     }
 
     fn own_dissipative(&self, _c: usize, v: [&[f64]; 3], out: &mut CellForces<'_>) {
-        for f in [&mut *out.fx, &mut *out.fy, &mut *out.fz] {
-            f.fill(0.0);
-        }
+        zero(out);
         crate::simd_dispatch!(own_dissipative_body, self, v, out)
     }
 
@@ -991,36 +999,23 @@ impl ForceField for CellSim3dField {
         if self.friction.coefficient == 0.0 {
             return;
         }
-        out.fx
-            .par_chunks_mut(NODES)
-            .zip(out.fy.par_chunks_mut(NODES))
-            .zip(out.fz.par_chunks_mut(NODES))
-            .enumerate()
-            .for_each(|(c, ((fx, fy), fz))| {
-                if self.pairs[c].is_empty() {
-                    return;
-                }
-                let ctx = self.context(c, nodes, centres, 0.0);
-                let f = &mut CellForces { fx, fy, fz };
-                crate::simd_dispatch!(pair_dissipative_body, self, &ctx, f)
-            });
+        per_cell_forces(out, |c, mut f| {
+            if self.pairs[c].is_empty() {
+                return;
+            }
+            let ctx = self.context(c, nodes, centres, 0.0);
+            let f = &mut f;
+            crate::simd_dispatch!(pair_dissipative_body, self, &ctx, f)
+        });
     }
 
     fn dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer) {
         out.resize(nodes.len());
-        out.fx
-            .par_chunks_mut(NODES)
-            .zip(out.fy.par_chunks_mut(NODES))
-            .zip(out.fz.par_chunks_mut(NODES))
-            .enumerate()
-            .for_each(|(c, ((fx, fy), fz))| {
-                // Zeroed here, while the cell's slices are in cache.
-                for v in [&mut *fx, &mut *fy, &mut *fz] {
-                    v.fill(0.0);
-                }
-                let ctx = self.context(c, nodes, centres, 0.0);
-                self.dissipative_cell(&ctx, &mut CellForces { fx, fy, fz });
-            });
+        per_cell_forces(out, |c, mut f| {
+            zero(&mut f);
+            let ctx = self.context(c, nodes, centres, 0.0);
+            self.dissipative_cell(&ctx, &mut f);
+        });
     }
 
     fn refresh_cells(
