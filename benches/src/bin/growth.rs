@@ -168,7 +168,7 @@ fn main() {
         }
     }
     println!(
-        "{} cells after {} steps (t = {:.2}): {:.0} s wall, {:.3e} node-steps, {:.2} M node-steps/s, {} threads, {:.0} bytes per node, {} contact-list builds",
+        "{} cells after {} steps (t = {:.2}): {:.0} s wall, {:.3e} node-steps, {:.2} M node-steps/s, {} threads, {:.0} bytes per node, {} contact-list builds, {} in-place updates after divisions",
         sim.cells(),
         sim.step_count(),
         sim.time(),
@@ -177,6 +177,7 @@ fn main() {
         node_steps as f64 / wall / 1e6,
         threads,
         cellsim_benches::bytes_per_node(&sim),
-        sim.field().list_builds()
+        sim.field().list_builds(),
+        sim.field().list_updates()
     );
 }

@@ -404,6 +404,9 @@ pub struct CellSim3dField {
     verlet: VerletList,
 }
 
+/// A cell's candidate contacts: (local node, global partner), sorted.
+type CandidateList = Vec<(u16, u32)>;
+
 /// Candidate contacts within `r_A + skin`, valid while no node has moved more than `skin / 2`
 /// since they were found (so no pair within `r_A` can be missing).
 #[derive(Clone, Debug, Default)]
@@ -419,7 +422,7 @@ struct VerletList {
     /// Candidates of the last build (the cost of filtering them, every step).
     candidate_count: u64,
     /// Per cell: (local node, global partner) sorted, within r_A + skin at the last build.
-    candidates: Vec<Vec<(u16, u32)>>,
+    candidates: Vec<CandidateList>,
     /// Per node: a pinned partner was within r_A + skin at the last build.
     near_static: Vec<bool>,
     /// Positions at the last build, rounded to f32 (12 bytes per node instead of 24).
@@ -428,6 +431,11 @@ struct VerletList {
     /// reference: the staleness test subtracts it from the allowed displacement.
     reference_slack: f64,
     builds: u64,
+    /// Per cell: its nodes were replaced or appended (a division) since the last build, so the
+    /// grid does not hold them where they are; updates after divisions check them directly.
+    recent: Vec<bool>,
+    /// Updates after divisions since the field was made.
+    updates: u64,
 }
 
 /// Immobile interaction partners (pinned cells): a source of contact pairs for a node.
@@ -501,6 +509,35 @@ impl CellSim3dField {
         self.verlet.builds
     }
 
+    /// How many times the candidate list has been updated in place after a division (see
+    /// [`CellSim3dField::prepare_changed`]) instead of rebuilt.
+    pub fn list_updates(&self) -> u64 {
+        self.verlet.updates
+    }
+
+    /// Refreshes the contact pairs after the nodes of the cells `changed` were replaced or
+    /// appended (a division: the mother's slot and the new cells at the end), every other node
+    /// being where the last [`ForceField::prepare`] saw it. Instead of rebuilding the candidate
+    /// list it searches around the changed cells only and updates their neighbours' lists; the
+    /// pairs are those [`ForceField::prepare`] finds, in the same order. Where the list cannot
+    /// be updated (no list yet, another change of the node count, nodes moved too far) it is
+    /// [`ForceField::prepare`].
+    pub fn prepare_changed(&mut self, nodes: &Nodes, centres: &[Vec3], changed: &[usize]) {
+        let Some(refresh) = self.update_candidates(nodes, changed) else {
+            self.prepare(nodes, centres);
+            return;
+        };
+        let cells = nodes.cells();
+        let mut pairs = std::mem::take(&mut self.pairs);
+        pairs.resize_with(cells, Vec::new);
+        pairs
+            .par_iter_mut()
+            .enumerate()
+            .filter(|(c, _)| refresh[*c])
+            .for_each(|(c, p)| self.refresh_pairs(c, nodes, p));
+        self.pairs = pairs;
+    }
+
     /// Adds immobile contact partners (pinned cells).
     pub fn with_static_contacts(mut self, s: Arc<dyn StaticContacts>) -> CellSim3dField {
         self.static_contacts = Some(s);
@@ -543,6 +580,7 @@ impl CellSim3dField {
             + self.pairs.capacity() * std::mem::size_of::<Vec<Pair>>()
             + self.verlet.reference.capacity() * std::mem::size_of::<[f32; 3]>()
             + self.verlet.near_static.capacity()
+            + self.verlet.recent.capacity()
             + self
                 .verlet
                 .candidates
@@ -633,7 +671,7 @@ impl CellSim3dField {
         c: usize,
         nodes: &Nodes,
         cut: f64,
-        out: &mut Vec<(u16, u32)>,
+        out: &mut CandidateList,
         near_static: &mut [bool],
     ) -> u64 {
         out.clear();
@@ -806,6 +844,169 @@ impl CellSim3dField {
         }
     }
 
+    /// Updates the candidate list in place after the cells `changed` got new nodes (see
+    /// [`CellSim3dField::prepare_changed`]); returns the cells whose pairs must be refreshed, or
+    /// `None` where the list cannot be updated.
+    ///
+    /// A changed node's reference is where it is now; every other node is within half the skin
+    /// of its own reference (checked), so a partner of a changed node that can come within r_A
+    /// while the list stays fresh is now within `r_A + 1.5 skin` of it. Partners the grid holds
+    /// at their references are searched around the changed node's bucket; nodes changed since
+    /// the last build (not in the grid where they are) are checked directly, cell by cell
+    /// within reach of their bounding boxes. The lists stay symmetric and sorted, so the pairs
+    /// filtered from them are a full build's, in its order.
+    fn update_candidates(&mut self, nodes: &Nodes, changed: &[usize]) -> Option<Vec<bool>> {
+        let cells = nodes.cells();
+        let old = self.verlet.candidates.len();
+        if old == 0 || cells < old || self.verlet.reference.len() != old * NODES {
+            return None;
+        }
+        let mut is_changed = vec![false; cells];
+        for &c in changed {
+            *is_changed.get_mut(c)? = true;
+        }
+        if is_changed[old..].iter().any(|c| !c) {
+            return None;
+        }
+        let changed: Vec<usize> = (0..cells).filter(|&c| is_changed[c]).collect();
+        // The changed nodes' references: where they are now. The mothers' lists name the
+        // neighbours that hold entries for the old nodes.
+        let v = &mut self.verlet;
+        let mut touched = vec![false; cells];
+        for &c in changed.iter().filter(|&&c| c < old) {
+            for &(_, j) in &v.candidates[c] {
+                touched[j as usize / NODES] = true;
+            }
+        }
+        v.candidates.resize_with(cells, Vec::new);
+        v.reference.resize(cells * NODES, [0.0; 3]);
+        let mut largest = 0.0f64;
+        for &c in &changed {
+            for i in Nodes::range(c) {
+                let p = [nodes.x[i], nodes.y[i], nodes.z[i]];
+                v.reference[i] = p.map(|x| x as f32);
+                largest = p.iter().fold(largest, |m, x| m.max(x.abs()));
+            }
+        }
+        v.reference_slack = v
+            .reference_slack
+            .max(3f64.sqrt() * largest * 2f64.powi(-23));
+        if !matches!(self.list_is_stale(nodes), Staleness::Fresh) {
+            return None;
+        }
+        let v = &mut self.verlet;
+        v.recent.resize(cells, false);
+        for &c in &changed {
+            v.recent[c] = true;
+        }
+        let boxes: Vec<(usize, [f64; 3], f64)> = (0..cells)
+            .filter(|&c| self.verlet.recent[c])
+            .map(|c| {
+                let (centre, radius) = bounding_sphere(nodes, c);
+                (c, centre, radius)
+            })
+            .collect();
+        let found: Vec<(CandidateList, Vec<bool>)> = changed
+            .par_iter()
+            .map(|&c| self.changed_candidates(c, nodes, &boxes))
+            .collect();
+        // Every new candidate of a changed cell, seen from its partner's side.
+        let mut incoming: Vec<CandidateList> = vec![Vec::new(); cells];
+        for (&c, (list, _)) in changed.iter().zip(&found) {
+            for &(local, j) in list {
+                let other = j as usize / NODES;
+                if !is_changed[other] {
+                    touched[other] = true;
+                    incoming[other].push((
+                        (j as usize % NODES) as u16,
+                        (c * NODES) as u32 + local as u32,
+                    ));
+                }
+            }
+        }
+        let v = &mut self.verlet;
+        v.candidates
+            .par_iter_mut()
+            .zip(incoming.par_iter_mut())
+            .enumerate()
+            .filter(|(c, _)| touched[*c] && !is_changed[*c])
+            .for_each(|(_, (list, add))| {
+                list.retain(|&(_, j)| !is_changed[j as usize / NODES]);
+                list.append(add);
+                list.sort_unstable();
+                list.dedup();
+            });
+        v.near_static.resize(cells * NODES, false);
+        for (&c, (list, flags)) in changed.iter().zip(found) {
+            v.candidates[c] = list;
+            v.near_static[Nodes::range(c)].copy_from_slice(&flags);
+            touched[c] = true;
+        }
+        v.candidate_count = v.candidates.iter().map(|c| c.len() as u64).sum();
+        v.updates += 1;
+        Some(touched)
+    }
+
+    /// Candidates of the changed cell `c` (see [`CellSim3dField::update_candidates`]), sorted
+    /// by (node, partner), and for each node whether a pinned partner is within `r_A + skin`.
+    fn changed_candidates(
+        &self,
+        c: usize,
+        nodes: &Nodes,
+        recent: &[(usize, [f64; 3], f64)],
+    ) -> (CandidateList, Vec<bool>) {
+        let periods = self.domain.periods();
+        let skin = self.verlet.skin;
+        let cut = self.params.attraction_range + skin;
+        let reach = cut + 0.5 * skin;
+        let reach2 = reach * reach;
+        let (centre, radius) = bounding_sphere(nodes, c);
+        let near_recent: Vec<usize> = recent
+            .iter()
+            .filter(|&&(r, rc, rr)| {
+                let d: [f64; 3] =
+                    std::array::from_fn(|a| minimum_image(centre[a] - rc[a], periods[a]));
+                r != c && (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() <= radius + rr + reach
+            })
+            .map(|&(r, _, _)| r)
+            .collect();
+        let mut out = Vec::new();
+        let mut flags = vec![false; NODES];
+        let mut scratch = Vec::new();
+        let own = Nodes::range(c);
+        for i in own.clone() {
+            let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
+            let local = (i - own.start) as u16;
+            let first = out.len();
+            let mut check = |j: usize| {
+                let dx = minimum_image(xi - nodes.x[j], periods[0]);
+                let dy = minimum_image(yi - nodes.y[j], periods[1]);
+                let dz = minimum_image(zi - nodes.z[j], periods[2]);
+                if dx * dx + dy * dy + dz * dz < reach2 {
+                    out.push((local, j as u32));
+                }
+            };
+            self.grid
+                .for_each_near(self.grid.bucket_index([xi, yi, zi]), |items| {
+                    for &j in items {
+                        if !self.verlet.recent[j as usize / NODES] {
+                            check(j as usize);
+                        }
+                    }
+                });
+            for &r in &near_recent {
+                Nodes::range(r).for_each(&mut check);
+            }
+            out[first..].sort_unstable();
+            if let Some(s) = &self.static_contacts {
+                scratch.clear();
+                s.pairs_near(local, [xi, yi, zi], cut, &self.domain, &mut scratch);
+                flags[local as usize] = !scratch.is_empty();
+            }
+        }
+        (out, flags)
+    }
+
     fn rebuild_candidates(&mut self, nodes: &Nodes) {
         let cut = self.params.attraction_range + self.verlet.skin;
         self.grid
@@ -838,7 +1039,30 @@ impl CellSim3dField {
         self.verlet.reference_slack = 3f64.sqrt() * largest * 2f64.powi(-23);
         self.verlet.builds += 1;
         self.verlet.uses = 0;
+        self.verlet.recent.clear();
+        self.verlet.recent.resize(nodes.cells(), false);
     }
+}
+
+/// The centre of cell `c`'s bounding box and the radius of the sphere about it that holds the
+/// cell's nodes.
+fn bounding_sphere(nodes: &Nodes, c: usize) -> ([f64; 3], f64) {
+    let r = Nodes::range(c);
+    let axes = [&nodes.x[r.clone()], &nodes.y[r.clone()], &nodes.z[r]];
+    let span = axes.map(|a| {
+        a.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    });
+    let centre = span.map(|(lo, hi)| 0.5 * (lo + hi));
+    let radius = span
+        .iter()
+        .map(|(lo, hi)| 0.5 * (hi - lo))
+        .map(|h| h * h)
+        .sum::<f64>()
+        .sqrt();
+    (centre, radius)
 }
 
 /// Runs `f` in parallel on every cell's slices of `out`.

@@ -172,3 +172,88 @@ fn verlet_candidates_stay_exact_while_nodes_move() {
         fixed.list_builds()
     );
 }
+
+/// Divisions (a cell's nodes replaced, a cell appended) update the candidate list in place; the
+/// pairs handed out are those of a full build, in its order, step by step.
+#[test]
+fn division_updates_hand_out_the_pairs_of_a_full_build() {
+    let mesh = Arc::new(CellMesh::c180());
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let domain = Domain {
+        axes: [
+            Axis::Periodic { lo: 0.0, hi: 6.4 },
+            Axis::Open,
+            Axis::Wall { lo: 0.0, hi: 1.8 },
+        ],
+    };
+    let mut nodes = Nodes::default();
+    for k in 0..8 {
+        let c = [1.6 * (k % 4) as f64, 1.6 * (k / 4) as f64, 0.9];
+        nodes.push_cell(&mesh, c, 1.45);
+    }
+    let mut velocity = Vec::new();
+    let mut field = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
+    let mut full = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
+    for step in 0..100 {
+        velocity.resize_with(nodes.len(), || {
+            [
+                uniform(&mut rng) - 0.5,
+                uniform(&mut rng) - 0.5,
+                uniform(&mut rng) - 0.5,
+            ]
+        });
+        for i in 0..nodes.len() {
+            nodes.x[i] += 0.002 * velocity[i][0];
+            nodes.y[i] += 0.002 * velocity[i][1];
+            nodes.z[i] += 0.002 * velocity[i][2];
+        }
+        field.prepare(&nodes, &nodes.centres());
+        let divides = step % 4 == 3;
+        if divides {
+            // Cell `c` splits along a random direction in the plane: two smaller copies side
+            // by side, the first in its slot, the second appended.
+            let c = (rng.next_u64() % nodes.cells() as u64) as usize;
+            let centre = nodes.centres()[c];
+            let phi = std::f64::consts::TAU * uniform(&mut rng);
+            let n = [phi.cos(), phi.sin(), 0.0];
+            let r = Nodes::range(c);
+            let shape: Vec<[f64; 3]> = r
+                .clone()
+                .map(|i| [nodes.x[i], nodes.y[i], nodes.z[i]])
+                .collect();
+            let daughter = |sign: f64| -> [Vec<f64>; 3] {
+                std::array::from_fn(|a| {
+                    shape
+                        .iter()
+                        .map(|p| centre[a] + 0.8 * (p[a] - centre[a]) + sign * 0.35 * n[a])
+                        .collect()
+                })
+            };
+            let (first, second) = (daughter(-1.0), daughter(1.0));
+            nodes.x[r.clone()].copy_from_slice(&first[0]);
+            nodes.y[r.clone()].copy_from_slice(&first[1]);
+            nodes.z[r].copy_from_slice(&first[2]);
+            nodes.x.extend_from_slice(&second[0]);
+            nodes.y.extend_from_slice(&second[1]);
+            nodes.z.extend_from_slice(&second[2]);
+            for v in [&mut nodes.vx, &mut nodes.vy, &mut nodes.vz] {
+                v.resize(nodes.x.len(), 0.0);
+            }
+            field.prepare_changed(&nodes, &nodes.centres(), &[c, nodes.cells() - 1]);
+        }
+        full.prepare(&nodes, &nodes.centres());
+        if divides || step % 10 == 0 {
+            let mut expect = brute_force(&nodes, &domain, 0.3);
+            expect.sort();
+            assert_eq!(grid_pairs(&field), expect, "step {step}");
+        }
+        assert_eq!(field.pairs(), full.pairs(), "step {step}");
+    }
+    assert_eq!(field.list_updates(), 25);
+    assert!(
+        field.list_builds() < full.list_builds(),
+        "{} builds with updates, {} without",
+        field.list_builds(),
+        full.list_builds()
+    );
+}

@@ -251,9 +251,10 @@ impl Simulation {
             });
         }
         self.dynamics.update_centres();
-        self.field
-            .prepare(&self.dynamics.nodes, &self.dynamics.centres);
         let changed: BTreeSet<usize> = dividing.iter().chain(&new_cells).copied().collect();
+        let changed_list: Vec<usize> = changed.iter().copied().collect();
+        self.field
+            .prepare_changed(&self.dynamics.nodes, &self.dynamics.centres, &changed_list);
         affected.extend(changed.iter().copied());
         for (c, pairs) in self.field.pairs().iter().enumerate() {
             if pairs
@@ -273,8 +274,7 @@ impl Simulation {
             &mut d.conservative,
             &mut d.dissipative,
         );
-        let fresh: Vec<usize> = changed.into_iter().collect();
-        d.draw_noise(&fresh, &self.step_params);
+        d.draw_noise(&changed_list, &self.step_params);
     }
 
     /// Shifts every cell whose centre left a periodic axis's range by one period (whole cells).
