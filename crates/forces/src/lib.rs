@@ -781,20 +781,32 @@ impl CellSim3dField {
         let cut = self.params.attraction_range;
         let cut2 = cut * cut;
         let base = c * NODES;
-        for &(local, j) in candidates {
-            let i = base + local as usize;
-            let j = j as usize;
-            let dx = minimum_image(nodes.x[i] - nodes.x[j], periods[0]);
-            let dy = minimum_image(nodes.y[i] - nodes.y[j], periods[1]);
-            let dz = minimum_image(nodes.z[i] - nodes.z[j], periods[2]);
-            let r2 = dx * dx + dy * dy + dz * dz;
-            if r2 < cut2 {
-                out.push(Pair {
+        // Half or more of the candidates are kept, unpredictably: every one is written into a
+        // small buffer and the count advances only for those within the cut-off (no branch to
+        // mispredict), then the kept ones are copied out.
+        const CHUNK: usize = 64;
+        let mut kept = [Pair {
+            node: 0,
+            other: 0,
+            d: [0.0; 3],
+        }; CHUNK];
+        for chunk in candidates.chunks(CHUNK) {
+            let mut n = 0;
+            for &(local, j) in chunk {
+                let i = base + local as usize;
+                let dx = minimum_image(nodes.x[i] - nodes.x[j as usize], periods[0]);
+                let dy = minimum_image(nodes.y[i] - nodes.y[j as usize], periods[1]);
+                let dz = minimum_image(nodes.z[i] - nodes.z[j as usize], periods[2]);
+                let r2 = dx * dx + dy * dy + dz * dz;
+                // n < CHUNK: it counts candidates of this chunk before the present one.
+                kept[n % CHUNK] = Pair {
                     node: local,
-                    other: j as u32,
+                    other: j,
                     d: [dx, dy, dz],
-                });
+                };
+                n += usize::from(r2 < cut2);
             }
+            out.extend_from_slice(&kept[..n]);
         }
         if let Some(s) = &self.static_contacts {
             for (local, _) in near_static.iter().enumerate().filter(|(_, f)| **f) {
