@@ -686,18 +686,14 @@ impl CellSim3dField {
             let first = out.len();
             self.grid.for_each_near(self.grid.bucket_of(i), |items| {
                 checks += items.len() as u64;
-                for &j in items {
-                    let j = j as usize;
-                    if j >= own.start && j < own.end {
-                        continue;
-                    }
-                    let dx = minimum_image(xi - nodes.x[j], periods[0]);
-                    let dy = minimum_image(yi - nodes.y[j], periods[1]);
-                    let dz = minimum_image(zi - nodes.z[j], periods[2]);
-                    if dx * dx + dy * dy + dz * dz < cut2 {
-                        out.push((local, j as u32));
-                    }
-                }
+                keep_where(items, out, (0, 0), |j| {
+                    let k = j as usize;
+                    let dx = minimum_image(xi - nodes.x[k], periods[0]);
+                    let dy = minimum_image(yi - nodes.y[k], periods[1]);
+                    let dz = minimum_image(zi - nodes.z[k], periods[2]);
+                    let other = k < own.start || k >= own.end;
+                    ((local, j), other && dx * dx + dy * dy + dz * dz < cut2)
+                });
             });
             out[first..].sort_unstable();
             near_static[local as usize] = match &self.static_contacts {
@@ -781,33 +777,23 @@ impl CellSim3dField {
         let cut = self.params.attraction_range;
         let cut2 = cut * cut;
         let base = c * NODES;
-        // Half or more of the candidates are kept, unpredictably: every one is written into a
-        // small buffer and the count advances only for those within the cut-off (no branch to
-        // mispredict), then the kept ones are copied out.
-        const CHUNK: usize = 64;
-        let mut kept = [Pair {
+        let zero = Pair {
             node: 0,
             other: 0,
             d: [0.0; 3],
-        }; CHUNK];
-        for chunk in candidates.chunks(CHUNK) {
-            let mut n = 0;
-            for &(local, j) in chunk {
-                let i = base + local as usize;
-                let dx = minimum_image(nodes.x[i] - nodes.x[j as usize], periods[0]);
-                let dy = minimum_image(nodes.y[i] - nodes.y[j as usize], periods[1]);
-                let dz = minimum_image(nodes.z[i] - nodes.z[j as usize], periods[2]);
-                let r2 = dx * dx + dy * dy + dz * dz;
-                // n < CHUNK: it counts candidates of this chunk before the present one.
-                kept[n % CHUNK] = Pair {
-                    node: local,
-                    other: j,
-                    d: [dx, dy, dz],
-                };
-                n += usize::from(r2 < cut2);
-            }
-            out.extend_from_slice(&kept[..n]);
-        }
+        };
+        keep_where(candidates, out, zero, |(local, j)| {
+            let i = base + local as usize;
+            let dx = minimum_image(nodes.x[i] - nodes.x[j as usize], periods[0]);
+            let dy = minimum_image(nodes.y[i] - nodes.y[j as usize], periods[1]);
+            let dz = minimum_image(nodes.z[i] - nodes.z[j as usize], periods[2]);
+            let pair = Pair {
+                node: local,
+                other: j,
+                d: [dx, dy, dz],
+            };
+            (pair, dx * dx + dy * dy + dz * dz < cut2)
+        });
         if let Some(s) = &self.static_contacts {
             for (local, _) in near_static.iter().enumerate().filter(|(_, f)| **f) {
                 let i = base + local;
@@ -1053,6 +1039,30 @@ impl CellSim3dField {
         self.verlet.uses = 0;
         self.verlet.recent.clear();
         self.verlet.recent.resize(nodes.cells(), false);
+    }
+}
+
+/// Appends to `out` the values `f` makes of `items` that it says to keep, in order, without a
+/// branch per item (where about as many are kept as not, a branch would be mispredicted
+/// often): every value goes into a small buffer and the count advances only for kept ones.
+#[inline(always)]
+fn keep_where<I: Copy, T: Copy>(
+    items: &[I],
+    out: &mut Vec<T>,
+    zero: T,
+    mut f: impl FnMut(I) -> (T, bool),
+) {
+    const CHUNK: usize = 64;
+    let mut kept = [zero; CHUNK];
+    for chunk in items.chunks(CHUNK) {
+        let mut n = 0;
+        for &item in chunk {
+            let (value, keep) = f(item);
+            // n < CHUNK: it counts the kept items of this chunk before this one.
+            kept[n % CHUNK] = value;
+            n += usize::from(keep);
+        }
+        out.extend_from_slice(&kept[..n]);
     }
 }
 
