@@ -11,6 +11,32 @@ fn uniform(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// A random velocity, each component uniform in [-0.5, 0.5).
+fn velocity(rng: &mut ChaCha8Rng) -> [f64; 3] {
+    std::array::from_fn(|_| uniform(rng) - 0.5)
+}
+
+/// `cells` inflated cells in rows of `columns` at spacing 1.6 in the 1.8-thick slab, periodic
+/// along x with period `period`, open along y.
+fn cells_in_rows(mesh: &CellMesh, cells: usize, columns: usize, period: f64) -> (Domain, Nodes) {
+    let domain = Domain {
+        axes: [
+            Axis::Periodic {
+                lo: 0.0,
+                hi: period,
+            },
+            Axis::Open,
+            Axis::Wall { lo: 0.0, hi: 1.8 },
+        ],
+    };
+    let mut nodes = Nodes::default();
+    for k in 0..cells {
+        let c = [1.6 * (k % columns) as f64, 1.6 * (k / columns) as f64, 0.9];
+        nodes.push_cell(mesh, c, 1.45);
+    }
+    (domain, nodes)
+}
+
 fn brute_force(nodes: &Nodes, domain: &Domain, cut: f64) -> Vec<(u32, u32)> {
     let p = domain.periods();
     let mut out = Vec::new();
@@ -120,35 +146,16 @@ fn grid_contacts_equal_brute_force_on_random_configurations() {
 fn verlet_candidates_stay_exact_while_nodes_move() {
     let mesh = Arc::new(CellMesh::c180());
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let domain = Domain {
-        axes: [
-            Axis::Periodic { lo: 0.0, hi: 5.0 },
-            Axis::Open,
-            Axis::Wall { lo: 0.0, hi: 1.8 },
-        ],
-    };
-    let mut nodes = Nodes::default();
-    for k in 0..6 {
-        let c = [1.6 * (k % 3) as f64, 1.6 * (k / 3) as f64, 0.9];
-        nodes.push_cell(&mesh, c, 1.45);
-    }
-    let velocity: Vec<[f64; 3]> = (0..nodes.len())
-        .map(|_| {
-            [
-                uniform(&mut rng) - 0.5,
-                uniform(&mut rng) - 0.5,
-                uniform(&mut rng) - 0.5,
-            ]
-        })
-        .collect();
+    let (domain, mut nodes) = cells_in_rows(&mesh, 6, 3, 5.0);
+    let velocities: Vec<[f64; 3]> = (0..nodes.len()).map(|_| velocity(&mut rng)).collect();
     let mut field = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
     let mut fixed =
         CellSim3dField::new(mesh, ForceParams::default(), domain).with_skin(DEFAULT_SKIN);
     for step in 0..200 {
         for i in 0..nodes.len() {
-            nodes.x[i] += 0.002 * velocity[i][0];
-            nodes.y[i] += 0.002 * velocity[i][1];
-            nodes.z[i] += 0.002 * velocity[i][2];
+            nodes.x[i] += 0.002 * velocities[i][0];
+            nodes.y[i] += 0.002 * velocities[i][1];
+            nodes.z[i] += 0.002 * velocities[i][2];
         }
         field.prepare(&nodes, &nodes.centres());
         fixed.prepare(&nodes, &nodes.centres());
@@ -179,33 +186,16 @@ fn verlet_candidates_stay_exact_while_nodes_move() {
 fn division_updates_hand_out_the_pairs_of_a_full_build() {
     let mesh = Arc::new(CellMesh::c180());
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let domain = Domain {
-        axes: [
-            Axis::Periodic { lo: 0.0, hi: 6.4 },
-            Axis::Open,
-            Axis::Wall { lo: 0.0, hi: 1.8 },
-        ],
-    };
-    let mut nodes = Nodes::default();
-    for k in 0..8 {
-        let c = [1.6 * (k % 4) as f64, 1.6 * (k / 4) as f64, 0.9];
-        nodes.push_cell(&mesh, c, 1.45);
-    }
-    let mut velocity = Vec::new();
+    let (domain, mut nodes) = cells_in_rows(&mesh, 8, 4, 6.4);
+    let mut velocities = Vec::new();
     let mut field = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
     let mut full = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
     for step in 0..100 {
-        velocity.resize_with(nodes.len(), || {
-            [
-                uniform(&mut rng) - 0.5,
-                uniform(&mut rng) - 0.5,
-                uniform(&mut rng) - 0.5,
-            ]
-        });
-        for i in 0..nodes.len() {
-            nodes.x[i] += 0.002 * velocity[i][0];
-            nodes.y[i] += 0.002 * velocity[i][1];
-            nodes.z[i] += 0.002 * velocity[i][2];
+        velocities.resize_with(nodes.len(), || velocity(&mut rng));
+        for (i, v) in velocities.iter().enumerate() {
+            nodes.x[i] += 0.002 * v[0];
+            nodes.y[i] += 0.002 * v[1];
+            nodes.z[i] += 0.002 * v[2];
         }
         field.prepare(&nodes, &nodes.centres());
         let divides = step % 4 == 3;
