@@ -254,8 +254,11 @@ pub struct CellContext<'a> {
     pub centre: Vec3,
     /// Internal pressure of the cell.
     pub pressure: f64,
-    /// Contacts of this cell's nodes with nodes of other cells.
+    /// Contacts of this cell's nodes with nodes of other cells, grouped by node.
     pub pairs: &'a [Pair],
+    /// The outward normals of the contact nodes at the present positions: one per run of
+    /// equal [`Pair::node`] in `pairs`, in order (see [`contact_normals`]).
+    pub normals: &'a [Vec3],
 }
 
 /// Which pressure model drives growth.
@@ -400,6 +403,9 @@ pub struct CellSim3dField {
     friction: MembraneFriction,
     grid: grid::NodeGrid,
     pairs: Vec<Vec<Pair>>,
+    /// Per cell: the normals of its contact nodes, one per run of equal node in its pairs
+    /// (computed with the pairs, read by both friction evaluations of a step).
+    normals: Vec<Vec<Vec3>>,
     static_contacts: Option<Arc<dyn StaticContacts>>,
     verlet: VerletList,
 }
@@ -484,6 +490,7 @@ impl CellSim3dField {
             domain,
             grid: grid::NodeGrid::new(),
             pairs: Vec::new(),
+            normals: Vec::new(),
             static_contacts: None,
             verlet: VerletList {
                 skin: DEFAULT_SKIN,
@@ -529,13 +536,17 @@ impl CellSim3dField {
         };
         let cells = nodes.cells();
         let mut pairs = std::mem::take(&mut self.pairs);
+        let mut normals = std::mem::take(&mut self.normals);
         pairs.resize_with(cells, Vec::new);
+        normals.resize_with(cells, Vec::new);
         pairs
             .par_iter_mut()
+            .zip(normals.par_iter_mut())
             .enumerate()
             .filter(|(c, _)| refresh[*c])
-            .for_each(|(c, p)| self.refresh_pairs(c, nodes, p));
+            .for_each(|(c, (p, n))| self.refresh_pairs(c, nodes, p, n));
         self.pairs = pairs;
+        self.normals = normals;
     }
 
     /// Adds immobile contact partners (pinned cells).
@@ -578,6 +589,12 @@ impl CellSim3dField {
                 .map(|p| p.capacity() * std::mem::size_of::<Pair>())
                 .sum::<usize>()
             + self.pairs.capacity() * std::mem::size_of::<Vec<Pair>>()
+            + self
+                .normals
+                .iter()
+                .map(|n| n.capacity() * std::mem::size_of::<Vec3>())
+                .sum::<usize>()
+            + self.normals.capacity() * std::mem::size_of::<Vec<Vec3>>()
             + self.verlet.reference.capacity() * std::mem::size_of::<[f32; 3]>()
             + self.verlet.near_static.capacity()
             + self.verlet.recent.capacity()
@@ -597,17 +614,23 @@ impl CellSim3dField {
         centres: &[Vec3],
         pressure: f64,
     ) -> CellContext<'a> {
-        self.context_with_pairs(c, nodes, centres, pressure, &self.pairs[c])
+        self.context_with_pairs(
+            c,
+            nodes,
+            centres,
+            pressure,
+            (&self.pairs[c], &self.normals[c]),
+        )
     }
 
-    /// The context of cell `c` with the contact pairs `pairs`.
+    /// The context of cell `c` with the contact pairs `pairs` and their node normals.
     fn context_with_pairs<'a>(
         &'a self,
         c: usize,
         nodes: &'a Nodes,
         centres: &[Vec3],
         pressure: f64,
-        pairs: &'a [Pair],
+        (pairs, normals): (&'a [Pair], &'a [Vec3]),
     ) -> CellContext<'a> {
         let r = Nodes::range(c);
         CellContext {
@@ -625,6 +648,7 @@ impl CellSim3dField {
             centre: centres[c],
             pressure,
             pairs,
+            normals,
         }
     }
 
@@ -713,8 +737,8 @@ impl CellSim3dField {
     }
 
     /// Rebuilds the candidate list if the nodes have moved too far, then hands out the per-cell
-    /// pair lists (one per cell, to be refilled by [`CellSim3dField::refresh_pairs`] and put
-    /// back into `self.pairs`).
+    /// pair lists and their normals (one each per cell, to be refilled by
+    /// [`CellSim3dField::refresh_pairs`] and put back into `self.pairs` and `self.normals`).
     ///
     /// The skin adapts to the motion, balancing the two costs of the list by counts (so that it
     /// is the same on every machine and thread count): where the grid entries a build looked at,
@@ -722,7 +746,7 @@ impl CellSim3dField {
     /// next list gets a wider skin (fewer builds while a colony spreads); where they are fewer
     /// than half of them, a narrower one (fewer candidates in a still colony). Lists ended by a
     /// change of the node count (a division) leave it as it is.
-    fn take_pairs(&mut self, nodes: &Nodes) -> Vec<Vec<Pair>> {
+    fn take_pairs(&mut self, nodes: &Nodes) -> (Vec<Vec<Pair>>, Vec<Vec<Vec3>>) {
         let cells = nodes.cells();
         match self.list_is_stale(nodes) {
             Staleness::Fresh => {}
@@ -742,19 +766,31 @@ impl CellSim3dField {
         self.verlet.uses += 1;
         self.pairs.resize_with(cells, Vec::new);
         self.pairs.truncate(cells);
-        std::mem::take(&mut self.pairs)
+        self.normals.resize_with(cells, Vec::new);
+        self.normals.truncate(cells);
+        (
+            std::mem::take(&mut self.pairs),
+            std::mem::take(&mut self.normals),
+        )
     }
 
-    /// Rebuilds the contact pairs of cell `c` into `p` from the candidate list.
-    fn refresh_pairs(&self, c: usize, nodes: &Nodes, p: &mut Vec<Pair>) {
+    /// Rebuilds the contact pairs of cell `c` into `p` from the candidate list, and the normals
+    /// of their nodes into `n`.
+    fn refresh_pairs(&self, c: usize, nodes: &Nodes, p: &mut Vec<Pair>, n: &mut Vec<Vec3>) {
         let r = Nodes::range(c);
         self.pairs_from_candidates(
             c,
             nodes,
             &self.verlet.candidates[c],
-            &self.verlet.near_static[r],
+            &self.verlet.near_static[r.clone()],
             p,
         );
+        let neighbours = self.mesh.topology().neighbours();
+        let (x, y, z) = (&nodes.x[r.clone()], &nodes.y[r.clone()], &nodes.z[r]);
+        crate::simd_dispatch!(contact_normals_body, neighbours, [x, y, z], p, n);
+        if n.capacity() > 2 * n.len().max(8) {
+            n.shrink_to(n.len() + n.len() / 4);
+        }
         // A cell that once had many contacts (a squeezed start, a division) gives the slack
         // back, so the lists hold about what is in use.
         if p.capacity() > 4 * p.len().max(8) {
@@ -1042,6 +1078,68 @@ impl CellSim3dField {
     }
 }
 
+/// The outward normals of the nodes of `pairs` (one cell's contacts, grouped by node) at the
+/// positions `[x, y, z]` of the cell: one per run of equal [`Pair::node`], in order, each
+/// [`cellsim_mesh::geometry::node_normal`] to the bit. The arms of a block of nodes are
+/// gathered first, then their normals computed side by side.
+pub fn contact_normals(
+    neighbours: &[[u16; 3]],
+    xyz: [&[f64]; 3],
+    pairs: &[Pair],
+    out: &mut Vec<Vec3>,
+) {
+    crate::simd_dispatch!(contact_normals_body, neighbours, xyz, pairs, out)
+}
+
+#[inline(always)]
+fn contact_normals_body(
+    neighbours: &[[u16; 3]],
+    [x, y, z]: [&[f64]; 3],
+    pairs: &[Pair],
+    out: &mut Vec<Vec3>,
+) {
+    const BLOCK: usize = 32;
+    out.clear();
+    let runs = 1 + pairs.windows(2).filter(|w| w[0].node != w[1].node).count();
+    out.reserve_exact(runs.min(pairs.len()));
+    let mut nodes = [0u16; BLOCK];
+    let mut filled = 0;
+    let flush = |nodes: &[u16], out: &mut Vec<Vec3>| {
+        let mut arms = [[[0.0f64; BLOCK]; 3]; 2];
+        for (l, &i) in nodes.iter().enumerate() {
+            let [n0, n1, n2] = neighbours[i as usize].map(usize::from);
+            for (a, axis) in [x, y, z].into_iter().enumerate() {
+                arms[0][a][l] = axis[n1] - axis[n0];
+                arms[1][a][l] = axis[n2] - axis[n0];
+            }
+        }
+        let mut normal = [[0.0f64; BLOCK]; 3];
+        for l in 0..BLOCK {
+            let a = [arms[0][0][l], arms[0][1][l], arms[0][2][l]];
+            let b = [arms[1][0][l], arms[1][1][l], arms[1][2][l]];
+            let n = cellsim_mesh::geometry::normal_from_arms(a, b);
+            for k in 0..3 {
+                normal[k][l] = n[k];
+            }
+        }
+        out.extend((0..nodes.len()).map(|l| [normal[0][l], normal[1][l], normal[2][l]]));
+    };
+    let mut last = None;
+    for p in pairs {
+        if last == Some(p.node) {
+            continue;
+        }
+        last = Some(p.node);
+        nodes[filled] = p.node;
+        filled += 1;
+        if filled == BLOCK {
+            flush(&nodes, out);
+            filled = 0;
+        }
+    }
+    flush(&nodes[..filled], out);
+}
+
 /// Appends to `out` the values `f` makes of `items` that it says to keep, in order, without a
 /// branch per item (where about as many are kept as not, a branch would be mispredicted
 /// often): every value goes into a small buffer and the count advances only for kept ones.
@@ -1158,12 +1256,14 @@ fn pair_dissipative_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut Ce
 
 impl ForceField for CellSim3dField {
     fn prepare(&mut self, nodes: &Nodes, _centres: &[Vec3]) {
-        let mut pairs = self.take_pairs(nodes);
+        let (mut pairs, mut normals) = self.take_pairs(nodes);
         pairs
             .par_iter_mut()
+            .zip(normals.par_iter_mut())
             .enumerate()
-            .for_each(|(c, p)| self.refresh_pairs(c, nodes, p));
+            .for_each(|(c, (p, n))| self.refresh_pairs(c, nodes, p, n));
         self.pairs = pairs;
+        self.normals = normals;
     }
 
     /// One pass over the cells: each cell's contact pairs, then its conservative and its
@@ -1176,12 +1276,13 @@ impl ForceField for CellSim3dField {
         conservative: &mut ForceBuffer,
         dissipative: &mut ForceBuffer,
     ) {
-        let mut pairs = self.take_pairs(nodes);
+        let (mut pairs, mut normals) = self.take_pairs(nodes);
         conservative.resize(nodes.len());
         dissipative.resize(nodes.len());
         let this = &*self;
         pairs
             .par_iter_mut()
+            .zip(normals.par_iter_mut())
             .zip(conservative.fx.par_chunks_mut(NODES))
             .zip(conservative.fy.par_chunks_mut(NODES))
             .zip(conservative.fz.par_chunks_mut(NODES))
@@ -1189,13 +1290,13 @@ impl ForceField for CellSim3dField {
             .zip(dissipative.fy.par_chunks_mut(NODES))
             .zip(dissipative.fz.par_chunks_mut(NODES))
             .enumerate()
-            .for_each(|(c, ((((((p, cx), cy), cz), dx), dy), dz))| {
-                this.refresh_pairs(c, nodes, p);
+            .for_each(|(c, (((((((p, n), cx), cy), cz), dx), dy), dz))| {
+                this.refresh_pairs(c, nodes, p, n);
                 // Zeroed here, while the cell's slices are in cache.
                 for v in [&mut *cx, &mut *cy, &mut *cz, &mut *dx, &mut *dy, &mut *dz] {
                     v.fill(0.0);
                 }
-                let ctx = this.context_with_pairs(c, nodes, centres, pressures[c], p);
+                let ctx = this.context_with_pairs(c, nodes, centres, pressures[c], (p, n));
                 this.conservative_cell(
                     &ctx,
                     &mut CellForces {
@@ -1204,7 +1305,7 @@ impl ForceField for CellSim3dField {
                         fz: cz,
                     },
                 );
-                let ctx = this.context_with_pairs(c, nodes, centres, 0.0, p);
+                let ctx = this.context_with_pairs(c, nodes, centres, 0.0, (p, n));
                 this.dissipative_cell(
                     &ctx,
                     &mut CellForces {
@@ -1215,6 +1316,7 @@ impl ForceField for CellSim3dField {
                 );
             });
         self.pairs = pairs;
+        self.normals = normals;
     }
 
     fn conservative(

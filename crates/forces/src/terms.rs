@@ -6,7 +6,6 @@
 //! computed by its own cell only and the sum order is fixed.
 
 use cellsim_mesh::NODES;
-use cellsim_mesh::geometry::node_normal;
 
 use crate::{CellContext, CellForces};
 
@@ -656,9 +655,9 @@ impl DissipativeTerm for MembraneFriction {
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let g = self.coefficient;
-        let neighbours = c.mesh.topology().neighbours();
-        // Pairs come grouped by node: each normal is computed once per group.
+        // Pairs come grouped by node, with one normal per group.
         let mut last = usize::MAX;
+        let mut normals = c.normals.iter();
         let mut n = [0.0; 3];
         for p in c.pairs {
             let i = p.node as usize;
@@ -672,7 +671,9 @@ impl DissipativeTerm for MembraneFriction {
             let vy = c.vy[i] - wy;
             let vz = c.vz[i] - wz;
             if i != last {
-                n = node_normal(c.x, c.y, c.z, &neighbours[i]);
+                n = *normals
+                    .next()
+                    .expect("one normal per group of pairs (CellContext::normals)");
                 last = i;
             }
             let vn = vx * n[0] + vy * n[1] + vz * n[2];

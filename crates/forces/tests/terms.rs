@@ -221,6 +221,52 @@ proptest! {
             assert!((a + b).abs() < 1e-10 * scale * NODES as f64, "axis {k}: {a} vs {b}");
         }
     }
+
+    /// The friction with the normals computed once per contact node with the pairs is, bit for
+    /// bit, the formula of §5.6 with each pair's normal taken afresh from the positions, and it
+    /// is tangential to the node's normal.
+    #[test]
+    fn friction_matches_the_pair_by_pair_formula(c in strategies::touching_cells(), seed in any::<u64>()) {
+        let m = mesh();
+        let g = 1.7;
+        let mut field = CellSim3dField::new(m.clone(), ForceParams::default(), Domain::open());
+        let mut nodes = nodes_of(&c);
+        let mut rng = seed;
+        for v in nodes.vx.iter_mut().chain(nodes.vy.iter_mut()).chain(nodes.vz.iter_mut()) {
+            // A 64-bit linear congruential step: velocities in [-1, 1).
+            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            *v = (rng >> 11) as f64 / (1u64 << 52) as f64 - 1.0;
+        }
+        let centres = nodes.centres();
+        field.prepare(&nodes, &centres);
+        let term = MembraneFriction { coefficient: g };
+        let neighbours = m.topology().neighbours();
+        for cell in 0..2 {
+            let ctx = field.context(cell, &nodes, &centres, 0.0);
+            prop_assert!(!ctx.pairs.is_empty(), "the cells touch");
+            let mut f = ForceBuffer::zeros(NODES);
+            term.add_forces(&ctx, &mut f.cell_mut(0));
+            let mut want = ForceBuffer::zeros(NODES);
+            for p in ctx.pairs {
+                let (i, j) = (p.node as usize, p.other as usize);
+                let n = cellsim_mesh::geometry::node_normal(ctx.x, ctx.y, ctx.z, &neighbours[i]);
+                let v = [ctx.vx[i] - nodes.vx[j], ctx.vy[i] - nodes.vy[j], ctx.vz[i] - nodes.vz[j]];
+                let vn = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
+                want.fx[i] -= g * (v[0] - vn * n[0]);
+                want.fy[i] -= g * (v[1] - vn * n[1]);
+                want.fz[i] -= g * (v[2] - vn * n[2]);
+                prop_assert!(
+                    (want.fx[i] * n[0] + want.fy[i] * n[1] + want.fz[i] * n[2]).abs() < 1e-12 * (1.0 + want.fx[i].abs() + want.fy[i].abs() + want.fz[i].abs()),
+                    "tangential"
+                );
+            }
+            for (a, b) in [(&f.fx, &want.fx), (&f.fy, &want.fy), (&f.fz, &want.fz)] {
+                prop_assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+            }
+            let runs = 1 + ctx.pairs.windows(2).filter(|w| w[0].node != w[1].node).count();
+            prop_assert_eq!(ctx.normals.len(), runs);
+        }
+    }
 }
 
 #[test]

@@ -217,10 +217,18 @@ pub fn node_normals(topology: &Topology, x: &[f64], y: &[f64], z: &[f64], out: &
 #[inline]
 pub fn node_normal(x: &[f64], y: &[f64], z: &[f64], n: &[u16; 3]) -> Vec3 {
     let p1 = at(x, y, z, n[0] as usize);
-    let c = cross(
+    normal_from_arms(
         sub(at(x, y, z, n[1] as usize), p1),
         sub(at(x, y, z, n[2] as usize), p1),
-    );
+    )
+}
+
+/// `unit(a x b)`: the node normal of [`node_normal`] from its two arms, `a` from the first
+/// neighbour to the second and `b` from the first to the third (for loops that gather the arms
+/// of many nodes first and then compute their normals side by side, with the same bits).
+#[inline(always)]
+pub fn normal_from_arms(a: Vec3, b: Vec3) -> Vec3 {
+    let c = cross(a, b);
     scale(c, 1.0 / norm(c))
 }
 
