@@ -168,7 +168,7 @@ fn main() {
         }
     }
     println!(
-        "{} cells after {} steps (t = {:.2}): {:.0} s wall, {:.3e} node-steps, {:.2} M node-steps/s, {} threads, {:.0} bytes per node, {} contact-list builds, {} in-place updates after divisions",
+        "{} cells after {} steps (t = {:.2}): {:.0} s wall, {:.3e} node-steps, {:.2} M node-steps/s, {} threads, {:.0} bytes per node, {} contact-list builds, {} in-place updates after divisions, {} around cells that moved too far",
         sim.cells(),
         sim.step_count(),
         sim.time(),
@@ -178,6 +178,7 @@ fn main() {
         threads,
         cellsim_benches::bytes_per_node(&sim),
         sim.field().list_builds(),
-        sim.field().list_updates()
+        sim.field().list_updates(),
+        sim.field().list_motion_updates()
     );
 }

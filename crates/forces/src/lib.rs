@@ -58,6 +58,10 @@ pub const DEFAULT_SKIN: f64 = 0.05;
 const SKIN_GROWTH_LIMIT: f64 = 2.0;
 /// Factor of each widening or narrowing of the adaptive skin.
 const SKIN_STEP: f64 = 1.2;
+/// A list gone stale through motion is updated in place around the cells that moved (instead
+/// of rebuilt) while they, with the cells updated since the last build, are at most one in
+/// this many.
+const PARTIAL_UPDATE_SHARE: usize = 16;
 
 /// Marker in [`Pair::other`] for a partner node that belongs to a pinned (immobile) cell.
 pub const PINNED: u32 = u32::MAX;
@@ -442,6 +446,8 @@ struct VerletList {
     recent: Vec<bool>,
     /// Updates after divisions since the field was made.
     updates: u64,
+    /// Updates around the cells that had moved too far, in place of builds.
+    motion_updates: u64,
 }
 
 /// Immobile interaction partners (pinned cells): a source of contact pairs for a node.
@@ -522,6 +528,12 @@ impl CellSim3dField {
         self.verlet.updates
     }
 
+    /// How many times the candidate list has been updated in place around the few cells whose
+    /// nodes had moved too far, instead of rebuilt (see [`ForceField::prepare`]).
+    pub fn list_motion_updates(&self) -> u64 {
+        self.verlet.motion_updates
+    }
+
     /// Refreshes the contact pairs after the nodes of the cells `changed` were replaced or
     /// appended (a division: the mother's slot and the new cells at the end), every other node
     /// being where the last [`ForceField::prepare`] saw it. Instead of rebuilding the candidate
@@ -530,10 +542,11 @@ impl CellSim3dField {
     /// be updated (no list yet, another change of the node count, nodes moved too far) it is
     /// [`ForceField::prepare`].
     pub fn prepare_changed(&mut self, nodes: &Nodes, centres: &[Vec3], changed: &[usize]) {
-        let Some(refresh) = self.update_candidates(nodes, changed) else {
+        let Some(refresh) = self.update_candidates(nodes, changed, None) else {
             self.prepare(nodes, centres);
             return;
         };
+        self.verlet.updates += 1;
         let cells = nodes.cells();
         let mut pairs = std::mem::take(&mut self.pairs);
         let mut normals = std::mem::take(&mut self.normals);
@@ -746,20 +759,30 @@ impl CellSim3dField {
     /// next list gets a wider skin (fewer builds while a colony spreads); where they are fewer
     /// than half of them, a narrower one (fewer candidates in a still colony). Lists ended by a
     /// change of the node count (a division) leave it as it is.
+    ///
+    /// Where only a few cells have moved too far (at most one in [`PARTIAL_UPDATE_SHARE`],
+    /// counting those updated since the last build), the list is updated in place around them
+    /// instead, as after a division ([`CellSim3dField::update_candidates`]): in a growing colony
+    /// a handful of fast cells (the daughters of recent divisions, the rim) would otherwise force
+    /// a build of the whole list every few steps. The pairs are the same either way.
     fn take_pairs(&mut self, nodes: &Nodes) -> (Vec<Vec<Pair>>, Vec<Vec<Vec3>>) {
         let cells = nodes.cells();
         match self.list_is_stale(nodes) {
             Staleness::Fresh => {}
-            Staleness::Moved => {
-                let v = &mut self.verlet;
-                let (lo, hi) = v.skin_range;
-                let build_per_step = v.build_checks / v.uses.max(1);
-                if build_per_step > v.candidate_count {
-                    v.skin = (v.skin * SKIN_STEP).min(hi);
-                } else if 2 * build_per_step < v.candidate_count {
-                    v.skin = (v.skin / SKIN_STEP).max(lo);
+            Staleness::Moved(moved, largest) => {
+                let recent = self.verlet.recent.iter().filter(|&&r| r).count();
+                let few =
+                    !moved.is_empty() && PARTIAL_UPDATE_SHARE * (moved.len() + recent) <= cells;
+                if few
+                    && self
+                        .update_candidates(nodes, &moved, Some(largest))
+                        .is_some()
+                {
+                    self.verlet.motion_updates += 1;
+                } else {
+                    self.adapt_skin();
+                    self.rebuild_candidates(nodes);
                 }
-                self.rebuild_candidates(nodes);
             }
             Staleness::Resized => self.rebuild_candidates(nodes),
         }
@@ -772,6 +795,19 @@ impl CellSim3dField {
             std::mem::take(&mut self.pairs),
             std::mem::take(&mut self.normals),
         )
+    }
+
+    /// The skin of the next list, from the counted costs of the last one (see
+    /// [`CellSim3dField::take_pairs`]).
+    fn adapt_skin(&mut self) {
+        let v = &mut self.verlet;
+        let (lo, hi) = v.skin_range;
+        let build_per_step = v.build_checks / v.uses.max(1);
+        if build_per_step > v.candidate_count {
+            v.skin = (v.skin * SKIN_STEP).min(hi);
+        } else if 2 * build_per_step < v.candidate_count {
+            v.skin = (v.skin / SKIN_STEP).max(lo);
+        }
     }
 
     /// Rebuilds the contact pairs of cell `c` into `p` from the candidate list, and the normals
@@ -850,32 +886,45 @@ impl CellSim3dField {
         if v.reference.len() != nodes.len() || v.candidates.len() != nodes.cells() {
             return Staleness::Resized;
         }
-        let periods = self.domain.periods();
+        if 0.5 * v.skin - v.reference_slack <= 0.0 {
+            return Staleness::Moved(Vec::new(), Vec::new());
+        }
+        let largest: Vec<f64> = (0..nodes.cells())
+            .into_par_iter()
+            .map(|c| self.largest_move(c, nodes))
+            .collect();
+        self.staleness_of(largest)
+    }
+
+    /// The staleness of the list given each cell's [`CellSim3dField::largest_move`].
+    fn staleness_of(&self, largest: Vec<f64>) -> Staleness {
+        let v = &self.verlet;
         let allowed = 0.5 * v.skin - v.reference_slack;
-        if allowed <= 0.0 {
-            return Staleness::Moved;
+        // NaN positions force a full rebuild.
+        if allowed <= 0.0 || largest.iter().any(|m| m.is_nan()) {
+            return Staleness::Moved(Vec::new(), Vec::new());
         }
         let limit = allowed * allowed;
-        let max = (0..nodes.cells())
-            .into_par_iter()
-            .map(|c| {
-                let mut m = 0.0f64;
-                for i in Nodes::range(c) {
-                    let r = v.reference[i].map(f64::from);
-                    let dx = minimum_image(nodes.x[i] - r[0], periods[0]);
-                    let dy = minimum_image(nodes.y[i] - r[1], periods[1]);
-                    let dz = minimum_image(nodes.z[i] - r[2], periods[2]);
-                    m = m.max(dx * dx + dy * dy + dz * dz);
-                }
-                m
-            })
-            .reduce(|| 0.0, f64::max);
-        // NaN positions also force a rebuild.
-        if max.is_nan() || max > limit {
-            Staleness::Moved
-        } else {
+        let moved: Vec<usize> = (0..largest.len()).filter(|&c| largest[c] > limit).collect();
+        if moved.is_empty() {
             Staleness::Fresh
+        } else {
+            Staleness::Moved(moved, largest)
         }
+    }
+
+    /// The largest squared displacement of a node of cell `c` from its reference (NaN where
+    /// a position is not a number). Along periodic axes the displacement is taken to the
+    /// nearest image (to within a tie at half a period, where either is as far).
+    fn largest_move(&self, c: usize, nodes: &Nodes) -> f64 {
+        let r = Nodes::range(c);
+        let xyz = [
+            &nodes.x[r.clone()],
+            &nodes.y[r.clone()],
+            &nodes.z[r.clone()],
+        ];
+        let periods = self.domain.periods();
+        crate::simd_dispatch!(largest_move_body, xyz, &self.verlet.reference[r], periods)
     }
 
     /// Updates the candidate list in place after the cells `changed` got new nodes (see
@@ -889,7 +938,15 @@ impl CellSim3dField {
     /// the last build (not in the grid where they are) are checked directly, cell by cell
     /// within reach of their bounding boxes. The lists stay symmetric and sorted, so the pairs
     /// filtered from them are a full build's, in its order.
-    fn update_candidates(&mut self, nodes: &Nodes, changed: &[usize]) -> Option<Vec<bool>> {
+    ///
+    /// `moves`, where given, holds every cell's [`CellSim3dField::largest_move`] for the
+    /// present positions and references: only the changed cells' are then computed anew.
+    fn update_candidates(
+        &mut self,
+        nodes: &Nodes,
+        changed: &[usize],
+        moves: Option<Vec<f64>>,
+    ) -> Option<Vec<bool>> {
         let cells = nodes.cells();
         let old = self.verlet.candidates.len();
         if old == 0 || cells < old || self.verlet.reference.len() != old * NODES {
@@ -925,7 +982,16 @@ impl CellSim3dField {
         v.reference_slack = v
             .reference_slack
             .max(3f64.sqrt() * largest * 2f64.powi(-23));
-        if !matches!(self.list_is_stale(nodes), Staleness::Fresh) {
+        let staleness = match moves {
+            Some(mut moves) if moves.len() == cells => {
+                for &c in &changed {
+                    moves[c] = self.largest_move(c, nodes);
+                }
+                self.staleness_of(moves)
+            }
+            _ => self.list_is_stale(nodes),
+        };
+        if !matches!(staleness, Staleness::Fresh) {
             return None;
         }
         let v = &mut self.verlet;
@@ -940,13 +1006,14 @@ impl CellSim3dField {
                 (c, centre, radius)
             })
             .collect();
-        let found: Vec<(CandidateList, Vec<bool>)> = changed
+        let found: Vec<(CandidateList, Vec<bool>, u64)> = changed
             .par_iter()
             .map(|&c| self.changed_candidates(c, nodes, &boxes))
             .collect();
+        let checks = found.iter().map(|f| f.2).sum::<u64>();
         // Every new candidate of a changed cell, seen from its partner's side.
         let mut incoming: Vec<CandidateList> = vec![Vec::new(); cells];
-        for (&c, (list, _)) in changed.iter().zip(&found) {
+        for (&c, (list, _, _)) in changed.iter().zip(&found) {
             for &(local, j) in list {
                 let other = j as usize / NODES;
                 if !is_changed[other] {
@@ -971,24 +1038,25 @@ impl CellSim3dField {
                 list.dedup();
             });
         v.near_static.resize(cells * NODES, false);
-        for (&c, (list, flags)) in changed.iter().zip(found) {
+        for (&c, (list, flags, _)) in changed.iter().zip(found) {
             v.candidates[c] = list;
             v.near_static[Nodes::range(c)].copy_from_slice(&flags);
             touched[c] = true;
         }
         v.candidate_count = v.candidates.iter().map(|c| c.len() as u64).sum();
-        v.updates += 1;
+        v.build_checks += checks;
         Some(touched)
     }
 
     /// Candidates of the changed cell `c` (see [`CellSim3dField::update_candidates`]), sorted
-    /// by (node, partner), and for each node whether a pinned partner is within `r_A + skin`.
+    /// by (node, partner), for each node whether a pinned partner is within `r_A + skin`, and
+    /// the number of nodes looked at.
     fn changed_candidates(
         &self,
         c: usize,
         nodes: &Nodes,
         recent: &[(usize, [f64; 3], f64)],
-    ) -> (CandidateList, Vec<bool>) {
+    ) -> (CandidateList, Vec<bool>, u64) {
         let periods = self.domain.periods();
         let skin = self.verlet.skin;
         let cut = self.params.attraction_range + skin;
@@ -1007,12 +1075,14 @@ impl CellSim3dField {
         let mut out = Vec::new();
         let mut flags = vec![false; NODES];
         let mut scratch = Vec::new();
+        let mut checks = 0;
         let own = Nodes::range(c);
         for i in own.clone() {
             let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
             let local = (i - own.start) as u16;
             let first = out.len();
             let mut check = |j: usize| {
+                checks += 1;
                 let dx = minimum_image(xi - nodes.x[j], periods[0]);
                 let dy = minimum_image(yi - nodes.y[j], periods[1]);
                 let dz = minimum_image(zi - nodes.z[j], periods[2]);
@@ -1038,7 +1108,7 @@ impl CellSim3dField {
                 flags[local as usize] = !scratch.is_empty();
             }
         }
-        (out, flags)
+        (out, flags, checks)
     }
 
     fn rebuild_candidates(&mut self, nodes: &Nodes) {
@@ -1140,6 +1210,39 @@ fn contact_normals_body(
     flush(&nodes[..filled], out);
 }
 
+/// The largest squared distance of the nodes at `[x, y, z]` (at most [`NODES`]) from their
+/// `reference`s (NaN if any is NaN), with the displacement along an axis of period `p > 0`
+/// taken as `d - p floor(d / p + 1/2)`: one axis at a time over the nodes, without branches,
+/// so that the loops run several nodes at once.
+#[inline(always)]
+fn largest_move_body(xyz: [&[f64]; 3], reference: &[[f32; 3]], periods: [f64; 3]) -> f64 {
+    let n = xyz[0].len().min(reference.len()).min(NODES);
+    let mut d2 = [0.0f64; NODES];
+    for (a, (x, p)) in xyz.into_iter().zip(periods).enumerate() {
+        let (x, r) = (&x[..n], &reference[..n]);
+        if p > 0.0 {
+            let inv = 1.0 / p;
+            for i in 0..n {
+                let d = x[i] - f64::from(r[i][a]);
+                let d = d - p * (d * inv + 0.5).floor();
+                d2[i] += d * d;
+            }
+        } else {
+            for i in 0..n {
+                let d = x[i] - f64::from(r[i][a]);
+                d2[i] += d * d;
+            }
+        }
+    }
+    let mut largest = 0.0f64;
+    let mut nan = false;
+    for &v in &d2[..n] {
+        nan |= v.is_nan();
+        largest = if v > largest { v } else { largest };
+    }
+    if nan { f64::NAN } else { largest }
+}
+
 /// Appends to `out` the values `f` makes of `items` that it says to keep, in order, without a
 /// branch per item (where about as many are kept as not, a branch would be mispredicted
 /// often): every value goes into a small buffer and the count advances only for kept ones.
@@ -1207,8 +1310,10 @@ fn zero(f: &mut CellForces<'_>) {
 enum Staleness {
     /// Every pair within r_A is among the candidates.
     Fresh,
-    /// Some node has moved more than half the skin since the list was built.
-    Moved,
+    /// Some node has moved more than half the skin since the list was built: the nodes of
+    /// the cells named first (none named: any node, or a position that is not a number), with
+    /// every cell's [`CellSim3dField::largest_move`].
+    Moved(Vec<usize>, Vec<f64>),
     /// The cells (and their nodes) are not those the list was built for.
     Resized,
 }

@@ -247,3 +247,47 @@ fn division_updates_hand_out_the_pairs_of_a_full_build() {
         full.list_builds()
     );
 }
+
+/// A few fast cells among slow ones: the list goes stale through their motion alone and is
+/// updated in place around them instead of rebuilt; the pairs handed out are, step by step,
+/// those of a search of the grid at every step (and of the brute force where it is checked).
+#[test]
+fn a_few_fast_cells_update_the_list_in_place() {
+    let mesh = Arc::new(CellMesh::c180());
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let (domain, mut nodes) = cells_in_rows(&mesh, 64, 8, 12.8);
+    // Slow jitter everywhere; cells 9 and 42 drift along their rows, through their neighbours.
+    let mut velocities: Vec<[f64; 3]> = (0..nodes.len())
+        .map(|_| velocity(&mut rng).map(|v| 0.0004 * v))
+        .collect();
+    for c in [9, 42] {
+        for v in &mut velocities[Nodes::range(c)] {
+            v[0] += if c == 9 { 0.01 } else { -0.008 };
+        }
+    }
+    let mut field = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
+    let mut every_step = CellSim3dField::new(mesh, ForceParams::default(), domain).with_skin(0.0);
+    for step in 0..120 {
+        for (i, v) in velocities.iter().enumerate() {
+            nodes.x[i] += v[0];
+            nodes.y[i] += v[1];
+            nodes.z[i] += v[2];
+        }
+        field.prepare(&nodes, &nodes.centres());
+        every_step.prepare(&nodes, &nodes.centres());
+        assert_eq!(field.pairs(), every_step.pairs(), "step {step}");
+        if step % 40 == 39 {
+            let mut expect = brute_force(&nodes, &domain, 0.3);
+            expect.sort();
+            assert_eq!(grid_pairs(&field), expect, "step {step}");
+        }
+    }
+    // The fast cells move 0.01 per step, past half the skin (at most 0.05) every 10 steps at
+    // the latest; the slow ones need hundreds of steps.
+    assert!(
+        field.list_motion_updates() >= 10,
+        "{} updates in place",
+        field.list_motion_updates()
+    );
+    assert!(field.list_builds() <= 3, "{} builds", field.list_builds());
+}
