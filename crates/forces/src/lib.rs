@@ -261,7 +261,8 @@ pub struct CellContext<'a> {
     /// Contacts of this cell's nodes with nodes of other cells, grouped by node.
     pub pairs: &'a [Pair],
     /// The outward normals of the contact nodes at the present positions: one per run of
-    /// equal [`Pair::node`] in `pairs`, in order (see [`contact_normals`]).
+    /// equal [`Pair::node`] in `pairs`, in order (see [`contact_normals`]), or empty, and then
+    /// the friction computes them itself.
     pub normals: &'a [Vec3],
 }
 
@@ -593,30 +594,15 @@ impl CellSim3dField {
         &self.grid
     }
 
-    /// Bytes held by caches (grid, pairs, normals).
+    /// Bytes held by caches (grid, pairs, normals, candidates).
     pub fn heap_bytes(&self) -> usize {
         self.grid.heap_bytes()
-            + self
-                .pairs
-                .iter()
-                .map(|p| p.capacity() * std::mem::size_of::<Pair>())
-                .sum::<usize>()
-            + self.pairs.capacity() * std::mem::size_of::<Vec<Pair>>()
-            + self
-                .normals
-                .iter()
-                .map(|n| n.capacity() * std::mem::size_of::<Vec3>())
-                .sum::<usize>()
-            + self.normals.capacity() * std::mem::size_of::<Vec<Vec3>>()
+            + nested_bytes(&self.pairs)
+            + nested_bytes(&self.normals)
             + self.verlet.reference.capacity() * std::mem::size_of::<[f32; 3]>()
             + self.verlet.near_static.capacity()
             + self.verlet.recent.capacity()
-            + self
-                .verlet
-                .candidates
-                .iter()
-                .map(|c| c.capacity() * 8)
-                .sum::<usize>()
+            + nested_bytes(&self.verlet.candidates)
     }
 
     /// The context of cell `c` as seen by the terms (valid after [`ForceField::prepare`]).
@@ -1286,6 +1272,15 @@ fn bounding_sphere(nodes: &Nodes, c: usize) -> ([f64; 3], f64) {
         .sum::<f64>()
         .sqrt();
     (centre, radius)
+}
+
+/// Heap bytes of a list of per-cell lists: their elements' capacity and their headers.
+fn nested_bytes<T>(lists: &Vec<Vec<T>>) -> usize {
+    lists
+        .iter()
+        .map(|l| l.capacity() * std::mem::size_of::<T>())
+        .sum::<usize>()
+        + lists.capacity() * std::mem::size_of::<Vec<T>>()
 }
 
 /// Runs `f` in parallel on every cell's slices of `out`.

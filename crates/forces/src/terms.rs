@@ -655,9 +655,24 @@ impl DissipativeTerm for MembraneFriction {
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         let g = self.coefficient;
-        // Pairs come grouped by node, with one normal per group.
+        // Pairs come grouped by node, with one normal per group (computed here for a context
+        // that does not bring them).
+        let computed;
+        let normals = if c.normals.is_empty() && !c.pairs.is_empty() {
+            let mut n = Vec::new();
+            crate::contact_normals(
+                c.mesh.topology().neighbours(),
+                [c.x, c.y, c.z],
+                c.pairs,
+                &mut n,
+            );
+            computed = n;
+            &computed[..]
+        } else {
+            c.normals
+        };
         let mut last = usize::MAX;
-        let mut normals = c.normals.iter();
+        let mut normals = normals.iter();
         let mut n = [0.0; 3];
         for p in c.pairs {
             let i = p.node as usize;

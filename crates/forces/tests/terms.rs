@@ -24,6 +24,14 @@ fn nodes_of(c: &Cells) -> Nodes {
     }
 }
 
+/// The bits of every component of a force buffer.
+fn bits(f: &ForceBuffer) -> Vec<u64> {
+    [&f.fx, &f.fy, &f.fz]
+        .iter()
+        .flat_map(|a| a.iter().map(|v| v.to_bits()))
+        .collect()
+}
+
 /// Force of one term on all nodes and its total energy, for a state.
 fn force_and_energy<T: ConservativeTerm>(
     term: &T,
@@ -260,11 +268,13 @@ proptest! {
                     "tangential"
                 );
             }
-            for (a, b) in [(&f.fx, &want.fx), (&f.fy, &want.fy), (&f.fz, &want.fz)] {
-                prop_assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
-            }
+            prop_assert_eq!(bits(&f), bits(&want));
             let runs = 1 + ctx.pairs.windows(2).filter(|w| w[0].node != w[1].node).count();
             prop_assert_eq!(ctx.normals.len(), runs);
+            // A context without the normals gets them computed, with the same bits.
+            let mut g2 = ForceBuffer::zeros(NODES);
+            term.add_forces(&CellContext { normals: &[], ..ctx }, &mut g2.cell_mut(0));
+            prop_assert_eq!(bits(&g2), bits(&f));
         }
     }
 }
