@@ -807,16 +807,22 @@ impl CellSim3dField {
             &self.verlet.near_static[r.clone()],
             p,
         );
+        // A cell that once had many contacts (a squeezed start, a division) gives the slack
+        // back, so the lists hold about what is in use.
+        if p.capacity() > 4 * p.len().max(8) {
+            p.shrink_to(2 * p.len());
+        }
+        // Only the friction reads the normals.
+        if self.friction.coefficient == 0.0 {
+            n.clear();
+            n.shrink_to_fit();
+            return;
+        }
         let neighbours = self.mesh.topology().neighbours();
         let (x, y, z) = (&nodes.x[r.clone()], &nodes.y[r.clone()], &nodes.z[r]);
         crate::simd_dispatch!(contact_normals_body, neighbours, [x, y, z], p, n);
         if n.capacity() > 2 * n.len().max(8) {
             n.shrink_to(n.len() + n.len() / 4);
-        }
-        // A cell that once had many contacts (a squeezed start, a division) gives the slack
-        // back, so the lists hold about what is in use.
-        if p.capacity() > 4 * p.len().max(8) {
-            p.shrink_to(2 * p.len());
         }
     }
 
