@@ -248,7 +248,7 @@ impl ConservativeTerm for AngleSpring {
         let topo = c.mesh.topology();
         let neighbours = topo.neighbours();
         let rest = c.mesh.rest();
-        let (theta0, cs) = (rest.angle_values(), rest.angle_cos_sin());
+        let (theta0, [rest_cos, rest_sin]) = (rest.angle_values(), rest.angle_cos_sin_by_slot());
         debug_assert_eq!(topo.angles().len(), 3 * neighbours.len());
         // Arms e[arm][axis][k] from vertex v0 + k to its neighbour `arm`. The arrays serve every
         // block; lanes a short last block does not fill hold three orthogonal unit arms (right
@@ -257,8 +257,6 @@ impl ConservativeTerm for AngleSpring {
         for (arm, e) in e.iter_mut().enumerate() {
             e[arm] = [1.0; VERTEX_BLOCK];
         }
-        let mut rc = [[0.0; VERTEX_BLOCK]; 3];
-        let mut rs = [[1.0; VERTEX_BLOCK]; 3];
         let mut ee = [[0.0; VERTEX_BLOCK]; 3];
         // Per arm: 1/|a|^2 and 1/|a|, shared by the two angles of the arm.
         let mut inv2 = [[0.0; VERTEX_BLOCK]; 3];
@@ -269,6 +267,9 @@ impl ConservativeTerm for AngleSpring {
         let (mut ab, mut cos) = ([0.0; VERTEX_BLOCK], [0.0; VERTEX_BLOCK]);
         let (mut delta, mut d) = ([0.0; VERTEX_BLOCK], [0.0; VERTEX_BLOCK]);
         let mut slow = [0u8; VERTEX_BLOCK];
+        // The rest cosines and sines of a short last block; the lanes it does not fill hold
+        // right angles.
+        let mut short = [[0.0; VERTEX_BLOCK], [1.0; VERTEX_BLOCK]];
         for v0 in (0..neighbours.len()).step_by(VERTEX_BLOCK) {
             let m = (neighbours.len() - v0).min(VERTEX_BLOCK);
             let nb = &neighbours[v0..v0 + m];
@@ -279,8 +280,6 @@ impl ConservativeTerm for AngleSpring {
                     e[arm][0][k] = c.x[p] - c.x[v];
                     e[arm][1][k] = c.y[p] - c.y[v];
                     e[arm][2][k] = c.z[p] - c.z[v];
-                    rc[arm][k] = cs[3 * v + arm][0];
-                    rs[arm][k] = cs[3 * v + arm][1];
                 }
             }
             for arm in 0..3 {
@@ -297,12 +296,23 @@ impl ConservativeTerm for AngleSpring {
                 let (ia2, ib2) = (&inv2[ia], &inv2[ib]);
                 let (ia1, ib1) = (&inv[ia], &inv[ib]);
                 let (aa, bb) = (&ee[ia], &ee[ib]);
+                // The rest angles' cosines and sines, read in place from whole blocks (all of
+                // C180's), copied into `short` from a short last block.
+                let (rc, rs) = (&rest_cos[slot][v0..v0 + m], &rest_sin[slot][v0..v0 + m]);
+                let (rc, rs) = match (rc.try_into(), rs.try_into()) {
+                    (Ok(rc), Ok(rs)) => (rc, rs),
+                    _ => {
+                        short[0][..m].copy_from_slice(rc);
+                        short[1][..m].copy_from_slice(rs);
+                        (&short[0], &short[1])
+                    }
+                };
                 for k in 0..VERTEX_BLOCK {
+                    let (rc, rs): (f64, f64) = (rc[k], rs[k]);
                     ab[k] = a[0][k] * b[0][k] + a[1][k] * b[1][k] + a[2][k] * b[2][k];
                     let w = aa[k] * bb[k] - ab[k] * ab[k];
                     cos[k] = ab[k] * (ia1[k] * ib1[k]);
                     let sin = (w.max(0.0) * (ia2[k] * ib2[k])).sqrt();
-                    let (rc, rs) = (rc[slot][k], rs[slot][k]);
                     let ds = sin * rc - cos[k] * rs;
                     let dc = cos[k] * rc + sin * rs;
                     delta[k] = asin_small(ds);

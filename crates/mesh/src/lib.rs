@@ -83,6 +83,9 @@ pub struct RestShape {
     bond_lengths: Vec<f64>,
     angle_values: Vec<f64>,
     angle_cos_sin: Vec<[f64; 2]>,
+    /// `[cos, sin]` of the rest angles by slot: `[c][s][a / 3]` for the angles `a` with
+    /// `a % 3 == s`.
+    angle_cos_sin_by_slot: [[Vec<f64>; 3]; 2],
 }
 
 impl RestShape {
@@ -111,12 +114,24 @@ impl RestShape {
                 (dot(p, q) / (norm(p) * norm(q))).clamp(-1.0, 1.0).acos()
             })
             .collect();
-        let angle_cos_sin = angle_values.iter().map(|t| [t.cos(), t.sin()]).collect();
+        let angle_cos_sin: Vec<[f64; 2]> =
+            angle_values.iter().map(|t| [t.cos(), t.sin()]).collect();
+        let angle_cos_sin_by_slot = [0, 1].map(|c| {
+            [0, 1, 2].map(|slot| {
+                angle_cos_sin
+                    .iter()
+                    .skip(slot)
+                    .step_by(3)
+                    .map(|cs| cs[c])
+                    .collect()
+            })
+        });
         RestShape {
             positions,
             bond_lengths,
             angle_values,
             angle_cos_sin,
+            angle_cos_sin_by_slot,
         }
     }
 
@@ -147,6 +162,12 @@ impl RestShape {
     /// `[cos, sin]` of each rest angle, in [`Topology::angles`] order.
     pub fn angle_cos_sin(&self) -> &[[f64; 2]] {
         &self.angle_cos_sin
+    }
+
+    /// The same values by slot, for meshes that list their angles three per vertex (C180 and
+    /// every mesh of degree three): `[cos, sin][slot][v]` belongs to angle `3 v + slot`.
+    pub fn angle_cos_sin_by_slot(&self) -> &[[Vec<f64>; 3]; 2] {
+        &self.angle_cos_sin_by_slot
     }
 }
 
