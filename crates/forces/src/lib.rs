@@ -1378,9 +1378,10 @@ enum Staleness {
 /// Every conservative term on one cell, in the fixed order of the model.
 #[inline(always)]
 fn conservative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-    field.bonds.add_forces(c, f);
     if field.params.angle_stiffness != 0.0 {
-        field.angles.add_forces(c, f);
+        terms::add_bonds_and_angles(&field.bonds, &field.angles, c, f);
+    } else {
+        field.bonds.add_forces(c, f);
     }
     match field.params.pressure_model {
         PressureModel::Radial => field.radial.add_forces(c, f),

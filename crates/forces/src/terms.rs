@@ -217,17 +217,14 @@ impl AngleSpring {
             f.add_angle(v, p, q, self.angle_force_acos(a, b, t0));
         }
     }
-}
 
-impl ConservativeTerm for AngleSpring {
-    fn name(&self) -> &'static str {
-        "bond angle"
-    }
-
+    /// The angle forces (and with `bonds`, the bond springs) of one cell, by vertex.
+    ///
     /// Blocks of 36 vertices, each with its three angles (the topology lists them
     /// vertex after vertex as `(n1, v, n2)`, `(n2, v, n3)`, `(n1, v, n3)`): gather the three arms
     /// of every vertex, compute `theta - theta0` and the end forces in loops the compiler
-    /// vectorises, then add to the four nodes of each vertex.
+    /// vectorises, sum them for each of the four nodes of a vertex side by side, then add the
+    /// four sums to the nodes.
     ///
     /// `theta - theta0` comes without `acos` where it can: with `sin(theta)` from
     /// `|a x b|^2 = |a|^2 |b|^2 - (a.b)^2`, `sin(theta - theta0)` and `cos(theta - theta0)` follow
@@ -239,12 +236,19 @@ impl ConservativeTerm for AngleSpring {
     /// Each arm's `|a|^2`, `1/|a|^2` and `1/|a|` are computed once for the two angles that share
     /// it, so that `cos(theta)`, `sin(theta)` and the two projections take multiplications: 2
     /// divisions and 3 square roots per angle instead of the oracle's 5 and 3 (the forces differ
-    /// from the oracle's by rounding; tested to 1e-13 of the largest force). Each of the four
-    /// nodes of a vertex is loaded and stored once: its updates are applied in registers in the
-    /// order of the angle-by-angle sum (the vertex and its three neighbours are distinct, a
-    /// topology invariant), so the result is that of adding angle after angle.
+    /// from the oracle's by rounding; tested to 1e-13 of the largest force).
+    ///
+    /// With `bonds`, each vertex also takes the springs of its three bonds, `k (1/R0 - 1/r)`
+    /// times the arm, from the arms and `1/r` already there: every bond is evaluated from both
+    /// ends without a square root or division of its own, and nothing is scattered for it
+    /// (the forces differ from [`BondSpring`]'s by rounding; tested).
     #[inline(always)]
-    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+    fn add_by_vertex(
+        &self,
+        bonds: Option<&BondSpring>,
+        c: &CellContext<'_>,
+        f: &mut CellForces<'_>,
+    ) {
         let topo = c.mesh.topology();
         let neighbours = topo.neighbours();
         let rest = c.mesh.rest();
@@ -270,6 +274,12 @@ impl ConservativeTerm for AngleSpring {
         // The rest cosines and sines of a short last block; the lanes it does not fill hold
         // right angles.
         let mut short = [[0.0; VERTEX_BLOCK], [1.0; VERTEX_BLOCK]];
+        // The bond forces on each vertex (zero without bonds), then the four sums added to
+        // the nodes of each vertex: to n1, n2, n3 and to the vertex itself.
+        let mut own = [[0.0; VERTEX_BLOCK]; 3];
+        let mut to = [[[0.0; VERTEX_BLOCK]; 3]; 4];
+        let inverse_lengths = rest.inverse_bond_lengths_by_arm();
+        let mut short_lengths = [1.0; VERTEX_BLOCK];
         for v0 in (0..neighbours.len()).step_by(VERTEX_BLOCK) {
             let m = (neighbours.len() - v0).min(VERTEX_BLOCK);
             let nb = &neighbours[v0..v0 + m];
@@ -289,6 +299,29 @@ impl ConservativeTerm for AngleSpring {
                     inv2[arm][k] = 1.0 / aa;
                     inv[arm][k] = inv2[arm][k].sqrt();
                     ee[arm][k] = aa;
+                }
+            }
+            if let Some(bonds) = bonds {
+                // k (r - R0) / (R0 r) = k (1/R0 - 1/r) along each arm, with the arm's 1/r.
+                let kb = bonds.stiffness;
+                let mut s = [[0.0; VERTEX_BLOCK]; 3];
+                for (arm, s) in s.iter_mut().enumerate() {
+                    let il = &inverse_lengths[arm][v0..v0 + m];
+                    let il: &[f64; VERTEX_BLOCK] = match il.try_into() {
+                        Ok(il) => il,
+                        Err(_) => {
+                            short_lengths[..m].copy_from_slice(il);
+                            &short_lengths
+                        }
+                    };
+                    for k in 0..VERTEX_BLOCK {
+                        s[k] = kb * il[k] - kb * inv[arm][k];
+                    }
+                }
+                for (x, own) in own.iter_mut().enumerate() {
+                    for k in 0..VERTEX_BLOCK {
+                        own[k] = s[0][k] * e[0][x][k] + s[1][k] * e[1][x][k] + s[2][k] * e[2][x][k];
+                    }
                 }
             }
             for (slot, &(ia, ib)) in ANGLE_ARMS.iter().enumerate() {
@@ -337,21 +370,41 @@ impl ConservativeTerm for AngleSpring {
                     }
                 }
             }
+            // The sums for each node of a vertex, side by side: angles (n1 v n2), (n2 v n3),
+            // (n1 v n3) end on n1, n2; n2, n3; n1, n3.
+            for x in 0..3 {
+                for k in 0..VERTEX_BLOCK {
+                    let [p1, p2, p3] = [fp[0][x][k], fp[1][x][k], fp[2][x][k]];
+                    let [q1, q2, q3] = [fq[0][x][k], fq[1][x][k], fq[2][x][k]];
+                    to[0][x][k] = p1 + p3;
+                    to[1][x][k] = q1 + p2;
+                    to[2][x][k] = q2 + q3;
+                    to[3][x][k] = own[x][k] - (p1 + q1) - (p2 + q2) - (p3 + q3);
+                }
+            }
             for (k, n) in nb.iter().enumerate() {
                 let v = v0 + k;
                 let [n1, n2, n3] = n.map(usize::from);
                 for (x, out) in [&mut *f.fx, &mut *f.fy, &mut *f.fz].into_iter().enumerate() {
-                    let [p1, p2, p3] = [fp[0][x][k], fp[1][x][k], fp[2][x][k]];
-                    let [q1, q2, q3] = [fq[0][x][k], fq[1][x][k], fq[2][x][k]];
-                    // The additions of angles (n1 v n2), (n2 v n3), (n1 v n3), per node in
-                    // that order.
-                    out[n1] = out[n1] + p1 + p3;
-                    out[n2] = out[n2] + q1 + p2;
-                    out[n3] = out[n3] + q2 + q3;
-                    out[v] = out[v] - (p1 + q1) - (p2 + q2) - (p3 + q3);
+                    out[n1] += to[0][x][k];
+                    out[n2] += to[1][x][k];
+                    out[n3] += to[2][x][k];
+                    out[v] += to[3][x][k];
                 }
             }
         }
+    }
+}
+
+impl ConservativeTerm for AngleSpring {
+    fn name(&self) -> &'static str {
+        "bond angle"
+    }
+
+    /// The kernel by vertex ([`AngleSpring::add_by_vertex`]), without bonds.
+    #[inline(always)]
+    fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        self.add_by_vertex(None, c, f);
     }
 
     fn energy(&self, c: &CellContext<'_>) -> f64 {
@@ -373,6 +426,20 @@ impl ConservativeTerm for AngleSpring {
             })
             .sum()
     }
+}
+
+/// The bond springs and bond angles of one cell in one pass over its vertices: what
+/// [`crate::CellSim3dField`] evaluates for both terms. The forces equal those of
+/// [`BondSpring`] plus [`AngleSpring`] to rounding (tested against the bond-by-bond and
+/// `acos` forms to 1e-13 of the largest force).
+#[inline(always)]
+pub fn add_bonds_and_angles(
+    bonds: &BondSpring,
+    angles: &AngleSpring,
+    c: &CellContext<'_>,
+    f: &mut CellForces<'_>,
+) {
+    angles.add_by_vertex(Some(bonds), c, f);
 }
 
 /// CellSim3D's pressure force (§5.4, the "radial" model): `F_i = 3 P r_hat_i` with `r_hat_i` the

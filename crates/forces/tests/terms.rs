@@ -447,6 +447,20 @@ fn strongly_strained_cell() -> impl Strategy<Value = Cells> {
 /// The angle forces of the fast form (series for `theta - theta0`) against the `acos` oracle:
 /// the largest difference on any node, relative to the largest angle force.
 fn angle_fast_vs_acos(c: &Cells, term: AngleSpring) -> f64 {
+    fast_vs_oracle(
+        c,
+        |ctx, f| term.add_forces(ctx, f),
+        |ctx, f| term.add_forces_acos(ctx, f),
+    )
+}
+
+/// The forces of `fast` against those of `oracle` on one cell: the largest difference on any
+/// node, relative to the largest oracle force.
+fn fast_vs_oracle(
+    c: &Cells,
+    fast_forces: impl Fn(&CellContext<'_>, &mut CellForces<'_>),
+    oracle: impl Fn(&CellContext<'_>, &mut CellForces<'_>),
+) -> f64 {
     let m = mesh();
     let mut field = CellSim3dField::new(m, ForceParams::default(), Domain::open());
     let nodes = nodes_of(c);
@@ -455,8 +469,8 @@ fn angle_fast_vs_acos(c: &Cells, term: AngleSpring) -> f64 {
     let mut fast = ForceBuffer::zeros(nodes.len());
     let mut slow = ForceBuffer::zeros(nodes.len());
     let ctx = field.context(0, &nodes, &centres, 0.0);
-    term.add_forces(&ctx, &mut fast.cell_mut(0));
-    term.add_forces_acos(&ctx, &mut slow.cell_mut(0));
+    fast_forces(&ctx, &mut fast.cell_mut(0));
+    oracle(&ctx, &mut slow.cell_mut(0));
     let mut fmax = 0.0f64;
     let mut dmax = 0.0f64;
     for i in 0..nodes.len() {
@@ -487,6 +501,31 @@ proptest! {
                 AngleSpring { stiffness: 1000.0, epsilon: 0.0, clamp: 1.0 },
             ] {
                 let r = angle_fast_vs_acos(c, term);
+                prop_assert!(r < 1e-13, "relative difference {r:e}");
+            }
+        }
+    }
+
+    /// The one-pass bonds and angles against the bond-by-bond springs plus the `acos` angles,
+    /// to the same 1e-13 of the largest force: the pass takes each bond's `k (1/R0 - 1/r)`
+    /// from the arm's `1/r` instead of `k (r - R0) / (R0 r)` from `r`, and sums in another
+    /// order.
+    #[test]
+    fn bonds_and_angles_in_one_pass_match_the_terms_one_by_one(small in strategies::strained_cell(), large in strongly_strained_cell()) {
+        let bonds = BondSpring { stiffness: 1000.0 };
+        for c in [&small, &large] {
+            for angles in [
+                AngleSpring { stiffness: 1000.0, epsilon: 1e-3, clamp: 0.995 },
+                AngleSpring { stiffness: 1000.0, epsilon: 0.0, clamp: 1.0 },
+            ] {
+                let r = fast_vs_oracle(
+                    c,
+                    |ctx, f| add_bonds_and_angles(&bonds, &angles, ctx, f),
+                    |ctx, f| {
+                        bonds.add_forces(ctx, f);
+                        angles.add_forces_acos(ctx, f);
+                    },
+                );
                 prop_assert!(r < 1e-13, "relative difference {r:e}");
             }
         }

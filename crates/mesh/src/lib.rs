@@ -86,6 +86,8 @@ pub struct RestShape {
     /// `[cos, sin]` of the rest angles by slot: `[c][s][a / 3]` for the angles `a` with
     /// `a % 3 == s`.
     angle_cos_sin_by_slot: [[Vec<f64>; 3]; 2],
+    /// `1 / R0` of the bond from each node to its neighbour `arm`: `[arm][v]`.
+    inverse_bond_lengths_by_arm: [Vec<f64>; 3],
 }
 
 impl RestShape {
@@ -126,12 +128,21 @@ impl RestShape {
                     .collect()
             })
         });
+        let inverse_bond_lengths_by_arm = [0, 1, 2].map(|arm| {
+            topology
+                .neighbours()
+                .iter()
+                .enumerate()
+                .map(|(v, n)| 1.0 / norm(sub(positions[v], positions[n[arm] as usize])))
+                .collect()
+        });
         RestShape {
             positions,
             bond_lengths,
             angle_values,
             angle_cos_sin,
             angle_cos_sin_by_slot,
+            inverse_bond_lengths_by_arm,
         }
     }
 
@@ -168,6 +179,12 @@ impl RestShape {
     /// every mesh of degree three): `[cos, sin][slot][v]` belongs to angle `3 v + slot`.
     pub fn angle_cos_sin_by_slot(&self) -> &[[Vec<f64>; 3]; 2] {
         &self.angle_cos_sin_by_slot
+    }
+
+    /// `1 / R0` of the bond from node `v` to its neighbour `arm` ([`Topology::neighbours`]), as
+    /// `[arm][v]`: each bond's rest length seen from both of its ends.
+    pub fn inverse_bond_lengths_by_arm(&self) -> &[Vec<f64>; 3] {
+        &self.inverse_bond_lengths_by_arm
     }
 }
 
