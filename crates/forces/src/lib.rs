@@ -1402,7 +1402,8 @@ fn dissipative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut Ce
 #[inline(always)]
 fn own_dissipative_body(field: &CellSim3dField, v: [&[f64]; 3], f: &mut CellForces<'_>) {
     if field.damping.coefficient != 0.0 {
-        field.damping.add_from(field.mesh.topology().bonds(), v, f);
+        let bonded = field.mesh.topology().bonded_neighbours();
+        field.damping.add_by_vertex(bonded, v, f);
     }
     if field.drag.coefficient != 0.0 {
         field.drag.add_from(v, f);

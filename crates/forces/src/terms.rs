@@ -658,12 +658,48 @@ impl DissipativeTerm for InternalDamping {
 
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-        self.add_from(c.mesh.topology().bonds(), [c.vx, c.vy, c.vz], f);
+        self.add_by_vertex(c.mesh.topology().bonded_neighbours(), [c.vx, c.vy, c.vz], f);
     }
 }
 
 impl InternalDamping {
-    /// [`DissipativeTerm::add_forces`] from the cell's bonds and velocities alone.
+    /// [`DissipativeTerm::add_forces`] from the cell's velocities and each node's neighbours in
+    /// bond order ([`cellsim_mesh::Topology::bonded_neighbours`]), node by node: the neighbours'
+    /// velocities of a block of nodes are gathered, then `-gamma (v_i - v_j)` of the three
+    /// bonds is added to each node of the block side by side. Each node takes its three terms
+    /// in the order of the bond loop [`InternalDamping::add_from`], and the terms are the same
+    /// numbers (`g (v_j - v_i)` is exactly `-(g (v_i - v_j))`), so the forces are bit for bit
+    /// those of the bond loop (tested).
+    #[inline(always)]
+    pub fn add_by_vertex(&self, bonded: &[[u16; 3]], v: [&[f64]; 3], f: &mut CellForces<'_>) {
+        const BLOCK: usize = 20;
+        let g = self.coefficient;
+        // Slices of equal lengths, so that one bounds check covers the three axes.
+        let v = v.map(|a| &a[..v[0].len()]);
+        let mut near = [[[0.0; BLOCK]; 3]; 3];
+        for (v0, nb) in (0..bonded.len()).step_by(BLOCK).zip(bonded.chunks(BLOCK)) {
+            for (k, n) in nb.iter().enumerate() {
+                for arm in 0..3 {
+                    let p = n[arm] as usize;
+                    for x in 0..3 {
+                        near[x][arm][k] = v[x][p];
+                    }
+                }
+            }
+            let m = nb.len();
+            for (x, out) in [&mut *f.fx, &mut *f.fy, &mut *f.fz].into_iter().enumerate() {
+                let (own, out) = (&v[x][v0..v0 + m], &mut out[v0..v0 + m]);
+                let [n1, n2, n3] = near[x].each_ref().map(|a| &a[..m]);
+                for k in 0..m {
+                    let wk = own[k];
+                    out[k] = out[k] - g * (wk - n1[k]) - g * (wk - n2[k]) - g * (wk - n3[k]);
+                }
+            }
+        }
+    }
+
+    /// The bond loop: `-gamma (v_i - v_j)` on `i` and its opposite on `j`, bond after bond (the
+    /// reference [`InternalDamping::add_by_vertex`] is tested against).
     #[inline(always)]
     pub fn add_from(&self, bonds: &[[u16; 2]], v: [&[f64]; 3], f: &mut CellForces<'_>) {
         let g = self.coefficient;

@@ -184,6 +184,7 @@ proptest! {
         check("bonds", &run(&|f| BondSpring { stiffness: 1000.0 }.add_forces(&ctx, f)), true);
         check("angles", &run(&|f| AngleSpring { stiffness: 1000.0, epsilon: 1e-3, clamp: 0.995 }.add_forces(&ctx, f)), true);
         check("surface pressure", &run(&|f| SurfacePressure.add_forces(&ctx, f)), true);
+        check("bonds and angles", &run(&|f| add_bonds_and_angles(&BondSpring { stiffness: 1000.0 }, &AngleSpring { stiffness: 1000.0, epsilon: 1e-3, clamp: 0.995 }, &ctx, f)), true);
         check("internal damping", &run(&|f| InternalDamping { coefficient: 100.0 }.add_forces(&ctx, f)), false);
         // Radial pressure: zero torque about the centre of mass (its net force need not vanish).
         let f = run(&|f| RadialPressure { factor: 3.0 }.add_forces(&ctx, f));
@@ -195,6 +196,37 @@ proptest! {
             tq[2] += r[0] * f.fy[i] - r[1] * f.fx[i];
         }
         assert!(tq.iter().all(|t| t.abs() < 1e-9), "radial torque {tq:?}");
+    }
+
+    /// The damping node by node is, bit for bit, the bond loop, onto forces already there.
+    #[test]
+    fn internal_damping_by_node_is_the_bond_loop(seed in 0u64..1000, g in 1.0..200.0f64) {
+        let topo = mesh().topology().clone();
+        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let v: Vec<Vec<f64>> = (0..3).map(|_| (0..NODES).map(|_| next()).collect()).collect();
+        let start: Vec<f64> = (0..3 * NODES).map(|_| 1e3 * next()).collect();
+        let term = InternalDamping { coefficient: g };
+        let mut results = Vec::new();
+        for by_node in [false, true] {
+            let mut f = ForceBuffer::zeros(NODES);
+            f.fx.copy_from_slice(&start[..NODES]);
+            f.fy.copy_from_slice(&start[NODES..2 * NODES]);
+            f.fz.copy_from_slice(&start[2 * NODES..]);
+            let w = [&v[0][..], &v[1][..], &v[2][..]];
+            if by_node {
+                term.add_by_vertex(topo.bonded_neighbours(), w, &mut f.cell_mut(0));
+            } else {
+                term.add_from(topo.bonds(), w, &mut f.cell_mut(0));
+            }
+            results.push(bits(&f));
+        }
+        prop_assert_eq!(&results[0], &results[1]);
     }
 
     #[test]

@@ -60,6 +60,7 @@ pub struct Topology {
     neighbours: Vec<[u16; 3]>,
     bonds: Vec<[u16; 2]>,
     bond_slots: Vec<[u8; 2]>,
+    bonded: Vec<[u16; 3]>,
     angles: Vec<Angle>,
     faces: Vec<Face>,
 }
@@ -176,6 +177,14 @@ impl Topology {
                 }
             }
         }
+        let mut bonded = vec![[0u16; 3]; NODES];
+        let mut filled = [0usize; NODES];
+        for &[i, j] in &bonds {
+            for (a, b) in [(i, j), (j, i)] {
+                bonded[a as usize][filled[a as usize]] = b;
+                filled[a as usize] += 1;
+            }
+        }
         let mut angles = Vec::with_capacity(ANGLES);
         for (i, n) in neighbours.iter().enumerate() {
             for (a, b) in [(0, 1), (1, 2), (0, 2)] {
@@ -189,6 +198,7 @@ impl Topology {
             neighbours,
             bonds,
             bond_slots,
+            bonded,
             angles,
             faces,
         })
@@ -251,6 +261,13 @@ impl Topology {
     /// The 270 bonds, each once, as `[i, j]` with `i < j`.
     pub fn bonds(&self) -> &[[u16; 2]] {
         &self.bonds
+    }
+
+    /// The three neighbours of each node in the order of their bonds in [`Topology::bonds`]:
+    /// a loop over the nodes that takes each node's bonds in this order adds to each node in
+    /// the order a loop over the bonds does.
+    pub fn bonded_neighbours(&self) -> &[[u16; 3]] {
+        &self.bonded
     }
 
     /// For each bond `[i, j]`, the slot of `j` in `i`'s neighbour list and of `i` in `j`'s.
