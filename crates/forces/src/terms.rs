@@ -340,19 +340,35 @@ impl AngleSpring {
                         (&short[0], &short[1])
                     }
                 };
-                for k in 0..VERTEX_BLOCK {
+                // Without regularisation D = |a x b| = sin(theta) |a| |b|: one square root
+                // serves both (a loop of its own, so that neither loop computes the other's).
+                let mut lane = |k: usize, exact: bool| {
                     let (rc, rs): (f64, f64) = (rc[k], rs[k]);
                     ab[k] = a[0][k] * b[0][k] + a[1][k] * b[1][k] + a[2][k] * b[2][k];
                     let w = aa[k] * bb[k] - ab[k] * ab[k];
                     cos[k] = ab[k] * (ia1[k] * ib1[k]);
-                    let sin = (w.max(0.0) * (ia2[k] * ib2[k])).sqrt();
+                    let sin = if exact {
+                        d[k] = w.max(0.0).sqrt();
+                        d[k] * (ia1[k] * ib1[k])
+                    } else {
+                        d[k] = (w + self.epsilon).sqrt();
+                        (w.max(0.0) * (ia2[k] * ib2[k])).sqrt()
+                    };
                     let ds = sin * rc - cos[k] * rs;
                     let dc = cos[k] * rc + sin * rs;
                     delta[k] = asin_small(ds);
                     let fast =
                         (cos[k].abs() < self.clamp) & (dc > 0.0) & (ds.abs() <= ASIN_SERIES_LIMIT);
                     slow[k] = u8::from(!fast);
-                    d[k] = (w + self.epsilon).sqrt();
+                };
+                if self.epsilon == 0.0 {
+                    for k in 0..VERTEX_BLOCK {
+                        lane(k, true);
+                    }
+                } else {
+                    for k in 0..VERTEX_BLOCK {
+                        lane(k, false);
+                    }
                 }
                 for k in 0..m {
                     if slow[k] != 0 {
