@@ -336,7 +336,7 @@ impl Default for ForceParams {
 
 /// A force field the integrator can drive: conservative (with driving) forces from positions,
 /// dissipative forces from velocities.
-pub trait ForceField: Sync {
+pub trait ForceField: Send + Sync {
     /// Refreshes position-dependent caches (contact pairs) after positions changed.
     /// `centres` are the cells' centres of mass.
     fn prepare(&mut self, nodes: &Nodes, centres: &[Vec3]);

@@ -257,6 +257,13 @@ impl Dynamics {
 
     /// Advances one time step.
     pub fn step<F: ForceField>(&mut self, field: &mut F, params: &StepParams) {
+        // The step's parallel loops are started from a thread of the pool: called from outside
+        // it, each loop would hand its work to the pool and put the caller to sleep until done,
+        // some ten round trips per step (a tenth of the time of a 100-cell step).
+        rayon::scope(|_| self.step_in_pool(field, params));
+    }
+
+    fn step_in_pool<F: ForceField>(&mut self, field: &mut F, params: &StepParams) {
         let dt = params.dt;
         let half = 0.5 / params.mass;
         let sdt = dt.sqrt();

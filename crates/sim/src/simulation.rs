@@ -154,11 +154,15 @@ impl Simulation {
 
     /// Advances one step: the integrator step, then divisions, then periodic wrapping.
     pub fn step(&mut self) {
-        self.dynamics.step(&mut self.field, &self.step_params);
-        if self.config.division.enabled {
-            self.divide();
-        }
-        self.wrap_periodic();
+        // On a thread of the pool, so that the parallel loops of the step and of the divisions
+        // run without a round trip from the caller's thread each (see `Dynamics::step`).
+        rayon::scope(|_| {
+            self.dynamics.step(&mut self.field, &self.step_params);
+            if self.config.division.enabled {
+                self.divide();
+            }
+            self.wrap_periodic();
+        });
     }
 
     /// Divides every cell that meets the trigger, in increasing order of stable id, then refreshes
