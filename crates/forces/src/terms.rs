@@ -218,30 +218,8 @@ impl AngleSpring {
         }
     }
 
-    /// The angle forces (and with `bonds`, the bond springs) of one cell, by vertex.
-    ///
-    /// Blocks of 36 vertices, each with its three angles (the topology lists them
-    /// vertex after vertex as `(n1, v, n2)`, `(n2, v, n3)`, `(n1, v, n3)`): gather the three arms
-    /// of every vertex, compute `theta - theta0` and the end forces in loops the compiler
-    /// vectorises, sum them for each of the four nodes of a vertex side by side, then add the
-    /// four sums to the nodes.
-    ///
-    /// `theta - theta0` comes without `acos` where it can: with `sin(theta)` from
-    /// `|a x b|^2 = |a|^2 |b|^2 - (a.b)^2`, `sin(theta - theta0)` and `cos(theta - theta0)` follow
-    /// from the rest angle's sine and cosine, and for deviations up to about 7 degrees (nearly
-    /// all) `asin` of the former is a short series. Larger deviations and clamped angles take
-    /// `acos` in a scalar pass, as [`AngleSpring::angle_force_acos`] does everywhere; the two
-    /// agree to rounding (tested).
-    ///
-    /// Each arm's `|a|^2`, `1/|a|^2` and `1/|a|` are computed once for the two angles that share
-    /// it, so that `cos(theta)`, `sin(theta)` and the two projections take multiplications: 2
-    /// divisions and 3 square roots per angle instead of the oracle's 5 and 3 (the forces differ
-    /// from the oracle's by rounding; tested to 1e-13 of the largest force).
-    ///
-    /// With `bonds`, each vertex also takes the springs of its three bonds, `k (1/R0 - 1/r)`
-    /// times the arm, from the arms and `1/r` already there: every bond is evaluated from both
-    /// ends without a square root or division of its own, and nothing is scattered for it
-    /// (the forces differ from [`BondSpring`]'s by rounding; tested).
+    /// The angle forces (and with `bonds`, the bond springs) of one cell, by vertex: the pass
+    /// [`add_bonds_and_angles`] describes.
     #[inline(always)]
     fn add_by_vertex(
         &self,
@@ -417,7 +395,8 @@ impl ConservativeTerm for AngleSpring {
         "bond angle"
     }
 
-    /// The kernel by vertex ([`AngleSpring::add_by_vertex`]), without bonds.
+    /// The angles alone, by vertex: the pass [`add_bonds_and_angles`] describes, without the
+    /// bonds.
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         self.add_by_vertex(None, c, f);
@@ -448,6 +427,30 @@ impl ConservativeTerm for AngleSpring {
 /// [`crate::CellSim3dField`] evaluates for both terms. The forces equal those of
 /// [`BondSpring`] plus [`AngleSpring`] to rounding (tested against the bond-by-bond and
 /// `acos` forms to 1e-13 of the largest force).
+///
+/// Blocks of 36 vertices, each with its three angles (the topology lists them
+/// vertex after vertex as `(n1, v, n2)`, `(n2, v, n3)`, `(n1, v, n3)`): gather the three arms
+/// of every vertex, compute `theta - theta0` and the end forces in loops the compiler
+/// vectorises, sum them for each of the four nodes of a vertex side by side, then add the
+/// four sums to the nodes.
+///
+/// `theta - theta0` comes without `acos` where it can: with `sin(theta)` from
+/// `|a x b|^2 = |a|^2 |b|^2 - (a.b)^2`, `sin(theta - theta0)` and `cos(theta - theta0)` follow
+/// from the rest angle's sine and cosine, and for deviations up to about 7 degrees (nearly
+/// all) `asin` of the former is a short series. Larger deviations and clamped angles take
+/// `acos` in a scalar pass, as [`AngleSpring::angle_force_acos`] does everywhere; the two
+/// agree to rounding (tested).
+///
+/// Each arm's `|a|^2`, `1/|a|^2` and `1/|a|` are computed once for the two angles that share
+/// it, so that `cos(theta)`, `sin(theta)` and the two projections take multiplications: 2
+/// divisions and 3 square roots per angle instead of the oracle's 5 and 3 (the forces differ
+/// from the oracle's by rounding; tested to 1e-13 of the largest force).
+///
+/// Each vertex also takes the springs of its three bonds, `k (1/R0 - 1/r)` times the arm, from
+/// the arms and `1/r` already there: every bond is evaluated from both ends without a square
+/// root or division of its own, and nothing is scattered for it. Without regularisation
+/// (`epsilon = 0`), `D = |a x b| = sin(theta) |a| |b|`, so one square root gives both.
+/// [`AngleSpring`]'s own `add_forces` is this pass without the bonds.
 #[inline(always)]
 pub fn add_bonds_and_angles(
     bonds: &BondSpring,
