@@ -556,6 +556,19 @@ impl Contact {
         m
     }
 
+    /// [`Contact::magnitude`] without a branch: the repulsion is added as zero beyond its
+    /// range, which leaves the (non-zero) attraction's bits as they are.
+    #[inline(always)]
+    fn magnitude_branch_free(&self, r: f64) -> f64 {
+        let m = -self.attraction_stiffness * (self.attraction_range - r);
+        let repulsion = self.repulsion_stiffness * (self.repulsion_range - r);
+        m + if r <= self.repulsion_range {
+            repulsion
+        } else {
+            0.0
+        }
+    }
+
     /// Pair energy at distance `r` (zero beyond `r_A`).
     pub fn pair_energy(&self, r: f64) -> f64 {
         if r >= self.attraction_range {
@@ -581,15 +594,24 @@ impl ConservativeTerm for Contact {
         "contact"
     }
 
+    /// Blocks of 64 pairs: the factors `magnitude(r) / r` side by side (the square roots and
+    /// divisions four at a time, the repulsion's range by a select instead of a branch), then
+    /// added to the nodes pair after pair.
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-        for p in c.pairs {
-            let i = p.node as usize;
-            let r = p.r();
-            let s = self.magnitude(r) / r;
-            f.fx[i] += s * p.d[0];
-            f.fy[i] += s * p.d[1];
-            f.fz[i] += s * p.d[2];
+        const PAIR_BLOCK: usize = 64;
+        let mut s = [0.0; PAIR_BLOCK];
+        for pairs in c.pairs.chunks(PAIR_BLOCK) {
+            for (s, p) in s.iter_mut().zip(pairs) {
+                let r = p.r();
+                *s = self.magnitude_branch_free(r) / r;
+            }
+            for (s, p) in s.iter().zip(pairs) {
+                let i = p.node as usize;
+                f.fx[i] += s * p.d[0];
+                f.fy[i] += s * p.d[1];
+                f.fz[i] += s * p.d[2];
+            }
         }
     }
 
