@@ -1277,8 +1277,12 @@ fn candidate_pairs_body(
         other: 0,
         d: [0.0; 3],
     };
+    // The buffers serve every block; lanes a short last block does not fill keep earlier
+    // values (minimum images already), which only the rare test for a periodic image reads.
+    let mut d = [[0.0f64; BLOCK]; 3];
+    let mut keep = [0usize; BLOCK];
+    let mut kept = [zero; BLOCK];
     for chunk in candidates.chunks(BLOCK) {
-        let mut d = [[0.0f64; BLOCK]; 3];
         for (l, &(i, j)) in chunk.iter().enumerate() {
             let (i, j) = (usize::from(i), j as usize);
             for a in 0..3 {
@@ -1295,12 +1299,10 @@ fn candidate_pairs_body(
                 }
             }
         }
-        let mut keep = [0usize; BLOCK];
         for (l, k) in keep.iter_mut().enumerate() {
             let r2 = d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l];
             *k = usize::from(r2 < cut2);
         }
-        let mut kept = [zero; BLOCK];
         let mut n = 0;
         for (l, &(node, other)) in chunk.iter().enumerate() {
             // n <= l < BLOCK: it counts the kept candidates before this one.
