@@ -8,7 +8,6 @@ use std::sync::Arc;
 
 use cellsim_mesh::{CellMesh, NODES};
 use cellsim_sim::NO_PARENT;
-use cellsim_sim::Simulation;
 use cellsim_sim::cellsim3d_traj::{TrajFrame, TrajHeader, TrajReader, TrajWriter};
 use cellsim_sim::checkpoint::{Checkpoint, MAGIC};
 use cellsim_sim::frame::Frame;
@@ -88,7 +87,8 @@ fn read_input(path: &Path, dt: f64) -> Result<Input, String> {
     let shown = path.display().to_string();
     if bytes.len() >= 16 && &bytes[..16] == MAGIC {
         let ck = Checkpoint::decode(&bytes, &shown).map_err(|e| e.to_string())?;
-        let sim = Simulation::from_checkpoint(&ck).map_err(|e| format!("{shown}: {e}"))?;
+        let sim =
+            crate::run::simulation_from_checkpoint(&ck).map_err(|e| format!("{shown}: {e}"))?;
         let n = &sim.dynamics.nodes;
         let frame = OwnedFrame {
             step: sim.step_count(),

@@ -50,6 +50,11 @@ pub struct EnsembleArgs {
     /// Overrides of the configuration's `[run]` section.
     #[command(flatten)]
     pub overrides: RunOverrides,
+    /// Also write every node's position (`run,t,x,y`, readable by `cellsim analyze`) at the
+    /// times of the replicate pictures, as DIR/run-K/nodes-stepNNNNNNNNN.csv: fronts from the
+    /// cells' outlines beside those from their centres.
+    #[arg(long)]
+    pub node_snapshots: bool,
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,
@@ -171,6 +176,49 @@ fn save_picture(sim: &Simulation, path: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// File name of the node snapshot at step `s` (`--node-snapshots`).
+pub fn node_snapshot_name(s: u64) -> String {
+    format!("nodes-step{s:09}.csv")
+}
+
+/// Name of the divisions file of a replicate.
+pub const DIVISIONS: &str = "divisions.csv";
+
+fn save_node_snapshot(sim: &Simulation, k: u64, path: &Path) -> Result<(), String> {
+    let mut f = AtomicFile::create(path).map_err(err)?;
+    let w = f.writer();
+    let n = &sim.dynamics.nodes;
+    let t = sim.time();
+    writeln!(w, "run,t,x,y").map_err(ioerr(path))?;
+    for i in 0..n.len() {
+        writeln!(w, "{k},{t},{},{}", n.x[i], n.y[i]).map_err(ioerr(path))?;
+    }
+    f.finish().map_err(err)?;
+    Ok(())
+}
+
+/// Writes every division of a run: `step,t,mother,daughter1,daughter2`.
+fn save_divisions(sim: &Simulation, path: &Path) -> Result<(), String> {
+    let mut f = AtomicFile::create(path).map_err(err)?;
+    let w = f.writer();
+    let dt = sim.config().run.dt;
+    writeln!(w, "step,t,mother,daughter1,daughter2").map_err(ioerr(path))?;
+    for e in sim.events() {
+        writeln!(
+            w,
+            "{},{},{},{},{}",
+            e.step,
+            e.step as f64 * dt,
+            e.mother,
+            e.daughters[0],
+            e.daughters[1]
+        )
+        .map_err(ioerr(path))?;
+    }
+    f.finish().map_err(err)?;
+    Ok(())
+}
+
 /// Picture file name of replicate pictures at step `s`.
 pub fn picture_name(s: u64) -> String {
     format!("colony-step{s:09}.png")
@@ -210,6 +258,7 @@ pub fn run_replicate(
     master: &Config,
     k: u64,
     out: &Path,
+    node_snapshots: bool,
     stop: &AtomicBool,
 ) -> Result<f64, String> {
     let config = replicate_config(master, k);
@@ -223,7 +272,7 @@ pub fn run_replicate(
     let tpath = dir.join("timeseries.csv");
     let (mut sim, mut ts, prior_wall) = match resumable(&dir, &config) {
         Ok((ck, len)) => {
-            let sim = Simulation::from_checkpoint(&ck).map_err(|e| e.to_string())?;
+            let sim = crate::run::simulation_from_checkpoint(&ck)?;
             let ts = PartialFile::reopen(&tpath, len)?;
             let wall = ck.meta("wall_seconds").and_then(|v| v.parse().ok());
             (sim, ts, wall.unwrap_or(0.0))
@@ -237,7 +286,7 @@ pub fn run_replicate(
             let mut cf = AtomicFile::create(&cpath).map_err(err)?;
             cf.write_all(config.to_toml().as_bytes()).map_err(err)?;
             cf.finish().map_err(err)?;
-            let sim = Simulation::try_new(config).map_err(|e| e.to_string())?;
+            let sim = crate::run::new_simulation(config)?;
             let ppath = dir.join("pins.csv");
             let mut pf = AtomicFile::create(&ppath).map_err(err)?;
             writeln!(pf.writer(), "pin,x,y,z").map_err(ioerr(&ppath))?;
@@ -249,6 +298,9 @@ pub fn run_replicate(
             writeln!(ts, "{TIMESERIES_HEADER}").map_err(ioerr(&tpath))?;
             write_timeseries_rows(&mut ts, k, &sim).map_err(ioerr(&tpath))?;
             save_picture(&sim, &dir.join(picture_name(0)))?;
+            if node_snapshots {
+                save_node_snapshot(&sim, k, &dir.join(node_snapshot_name(0)))?;
+            }
             (sim, ts, 0.0)
         }
     };
@@ -266,6 +318,9 @@ pub fn run_replicate(
         }
         if pictures.contains(&s) {
             save_picture(&sim, &dir.join(picture_name(s)))?;
+            if node_snapshots {
+                save_node_snapshot(&sim, k, &dir.join(node_snapshot_name(s)))?;
+            }
         }
         if s % ck_every == 0 && s < steps {
             let mut ck = sim.checkpoint();
@@ -281,6 +336,7 @@ pub fn run_replicate(
         }
     }
     ts.finish()?;
+    save_divisions(&sim, &dir.join(DIVISIONS))?;
     let wall = prior_wall + started.elapsed().as_secs_f64();
     let summary = serde_json::json!({
         "replicate": k,
@@ -316,6 +372,7 @@ pub fn run_replicates(
     out: &Path,
     threads: usize,
     parallel: usize,
+    node_snapshots: bool,
     quiet: bool,
     stop: &AtomicBool,
 ) -> Result<(), String> {
@@ -342,7 +399,7 @@ pub fn run_replicates(
                         return;
                     }
                     let k = todo[i];
-                    match pool.install(|| run_replicate(master, k, out, stop)) {
+                    match pool.install(|| run_replicate(master, k, out, node_snapshots, stop)) {
                         Ok(wall) => {
                             if !quiet {
                                 eprintln!(
@@ -534,7 +591,14 @@ pub fn run_ensemble(
     }
     if !todo.is_empty() {
         run_replicates(
-            &master, &todo, &args.out, threads, parallel, args.quiet, &stop,
+            &master,
+            &todo,
+            &args.out,
+            threads,
+            parallel,
+            args.node_snapshots,
+            args.quiet,
+            &stop,
         )?;
     }
     if args.only_run.is_some() {

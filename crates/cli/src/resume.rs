@@ -323,7 +323,7 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
                 .map_err(|e| e.to_string())?;
             cf.finish().map_err(|e| e.to_string())?;
             let max_cells = config.run.max_cells;
-            let sim = Simulation::try_new(*config).map_err(|e| e.to_string())?;
+            let sim = crate::run::new_simulation(*config)?;
             let mut ts = PartialFile::create(&out.join(TIMESERIES))?;
             writeln!(ts, "{TIMESERIES_HEADER}").map_err(|e| describe_io(&ts.partial, &e))?;
             let xyz = if plan.xyz_every > 0 {
@@ -363,8 +363,8 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
         }
         Start::Resume(ck, path) => {
             let plan = Plan::from_meta(&ck, &path)?;
-            let sim =
-                Simulation::from_checkpoint(&ck).map_err(|e| format!("{}: {e}", path.display()))?;
+            let sim = crate::run::simulation_from_checkpoint(&ck)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
             let len = |k: &str| -> Result<u64, String> {
                 ck.meta(k)
                     .and_then(|v| v.parse().ok())

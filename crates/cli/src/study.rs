@@ -51,6 +51,9 @@ pub struct StudyArgs {
     /// running.
     #[arg(long)]
     pub emit_slurm: Option<PathBuf>,
+    /// Also write node snapshots at the picture times (see `cellsim ensemble --help`).
+    #[arg(long)]
+    pub node_snapshots: bool,
     /// Print nothing but errors and the table.
     #[arg(long, short)]
     pub quiet: bool,
@@ -69,6 +72,7 @@ fn ensemble_args(a: &StudyArgs) -> EnsembleArgs {
         threads: a.threads,
         parallel: a.parallel,
         overrides: a.overrides.clone(),
+        node_snapshots: a.node_snapshots,
         quiet: a.quiet,
     }
 }

@@ -274,6 +274,9 @@ pub enum PressureModel {
     Radial,
     /// `P dV/dx_i`, the paper's `P S n_hat`.
     Surface,
+    /// CellSim3D's `3 P r_hat` less its mean over the cell's nodes, so that the pressure exerts
+    /// no net force on a cell whatever its shape (an alternative, never the default).
+    RadialBalanced,
 }
 
 /// All parameters of the force field, in simulation units, with the paper's values as default
@@ -670,7 +673,7 @@ impl CellSim3dField {
                     self.bonds.energy(&ctx),
                     self.angles.energy(&ctx),
                     match self.params.pressure_model {
-                        PressureModel::Radial => 0.0,
+                        PressureModel::Radial | PressureModel::RadialBalanced => 0.0,
                         PressureModel::Surface => SurfacePressure.energy(&ctx),
                     },
                     self.contact.energy(&ctx),
@@ -1387,6 +1390,7 @@ fn conservative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut C
     }
     match field.params.pressure_model {
         PressureModel::Radial => field.radial.add_forces(c, f),
+        PressureModel::RadialBalanced => field.radial.add_balanced_forces(c, f),
         PressureModel::Surface => SurfacePressure.add_forces(c, f),
     }
     field.contact.add_forces(c, f);

@@ -501,6 +501,38 @@ impl DrivingTerm for RadialPressure {
     }
 }
 
+impl RadialPressure {
+    /// The radial pressure less its mean over the cell's nodes: `F_i = s r_hat_i - (s/N) sum_j
+    /// r_hat_j` with `s = factor P`. The plain form pushes a cell that is not point-symmetric
+    /// about its centre of mass (a freshly divided daughter, a cell squeezed by its neighbours)
+    /// as a whole; this one exerts no net force on any shape, and the same radial stress.
+    pub fn add_balanced_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        let s = self.factor * c.pressure;
+        if s == 0.0 {
+            return;
+        }
+        let [cx, cy, cz] = c.centre;
+        let (x, y, z) = (&c.x[..NODES], &c.y[..NODES], &c.z[..NODES]);
+        let mut push = [[0.0; 3]; NODES];
+        let mut sum = [0.0; 3];
+        for i in 0..NODES {
+            let d = [x[i] - cx, y[i] - cy, z[i] - cz];
+            let k = s / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            for a in 0..3 {
+                push[i][a] = k * d[a];
+                sum[a] += push[i][a];
+            }
+        }
+        let mean = sum.map(|v| v / NODES as f64);
+        let (fx, fy, fz) = (&mut f.fx[..NODES], &mut f.fy[..NODES], &mut f.fz[..NODES]);
+        for i in 0..NODES {
+            fx[i] += push[i][0] - mean[0];
+            fy[i] += push[i][1] - mean[1];
+            fz[i] += push[i][2] - mean[2];
+        }
+    }
+}
+
 /// Pressure acting on the surface (the paper's `P S n_hat` form): `F_i = P dV/dx_i`, the node's
 /// share of the outward area vector; energy `-P V`. Conservative and free of net force and torque.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]

@@ -80,6 +80,12 @@ pub struct MechanicsSection {
     pub internal_damping: f64,
     /// Node mass m. Paper: 0.04.
     pub node_mass: f64,
+    /// Directory holding CellSim3D's mesh files `C180`, `C180NN` and `C180_pentahexa`, whose
+    /// geometry and numbering the cells (and pins) then take instead of the generated C180 mesh.
+    /// Empty (the default, and then not written out): the generated mesh. A relative path is
+    /// taken from the working directory of the command that reads the configuration.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub cellsim3d_mesh: String,
 }
 
 impl Default for MechanicsSection {
@@ -91,6 +97,7 @@ impl Default for MechanicsSection {
             angle_clamp: 0.995,
             internal_damping: 100.0,
             node_mass: 0.04,
+            cellsim3d_mesh: String::new(),
         }
     }
 }
@@ -99,7 +106,8 @@ impl Default for MechanicsSection {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GrowthSection {
-    /// "radial" (CellSim3D's 3 P r_hat) or "surface" (P dV/dx, the paper's P S n_hat).
+    /// "radial" (CellSim3D's 3 P r_hat), "surface" (P dV/dx, the paper's P S n_hat) or
+    /// "radial-balanced" (3 P r_hat less its mean over the cell: no net force on any shape).
     pub pressure_model: String,
     /// Factor of the radial pressure force (dimensionless). CellSim3D: 3.
     pub pressure_factor: f64,
@@ -380,6 +388,7 @@ const SECTIONS: &[(&str, &[&str])] = &[
             "angle_clamp",
             "internal_damping",
             "node_mass",
+            "cellsim3d_mesh",
         ],
     ),
     (
@@ -575,11 +584,14 @@ impl Config {
                 ),
             );
         }
-        if !matches!(self.growth.pressure_model.as_str(), "radial" | "surface") {
+        if !matches!(
+            self.growth.pressure_model.as_str(),
+            "radial" | "surface" | "radial-balanced"
+        ) {
             return bad(
                 "growth.pressure_model",
                 format!("{:?}", self.growth.pressure_model),
-                "must be \"radial\" or \"surface\"",
+                "must be \"radial\", \"surface\" or \"radial-balanced\"",
             );
         }
         if !matches!(self.medium.noise.as_str(), "gaussian" | "thermal" | "none") {
@@ -707,6 +719,23 @@ impl Config {
         Ok(())
     }
 
+    /// An error when `mechanics.cellsim3d_mesh` names a mesh directory: for constructors that
+    /// build the generated mesh and cannot read files.
+    pub fn refuse_named_mesh(&self, source_name: &str) -> Result<(), ConfigError> {
+        if self.mechanics.cellsim3d_mesh.is_empty() {
+            return Ok(());
+        }
+        Err(ConfigError::Invalid {
+            source_name: source_name.to_string(),
+            key: "mechanics.cellsim3d_mesh".into(),
+            value: format!("{:?}", self.mechanics.cellsim3d_mesh),
+            expected: "a mesh read from files: load it (the cellsim command does) and build the \
+                       simulation with Simulation::try_with_mesh, or leave the key empty for \
+                       the generated mesh"
+                .into(),
+        })
+    }
+
     /// The force-field parameters.
     pub fn force_params(&self) -> ForceParams {
         ForceParams {
@@ -714,10 +743,10 @@ impl Config {
             angle_stiffness: self.mechanics.angle_stiffness,
             angle_epsilon: self.mechanics.angle_epsilon,
             angle_clamp: self.mechanics.angle_clamp,
-            pressure_model: if self.growth.pressure_model == "surface" {
-                PressureModel::Surface
-            } else {
-                PressureModel::Radial
+            pressure_model: match self.growth.pressure_model.as_str() {
+                "surface" => PressureModel::Surface,
+                "radial-balanced" => PressureModel::RadialBalanced,
+                _ => PressureModel::Radial,
             },
             pressure_factor: self.growth.pressure_factor,
             attraction_stiffness: self.contact.attraction_stiffness,

@@ -362,9 +362,16 @@ impl Simulation {
 
     /// Rebuilds a simulation from a checkpoint with the generated C180 mesh; stepping it gives
     /// bit for bit what the checkpointed run would have given.
+    /// A checkpoint of a run with a CellSim3D mesh is refused here; load that mesh and call
+    /// [`Simulation::from_checkpoint_with_mesh`].
     pub fn from_checkpoint(
         ckpt: &crate::checkpoint::Checkpoint,
     ) -> Result<Simulation, crate::checkpoint::CheckpointError> {
+        let config = Config::from_toml(&ckpt.config_toml, "checkpoint")
+            .map_err(|e| crate::checkpoint::CheckpointError::Config(e.to_string()))?;
+        config
+            .refuse_named_mesh("checkpoint")
+            .map_err(|e| crate::checkpoint::CheckpointError::Config(e.to_string()))?;
         Simulation::from_checkpoint_with_mesh(ckpt, Arc::new(CellMesh::c180()))
     }
 
@@ -423,8 +430,21 @@ impl Simulation {
 impl Simulation {
     /// Builds the simulation, returning an error (naming `[disorder]`) when the pins cannot be
     /// placed.
+    ///
+    /// A configuration that names a CellSim3D mesh (`mechanics.cellsim3d_mesh`) is refused here:
+    /// this crate reads no files, so the caller loads that mesh and calls
+    /// [`Simulation::try_with_mesh`].
     pub fn try_new(config: Config) -> Result<Simulation, crate::ConfigError> {
-        let mesh = Arc::new(CellMesh::c180());
+        config.refuse_named_mesh("configuration")?;
+        Simulation::try_with_mesh(config, Arc::new(CellMesh::c180()))
+    }
+
+    /// [`Simulation::try_new`] with a given mesh (for example CellSim3D's, loaded from the
+    /// directory `mechanics.cellsim3d_mesh` names).
+    pub fn try_with_mesh(
+        config: Config,
+        mesh: Arc<CellMesh>,
+    ) -> Result<Simulation, crate::ConfigError> {
         let pins = config.place_pins(&mesh, "configuration")?;
         Ok(Simulation::with_pins(config, mesh, pins))
     }
