@@ -81,12 +81,11 @@ fn cell(e: &Estimate) -> (String, serde_json::Value) {
     match e {
         Estimate::Measured(m) => {
             let p = m
-                .fit
                 .p_value
                 .map_or(String::new(), |p| format!(" (p = {p:.2})"));
             (
                 format!("{:.2} ± {:.2}{p}", m.value, m.error),
-                serde_json::json!({"value": m.value, "error": m.error, "p_value": m.fit.p_value}),
+                serde_json::json!({"value": m.value, "error": m.error, "error_method": m.error_method.describe(), "p_value": m.p_value, "per_run": m.per_run.values}),
             )
         }
         Estimate::Undefined { reason } => (

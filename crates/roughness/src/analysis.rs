@@ -1,140 +1,15 @@
 //! Ensemble statistics over runs, exponent fits and their windows.
 
 use crate::classify::{Classification, ClassifyOptions, classify};
+use crate::distribution::{self, Covariance, DistributionSummary, REFERENCE_DISTRIBUTIONS};
 use crate::error::{Result, invalid};
-use crate::fit::{BrokenLineFit, LineFit, fit_broken_line, fit_line};
+pub use crate::estimate::{
+    Curve, ErrorMethod, Estimate, Exponents, Measurement, PerRun, TwoRegime, Window,
+};
 use crate::front::{ExtractionReport, FrontEnsemble, Geometry, PointEnsemble};
+use crate::resample::{self, CurveSpec, Transform};
 use crate::stats::{self, Detrend, Spectral};
 use serde::Serialize;
-
-/// An ensemble-averaged curve y(x) with the standard error of each point.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
-pub struct Curve {
-    /// Abscissae.
-    pub x: Vec<f64>,
-    /// Ensemble means.
-    pub y: Vec<f64>,
-    /// Standard errors of the means over runs; `None` for a single run.
-    pub se: Option<Vec<f64>>,
-}
-
-/// A fit window `[lo, hi]` in the units of the fitted abscissa (time,
-/// lateral length, wavenumber or box size), and how it was chosen.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Window {
-    /// Lower end (inclusive).
-    pub lo: f64,
-    /// Upper end (inclusive).
-    pub hi: f64,
-    /// Whether chosen by the automatic rule.
-    pub automatic: bool,
-    /// The rule, in words.
-    pub rule: String,
-}
-
-/// A measured exponent (or velocity) with its fit.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Measurement {
-    /// Value of the exponent.
-    pub value: f64,
-    /// Its standard error (from the fit).
-    pub error: f64,
-    /// The underlying straight-line fit (log10–log10, or lin–lin for the velocity).
-    pub fit: LineFit,
-    /// The fit window.
-    pub window: Window,
-    /// Time of the curve fitted, for exponents measured at one time.
-    pub at_time: Option<f64>,
-    /// How the value derives from the slope.
-    pub relation: String,
-}
-
-/// An exponent that was measured, or a clear statement why it is undefined.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "status", rename_all = "lowercase")]
-pub enum Estimate {
-    /// Measured.
-    Measured(Measurement),
-    /// Not defined for these data.
-    Undefined {
-        /// Why.
-        reason: String,
-    },
-}
-
-impl Estimate {
-    /// The measurement, if any.
-    pub fn measured(&self) -> Option<&Measurement> {
-        match self {
-            Estimate::Measured(m) => Some(m),
-            Estimate::Undefined { .. } => None,
-        }
-    }
-    /// Value and error, if measured.
-    pub fn value(&self) -> Option<(f64, f64)> {
-        self.measured().map(|m| (m.value, m.error))
-    }
-    fn undefined(reason: impl Into<String>) -> Self {
-        Estimate::Undefined {
-            reason: reason.into(),
-        }
-    }
-}
-
-/// Two-regime fit of C(l) with a fitted crossover length.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "status", rename_all = "lowercase")]
-pub enum TwoRegime {
-    /// Fitted.
-    Measured {
-        /// zeta below the crossover (slope1 / 2).
-        zeta_small: f64,
-        /// Its error.
-        zeta_small_err: f64,
-        /// zeta above the crossover (slope2 / 2).
-        zeta_large: f64,
-        /// Its error.
-        zeta_large_err: f64,
-        /// Crossover length l_c (lateral units).
-        crossover: f64,
-        /// Interval of l_c where chi^2 <= min + 1.
-        crossover_interval: (f64, f64),
-        /// The broken-line fit in log10–log10 variables.
-        fit: Box<BrokenLineFit>,
-        /// The l range fitted.
-        window: Window,
-        /// Time of the curve.
-        at_time: f64,
-    },
-    /// Not defined for these data.
-    Undefined {
-        /// Why.
-        reason: String,
-    },
-}
-
-/// Every exponent of the analysis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Exponents {
-    /// Front velocity d⟨h⟩/dt or d⟨R⟩/dt (lin–lin fit).
-    pub velocity: Estimate,
-    /// Growth exponent: W(L,t) ~ t^beta.
-    pub beta: Estimate,
-    /// Local roughness exponent: w(l,t) ~ l^alpha_loc.
-    pub alpha_loc: Estimate,
-    /// Correlation exponent: C(l,t) ~ l^(2 zeta).
-    pub zeta: Estimate,
-    /// Two-regime fit of C(l,t).
-    pub zeta_two_regime: TwoRegime,
-    /// Step-height exponent: C(1,t) ~ t^(2 lambda).
-    pub lambda: Estimate,
-    /// Global roughness exponent from S(k) ~ k^-(2 alpha + 1) at small k.
-    pub alpha: Estimate,
-    /// Box-counting dimension of the front curve.
-    pub df_front: Estimate,
-    /// Box-counting dimension of the colony point set (point-set input only).
-    pub df_colony: Estimate,
-}
 
 /// Curves at one time.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -188,8 +63,9 @@ pub struct Analysis {
     pub n_runs: usize,
     /// Run labels.
     pub runs: Vec<String>,
-    /// Whether fits are weighted by the ensemble standard errors (false for a single run).
-    pub weighted: bool,
+    /// Where the exponents' error bars come from (the jackknife over runs, or the residual
+    /// scatter of one run's fits).
+    pub error_method: ErrorMethod,
     /// Notes about the analysis (fallbacks, dropped points, …).
     pub notes: Vec<String>,
     /// Time at which l-, k- and box-count curves are fitted.
@@ -210,6 +86,23 @@ pub struct Analysis {
     pub classification: Classification,
     /// Front extraction report (point-set input only).
     pub extraction: Option<ExtractionReport>,
+    /// The one-point distribution and the covariance of the height fluctuations.
+    pub fluctuations: Fluctuations,
+}
+
+/// The height fluctuations beyond the width: their one-point distribution over time and at the
+/// analysis time, and their normalised spatial covariance at the curve times (see
+/// [`crate::distribution`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Fluctuations {
+    /// Skewness of h - ⟨h⟩ over time (x = t; se = jackknife error; flat times left out).
+    pub skewness: Curve,
+    /// Excess kurtosis of h - ⟨h⟩ over time.
+    pub excess_kurtosis: Curve,
+    /// Both at the analysis time, beside the Tracy–Widom and Gaussian values.
+    pub at_analysis_time: Option<DistributionSummary>,
+    /// The normalised covariance at each curve time.
+    pub covariance: Vec<Covariance>,
 }
 
 /// Explicit fit windows; `None` selects the automatic rule.
@@ -359,44 +252,47 @@ pub fn analyze(
     let periodic = ens.periodic();
     let mut notes = Vec::new();
     if !ctx.multi {
-        notes.push("single run: no ensemble error bars; every fit is an unweighted least-squares fit, errors from the residual scatter, no chi^2 or p-value".to_string());
+        notes.push("single run: no ensemble error bars; every error is the residual scatter of an unweighted fit, which treats the points as independent; no p-value".to_string());
     }
     let ts: Vec<f64> = snaps.iter().map(|s| s.t).collect();
-    // lateral spacing and scale per snapshot
-    let mut spacing = Vec::with_capacity(snaps.len());
+    let nt = ts.len();
+    // per-run scalar series: rows[r][time]
+    let mut rows_h = vec![vec![0.0; nt]; nr];
+    let mut rows_w2 = vec![vec![0.0; nt]; nr];
+    let mut rows_c1 = vec![vec![0.0; nt]; nr];
+    let mut spacing = Vec::with_capacity(nt);
     let mut series = TimeSeries::default();
-    let (mut mh, mut mhse, mut w2m, mut w2se, mut c1m, mut c1se) =
-        (vec![], vec![], vec![], vec![], vec![], vec![]);
     let mut scale: f64 = 0.0;
-    let mut per_run = vec![0.0; nr];
-    let mut per_run_w = vec![0.0; nr];
-    let mut per_run_c = vec![0.0; nr];
-    for s in snaps {
+    let (mut skew, mut kurt) = (
+        (Vec::new(), Vec::new(), Vec::new()),
+        (Vec::new(), Vec::new(), Vec::new()),
+    );
+    for (ti, s) in snaps.iter().enumerate() {
         for (r, f) in s.fronts.iter().enumerate() {
             let m = stats::mean(f);
-            per_run[r] = m;
-            per_run_w[r] = stats::width_squared(f);
+            rows_h[r][ti] = m;
+            rows_w2[r][ti] = stats::width_squared(f);
             let l = f.len();
             let nsteps = if periodic { l } else { l - 1 };
-            per_run_c[r] = (0..nsteps)
+            rows_c1[r][ti] = (0..nsteps)
                 .map(|i| (f[(i + 1) % l] - f[i]).powi(2))
                 .sum::<f64>()
                 / nsteps as f64;
             scale = scale.max(m.abs());
         }
-        let (a, b) = mean_se(&per_run);
-        mh.push(a);
-        mhse.push(b);
-        let (a, b) = mean_se(&per_run_w);
-        w2m.push(a);
-        w2se.push(b);
-        let (a, b) = mean_se(&per_run_c);
-        c1m.push(a);
-        c1se.push(b);
+        if let Some((a, b)) = distribution::shape_at(&s.fronts) {
+            skew.0.push(s.t);
+            skew.1.push(a.value);
+            skew.2.push(a.error.unwrap_or(0.0));
+            kurt.0.push(s.t);
+            kurt.1.push(b.value);
+            kurt.2.push(b.error.unwrap_or(0.0));
+        }
+        let mean_h = rows_h.iter().map(|r| r[ti]).sum::<f64>() / nr as f64;
         let l = s.fronts[0].len();
         let sp = match ens.geometry() {
             Geometry::Linear => s.step,
-            Geometry::Radial => mh.last().copied().unwrap_or(0.0).abs() * s.step,
+            Geometry::Radial => mean_h.abs() * s.step,
         };
         spacing.push(sp);
         series.system_size.push(sp * l as f64);
@@ -404,6 +300,9 @@ pub fn analyze(
         scale = scale.max(sp * l as f64);
     }
     let zero = ZERO_WIDTH_RELATIVE * scale.max(f64::MIN_POSITIVE);
+    let (mh, mhse) = columns_mean_se(&rows_h);
+    let (w2m, w2se) = columns_mean_se(&rows_w2);
+    let (c1m, c1se) = columns_mean_se(&rows_c1);
     let (wm, wse) = sqrt_curve(&w2m, &w2se);
     series.mean_height = ctx.curve(ts.clone(), mh, mhse);
     series.width = ctx.curve(ts.clone(), wm, wse);
@@ -412,14 +311,14 @@ pub fn analyze(
     // analysis time and curve times
     let ia = match opts.analysis_time {
         Some(t) => nearest_index(&ts, t),
-        None => ts.len() - 1,
+        None => nt - 1,
     };
     let mut idx: Vec<usize> = match &opts.curve_times {
-        CurveTimes::All => (0..ts.len()).collect(),
+        CurveTimes::All => (0..nt).collect(),
         CurveTimes::Times(v) => v.iter().map(|&t| nearest_index(&ts, t)).collect(),
         CurveTimes::EarlyMiddleLate => {
             let first = ts.iter().position(|&t| t > 0.0).unwrap_or(0);
-            let last = ts.len() - 1;
+            let last = nt - 1;
             let mid = if ts[first] > 0.0 && ts[last] > 0.0 {
                 nearest_index(&ts, (ts[first] * ts[last]).sqrt())
             } else {
@@ -433,58 +332,65 @@ pub fn analyze(
     idx.dedup();
     let mut spectral = Spectral::new();
     let mut curves = Vec::with_capacity(idx.len());
+    let mut rows_a = None;
     for &i in &idx {
-        curves.push(snapshot_curves(
-            ens,
-            i,
-            spacing[i],
-            opts,
-            &ctx,
-            &mut spectral,
-        ));
+        let (c, rows) = snapshot_curves(ens, i, spacing[i], opts, &ctx, &mut spectral);
+        if i == ia {
+            rows_a = Some(rows);
+        }
+        curves.push(c);
     }
+    let rows_a = rows_a.expect("the analysis time is among the curve times");
     let ca = curves
         .iter()
         .find(|c| c.t == ts[ia])
         .cloned()
-        .unwrap_or_else(|| snapshot_curves(ens, ia, spacing[ia], opts, &ctx, &mut spectral));
+        .expect("the analysis time is among the curve times");
     let la = series.system_size[ia];
     let sa = spacing[ia];
     let npts = series.points[ia];
 
     // fits
-    let velocity = fit_velocity(&series.mean_height, opts.windows.velocity, &mut notes);
+    let velocity = fit_velocity(
+        &series.mean_height,
+        &rows_h,
+        opts.windows.velocity,
+        &mut notes,
+    );
     let beta = fit_growth(
         &series.width,
+        &rows_w2,
         opts.windows.beta,
         zero,
-        "beta",
-        "W(L,t) ~ t^beta: beta = slope",
-        1.0,
+        Growth::Beta,
         &mut notes,
     );
     let lambda = fit_growth(
         &series.step_height,
+        &rows_c1,
         opts.windows.lambda,
-        zero * zero,
-        "lambda",
-        "C(1,t) ~ t^(2 lambda): lambda = slope / 2",
-        0.5,
+        zero,
+        Growth::Lambda,
         &mut notes,
     );
     // two-regime first (its crossover caps the automatic l windows)
-    let two = fit_two_regime(&ca, opts.windows.two_regime, zero * zero, &mut notes);
+    let two = fit_two_regime(&ca, &rows_a, opts.windows.two_regime, zero * zero, nr);
     let (l_lo, l_hi) = (4.0 * sa, la / 8.0);
     let mut l_rule = format!("automatic: l from 4 grid spacings to L/8 at t = {}", ts[ia]);
     let mut cap = l_hi;
     if let TwoRegime::Measured {
         zeta_small,
+        zeta_small_err,
         zeta_large,
+        zeta_large_err,
         crossover,
         ..
     } = &two
     {
-        if *zeta_large < 0.5 * zeta_small && *crossover > 2.0 * l_lo && *crossover < l_hi {
+        // a crossover counts when C(l) flattens beyond it by more than two errors
+        let flattening = 0.5 * zeta_small - zeta_large;
+        let err = (0.25 * zeta_small_err * zeta_small_err + zeta_large_err * zeta_large_err).sqrt();
+        if flattening > 2.0 * err && *crossover > 2.0 * l_lo && *crossover < l_hi {
             cap = *crossover;
             l_rule.push_str(&format!(
                 ", capped at the fitted crossover l_c = {crossover:.4} (C(l) flattens beyond it)"
@@ -502,49 +408,78 @@ pub fn analyze(
             ts[ia]
         );
     }
-    let alpha_loc = fit_at_time(
-        &ca.local_width,
-        opts.windows.alpha_loc,
-        (auto_l, &l_rule),
-        zero,
-        "alpha_loc",
-        "w(l) ~ l^alpha_loc: alpha_loc = slope",
-        1.0,
-        0.0,
-        ts[ia],
+    let window_at = |win: Option<(f64, f64)>, auto: (f64, f64), rule: &str| match win {
+        Some((a, b)) => Window {
+            lo: a,
+            hi: b,
+            automatic: false,
+            rule: format!("explicit, at t = {}", ts[ia]),
+        },
+        None => Window {
+            lo: auto.0,
+            hi: auto.1,
+            automatic: true,
+            rule: rule.to_string(),
+        },
+    };
+    let alpha_loc = CurveSpec {
+        what: "alpha_loc",
+        quantity: "the local width w(l)",
+        x: &ca.local_width.x,
+        log_x: true,
+        rows: &rows_a.local_width2,
+        transform: Transform::Log10Sqrt,
+        zero: zero * zero,
+        factor: 1.0,
+        offset: 0.0,
+        relation: "w(l) ~ l^alpha_loc: alpha_loc = slope",
+        at_time: Some(ts[ia]),
+    }
+    .estimate(
+        window_at(opts.windows.alpha_loc, auto_l, &l_rule),
         &mut notes,
     );
-    let corr_sub = log_subsample(&ca.correlation, opts.per_decade);
-    let zeta = fit_at_time(
-        &corr_sub,
-        opts.windows.zeta,
-        (auto_l, &l_rule),
-        zero * zero,
-        "zeta",
-        "C(l) ~ l^(2 zeta): zeta = slope / 2",
-        0.5,
-        0.0,
-        ts[ia],
-        &mut notes,
-    );
+    let sub = stats::log_spaced_sizes(1, ca.correlation.x.len(), opts.per_decade);
+    let sub_x: Vec<f64> = sub.iter().map(|&i| ca.correlation.x[i - 1]).collect();
+    let sub_rows: Vec<Vec<f64>> = rows_a
+        .correlation
+        .iter()
+        .map(|r| sub.iter().map(|&i| r[i - 1]).collect())
+        .collect();
+    let zeta = CurveSpec {
+        what: "zeta",
+        quantity: "the correlation C(l)",
+        x: &sub_x,
+        log_x: true,
+        rows: &sub_rows,
+        transform: Transform::Log10,
+        zero: zero * zero,
+        factor: 0.5,
+        offset: 0.0,
+        relation: "C(l) ~ l^(2 zeta): zeta = slope / 2",
+        at_time: Some(ts[ia]),
+    }
+    .estimate(window_at(opts.windows.zeta, auto_l, &l_rule), &mut notes);
     let kmin = ca.structure.x.first().copied().unwrap_or(0.0);
     let k_auto = (kmin * 0.999, std::f64::consts::TAU / (8.0 * sa) * 1.001);
     let k_rule = format!(
         "automatic: small k, wavelengths from L down to 8 grid spacings (k <= 2 pi / (8 dx)), log-binned S(k) at t = {}",
         ts[ia]
     );
-    let alpha = fit_at_time(
-        &ca.structure_binned,
-        opts.windows.k,
-        (k_auto, &k_rule),
-        zero * zero,
-        "alpha",
-        "S(k) ~ k^-(2 alpha + 1): alpha = (-slope - 1) / 2",
-        -0.5,
-        -0.5,
-        ts[ia],
-        &mut notes,
-    );
+    let alpha = CurveSpec {
+        what: "alpha",
+        quantity: "the structure factor S(k)",
+        x: &ca.structure_binned.x,
+        log_x: true,
+        rows: &rows_a.structure_binned,
+        transform: Transform::Log10,
+        zero: zero * zero,
+        factor: -0.5,
+        offset: -0.5,
+        relation: "S(k) ~ k^-(2 alpha + 1): alpha = (-slope - 1) / 2",
+        at_time: Some(ts[ia]),
+    }
+    .estimate(window_at(opts.windows.k, k_auto, &k_rule), &mut notes);
     // box counting
     let (box_counts_front, df_front) = front_box_counts(ens, ia, opts, &ctx, &mut notes);
     let (box_counts_colony, df_colony) = match points {
@@ -568,12 +503,42 @@ pub fn analyze(
         df_colony,
     };
     let classification = classify(&exponents, &opts.classify);
+    // fluctuations beyond the width
+    let at_analysis_time =
+        distribution::shape_at(&snaps[ia].fronts).map(|(s, k)| DistributionSummary {
+            t: ts[ia],
+            skewness: s,
+            excess_kurtosis: k,
+            references: REFERENCE_DISTRIBUTIONS.to_vec(),
+        });
+    let covariance = idx
+        .iter()
+        .filter_map(|&i| {
+            distribution::covariance_at(
+                &snaps[i].fronts,
+                ts[i],
+                spacing[i],
+                periodic,
+                &mut spectral,
+            )
+        })
+        .collect();
+    let fluctuations = Fluctuations {
+        skewness: ctx.curve(skew.0, skew.1, skew.2),
+        excess_kurtosis: ctx.curve(kurt.0, kurt.1, kurt.2),
+        at_analysis_time,
+        covariance,
+    };
     Ok(Analysis {
         geometry: ens.geometry(),
         periodic,
         n_runs: nr,
         runs: ens.runs().to_vec(),
-        weighted: ctx.multi,
+        error_method: if ctx.multi {
+            ErrorMethod::Jackknife { runs: nr }
+        } else {
+            ErrorMethod::SingleRunResidual
+        },
         notes,
         analysis_time: ts[ia],
         detrend: opts.detrend,
@@ -584,7 +549,181 @@ pub fn analyze(
         exponents,
         classification,
         extraction: ens.extraction().cloned(),
+        fluctuations,
     })
+}
+
+fn fit_velocity(
+    c: &Curve,
+    rows: &[Vec<f64>],
+    win: Option<(f64, f64)>,
+    notes: &mut Vec<String>,
+) -> Estimate {
+    let n = c.x.len();
+    let (t0, t1) = (c.x[0], c.x[n - 1]);
+    let window = match win {
+        Some((a, b)) => Window {
+            lo: a,
+            hi: b,
+            automatic: false,
+            rule: "explicit".into(),
+        },
+        None => Window {
+            lo: t0 + 0.2 * (t1 - t0),
+            hi: t1,
+            automatic: true,
+            rule: "automatic: the last 80% of the time range (skips the initial transient)".into(),
+        },
+    };
+    CurveSpec {
+        what: "velocity",
+        quantity: "the mean height",
+        x: &c.x,
+        log_x: false,
+        rows,
+        transform: Transform::Identity,
+        zero: f64::NEG_INFINITY,
+        factor: 1.0,
+        offset: 0.0,
+        relation: "<h>(t) = h0 + v t: v = slope (lin-lin)",
+        at_time: None,
+    }
+    .estimate(window, notes)
+}
+
+/// The two growth exponents fitted on time series.
+#[derive(Clone, Copy, PartialEq)]
+enum Growth {
+    Beta,
+    Lambda,
+}
+
+fn fit_growth(
+    c: &Curve,
+    rows: &[Vec<f64>],
+    win: Option<(f64, f64)>,
+    zero: f64,
+    which: Growth,
+    notes: &mut Vec<String>,
+) -> Estimate {
+    let (what, quantity, czero) = match which {
+        Growth::Beta => ("beta", "the global width W(t)", zero),
+        Growth::Lambda => ("lambda", "the step height C(1,t)", zero * zero),
+    };
+    let window = match win {
+        Some((a, b)) => Window {
+            lo: a,
+            hi: b,
+            automatic: false,
+            rule: "explicit".into(),
+        },
+        None => match auto_growth_window(c, czero) {
+            Some((lo, hi, rule)) => Window {
+                lo,
+                hi,
+                automatic: true,
+                rule,
+            },
+            None => {
+                let nonzero =
+                    c.y.iter()
+                        .zip(&c.x)
+                        .filter(|(y, t)| **y > czero && **t > 0.0)
+                        .count();
+                return Estimate::undefined(if nonzero == 0 {
+                    resample::zero_reason(what, quantity)
+                } else {
+                    format!(
+                        "{what} undefined: only {nonzero} time(s) with t > 0 and {quantity} > 0; a fit needs at least 3"
+                    )
+                });
+            }
+        },
+    };
+    let spec = match which {
+        Growth::Beta => CurveSpec {
+            what,
+            quantity,
+            x: &c.x,
+            log_x: true,
+            rows,
+            transform: Transform::Log10Sqrt,
+            zero: zero * zero,
+            factor: 1.0,
+            offset: 0.0,
+            relation: "W(L,t) ~ t^beta: beta = slope",
+            at_time: None,
+        },
+        Growth::Lambda => CurveSpec {
+            what,
+            quantity,
+            x: &c.x,
+            log_x: true,
+            rows,
+            transform: Transform::Log10,
+            zero: zero * zero,
+            factor: 0.5,
+            offset: 0.0,
+            relation: "C(1,t) ~ t^(2 lambda): lambda = slope / 2",
+            at_time: None,
+        },
+    };
+    spec.estimate(window, notes)
+}
+
+fn fit_two_regime(
+    ca: &TimeCurves,
+    rows: &RunRows,
+    win: Option<(f64, f64)>,
+    zero2: f64,
+    nr: usize,
+) -> TwoRegime {
+    let sub = stats::log_spaced_sizes(1, ca.correlation.x.len(), 10);
+    let x: Vec<f64> = sub.iter().map(|&i| ca.correlation.x[i - 1]).collect();
+    let sub_rows: Vec<Vec<f64>> = rows
+        .correlation
+        .iter()
+        .map(|r| sub.iter().map(|&i| r[i - 1]).collect())
+        .collect();
+    let (lo, hi, automatic, rule) = match win {
+        Some((a, b)) => (a, b, false, "explicit".to_string()),
+        None => (
+            0.0,
+            f64::INFINITY,
+            true,
+            "automatic: every l from one grid spacing to L/2 (log-spaced)".to_string(),
+        ),
+    };
+    let spec = CurveSpec {
+        what: "two-regime zeta",
+        quantity: "the correlation C(l)",
+        x: &x,
+        log_x: true,
+        rows: &sub_rows,
+        transform: Transform::Log10,
+        zero: zero2,
+        factor: 0.5,
+        offset: 0.0,
+        relation: "",
+        at_time: Some(ca.t),
+    };
+    let p = spec.prepare(lo, hi);
+    if p.in_window > 0 && p.zeros == p.in_window {
+        return TwoRegime::Undefined {
+            reason: resample::zero_reason("two-regime zeta", "the correlation C(l)"),
+        };
+    }
+    resample::two_regime(
+        &p,
+        Window {
+            lo,
+            hi,
+            automatic,
+            rule,
+        },
+        ca.t,
+        nr,
+    )
 }
 
 fn check_windows(w: &FitWindows) -> Result<()> {
@@ -612,6 +751,13 @@ fn check_windows(w: &FitWindows) -> Result<()> {
     Ok(())
 }
 
+/// Each run's own values of the curves at one time (rows[r][point]).
+struct RunRows {
+    local_width2: Vec<Vec<f64>>,
+    correlation: Vec<Vec<f64>>,
+    structure_binned: Vec<Vec<f64>>,
+}
+
 fn snapshot_curves(
     ens: &FrontEnsemble,
     i: usize,
@@ -619,7 +765,7 @@ fn snapshot_curves(
     opts: &AnalysisOptions,
     ctx: &Ctx,
     spectral: &mut Spectral,
-) -> TimeCurves {
+) -> (TimeCurves, RunRows) {
     let s = &ens.snapshots()[i];
     let l = s.fronts[0].len();
     let periodic = ens.periodic();
@@ -658,7 +804,7 @@ fn snapshot_curves(
     let (sk, skse) = columns_mean_se(&srows);
     let (sb, sbse) = columns_mean_se(&brows);
     let kunit = std::f64::consts::TAU / (l as f64 * sp);
-    TimeCurves {
+    let curves = TimeCurves {
         t: s.t,
         spacing: sp,
         local_width: ctx.curve(sizes.iter().map(|&n| n as f64 * sp).collect(), w, wse),
@@ -671,141 +817,14 @@ fn snapshot_curves(
             sb,
             sbse,
         ),
-    }
-}
-
-/// Log-spaced subset of a curve sampled at x = n * dx, n = 1, 2, …
-fn log_subsample(c: &Curve, per_decade: usize) -> Curve {
-    let n = c.x.len();
-    if n == 0 {
-        return c.clone();
-    }
-    let idx = stats::log_spaced_sizes(1, n, per_decade);
-    Curve {
-        x: idx.iter().map(|&i| c.x[i - 1]).collect(),
-        y: idx.iter().map(|&i| c.y[i - 1]).collect(),
-        se: c
-            .se
-            .as_ref()
-            .map(|s| idx.iter().map(|&i| s[i - 1]).collect()),
-    }
-}
-
-/// Selects the points of `c` inside `[lo, hi]` with y above `zero`, in
-/// log10 variables, with sigma_log = se / (y ln 10).
-fn log_points(
-    c: &Curve,
-    lo: f64,
-    hi: f64,
-    zero: f64,
-) -> (Vec<f64>, Vec<f64>, Vec<f64>, usize, usize) {
-    let (mut x, mut y, mut s) = (vec![], vec![], vec![]);
-    let mut in_window = 0;
-    let mut zeros = 0;
-    for i in 0..c.x.len() {
-        if c.x[i] >= lo && c.x[i] <= hi && c.x[i] > 0.0 {
-            in_window += 1;
-            if c.y[i] > zero {
-                x.push(c.x[i].log10());
-                y.push(c.y[i].log10());
-                s.push(
-                    c.se.as_ref()
-                        .map_or(0.0, |v| v[i] / (c.y[i] * std::f64::consts::LN_10)),
-                );
-            } else {
-                zeros += 1;
-            }
-        }
-    }
-    (x, y, s, in_window, zeros)
-}
-
-fn do_fit(
-    x: &[f64],
-    y: &[f64],
-    s: &[f64],
-    multi: bool,
-    what: &str,
-    notes: &mut Vec<String>,
-) -> std::result::Result<LineFit, String> {
-    if multi && s.iter().all(|v| *v > 1e-12 && v.is_finite()) {
-        fit_line(x, y, Some(s))
-    } else {
-        if multi {
-            notes.push(format!(
-                "{what}: some points have zero ensemble error (identical runs); unweighted fit used"
-            ));
-        }
-        fit_line(x, y, None)
-    }
-}
-
-fn zero_reason(what: &str, quantity: &str) -> String {
-    format!(
-        "{what} undefined: {quantity} is zero (a flat front, e.g. a straight line or a perfect circle) throughout the window, so there is no power law to fit"
-    )
-}
-
-#[allow(clippy::too_many_arguments)]
-fn finish(
-    fit: std::result::Result<LineFit, String>,
-    window: Window,
-    what: &str,
-    relation: &str,
-    factor: f64,
-    offset: f64,
-    at_time: Option<f64>,
-) -> Estimate {
-    match fit {
-        Ok(f) => Estimate::Measured(Measurement {
-            value: factor * f.slope + offset,
-            error: factor.abs() * f.slope_err,
-            fit: f,
-            window,
-            at_time,
-            relation: relation.to_string(),
-        }),
-        Err(e) => Estimate::undefined(format!(
-            "{what} undefined: {e} (window [{}, {}])",
-            window.lo, window.hi
-        )),
-    }
-}
-
-fn fit_velocity(c: &Curve, win: Option<(f64, f64)>, notes: &mut Vec<String>) -> Estimate {
-    let n = c.x.len();
-    let (t0, t1) = (c.x[0], c.x[n - 1]);
-    let window = match win {
-        Some((a, b)) => Window {
-            lo: a,
-            hi: b,
-            automatic: false,
-            rule: "explicit".into(),
-        },
-        None => Window {
-            lo: t0 + 0.2 * (t1 - t0),
-            hi: t1,
-            automatic: true,
-            rule: "automatic: the last 80% of the time range (skips the initial transient)".into(),
-        },
     };
-    let (mut x, mut y, mut s) = (vec![], vec![], vec![]);
-    for i in 0..n {
-        if c.x[i] >= window.lo && c.x[i] <= window.hi {
-            x.push(c.x[i]);
-            y.push(c.y[i]);
-            s.push(c.se.as_ref().map_or(0.0, |v| v[i]));
-        }
-    }
-    let fit = do_fit(&x, &y, &s, c.se.is_some(), "velocity", notes);
-    finish(
-        fit,
-        window,
-        "velocity",
-        "<h>(t) = h0 + v t: v = slope (lin-lin)",
-        1.0,
-        0.0,
-        None,
+    (
+        curves,
+        RunRows {
+            local_width2: wrows,
+            correlation: crows,
+            structure_binned: brows,
+        },
     )
 }
 
@@ -831,7 +850,7 @@ fn auto_growth_window(c: &Curve, zero: f64) -> Option<(f64, f64, String)> {
     let slope = |v: &[(f64, f64)]| -> Option<f64> {
         let x: Vec<f64> = v.iter().map(|p| p.0).collect();
         let y: Vec<f64> = v.iter().map(|p| p.1).collect();
-        fit_line(&x, &y, None).ok().map(|f| f.slope)
+        resample::slope(&x, &y)
     };
     let late: Vec<(f64, f64)> = pts
         .iter()
@@ -874,180 +893,6 @@ fn auto_growth_window(c: &Curve, zero: f64) -> Option<(f64, f64, String)> {
     ))
 }
 
-#[allow(clippy::too_many_arguments)]
-fn fit_growth(
-    c: &Curve,
-    win: Option<(f64, f64)>,
-    zero: f64,
-    what: &str,
-    relation: &str,
-    factor: f64,
-    notes: &mut Vec<String>,
-) -> Estimate {
-    let window = match win {
-        Some((a, b)) => Window {
-            lo: a,
-            hi: b,
-            automatic: false,
-            rule: "explicit".into(),
-        },
-        None => match auto_growth_window(c, zero) {
-            Some((lo, hi, rule)) => Window {
-                lo,
-                hi,
-                automatic: true,
-                rule,
-            },
-            None => {
-                let quantity = if what == "beta" {
-                    "the global width W(t)"
-                } else {
-                    "the step height C(1,t)"
-                };
-                let nonzero =
-                    c.y.iter()
-                        .zip(&c.x)
-                        .filter(|(y, t)| **y > zero && **t > 0.0)
-                        .count();
-                return Estimate::undefined(if nonzero == 0 {
-                    zero_reason(what, quantity)
-                } else {
-                    format!(
-                        "{what} undefined: only {nonzero} time(s) with t > 0 and {quantity} > 0; a fit needs at least 3"
-                    )
-                });
-            }
-        },
-    };
-    log_fit(c, window, zero, what, relation, factor, 0.0, None, notes)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn log_fit(
-    c: &Curve,
-    window: Window,
-    zero: f64,
-    what: &str,
-    relation: &str,
-    factor: f64,
-    offset: f64,
-    at_time: Option<f64>,
-    notes: &mut Vec<String>,
-) -> Estimate {
-    let (x, y, s, nwin, nzero) = log_points(c, window.lo, window.hi, zero);
-    if nwin > 0 && nzero == nwin {
-        let q = match what {
-            "beta" => "the global width",
-            "lambda" => "the step height C(1,t)",
-            "alpha_loc" => "the local width w(l)",
-            "zeta" => "the correlation C(l)",
-            "alpha" => "the structure factor S(k)",
-            _ => "the box count",
-        };
-        return Estimate::undefined(zero_reason(what, q));
-    }
-    if nzero > 0 {
-        notes.push(format!(
-            "{what}: {nzero} point(s) of zero value in the window were left out of the log-log fit"
-        ));
-    }
-    let fit = do_fit(&x, &y, &s, c.se.is_some(), what, notes);
-    finish(fit, window, what, relation, factor, offset, at_time)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn fit_at_time(
-    c: &Curve,
-    win: Option<(f64, f64)>,
-    auto: ((f64, f64), &str),
-    zero: f64,
-    what: &str,
-    relation: &str,
-    factor: f64,
-    offset: f64,
-    t: f64,
-    notes: &mut Vec<String>,
-) -> Estimate {
-    let window = match win {
-        Some((a, b)) => Window {
-            lo: a,
-            hi: b,
-            automatic: false,
-            rule: format!("explicit, at t = {t}"),
-        },
-        None => Window {
-            lo: auto.0.0,
-            hi: auto.0.1,
-            automatic: true,
-            rule: auto.1.to_string(),
-        },
-    };
-    log_fit(
-        c,
-        window,
-        zero,
-        what,
-        relation,
-        factor,
-        offset,
-        Some(t),
-        notes,
-    )
-}
-
-fn fit_two_regime(
-    ca: &TimeCurves,
-    win: Option<(f64, f64)>,
-    zero2: f64,
-    notes: &mut Vec<String>,
-) -> TwoRegime {
-    let c = log_subsample(&ca.correlation, 10);
-    let (lo, hi, automatic, rule) = match win {
-        Some((a, b)) => (a, b, false, "explicit".to_string()),
-        None => (
-            0.0,
-            f64::INFINITY,
-            true,
-            "automatic: every l from one grid spacing to L/2 (log-spaced)".to_string(),
-        ),
-    };
-    let (x, y, s, nwin, nzero) = log_points(&c, lo, hi, zero2);
-    if nwin > 0 && nzero == nwin {
-        return TwoRegime::Undefined {
-            reason: zero_reason("two-regime zeta", "the correlation C(l)"),
-        };
-    }
-    let multi = c.se.is_some() && s.iter().all(|v| *v > 0.0);
-    if c.se.is_some() && !multi {
-        notes
-            .push("two-regime fit: zero ensemble error at some points; unweighted fit used".into());
-    }
-    match fit_broken_line(&x, &y, if multi { Some(&s) } else { None }) {
-        Ok(f) => {
-            let window = Window {
-                lo: x.first().map_or(lo, |v| 10f64.powf(*v)),
-                hi: x.last().map_or(hi, |v| 10f64.powf(*v)),
-                automatic,
-                rule,
-            };
-            TwoRegime::Measured {
-                zeta_small: f.slope1 / 2.0,
-                zeta_small_err: f.slope1_err / 2.0,
-                zeta_large: f.slope2 / 2.0,
-                zeta_large_err: f.slope2_err / 2.0,
-                crossover: 10f64.powf(f.x_cross),
-                crossover_interval: (10f64.powf(f.x_cross_lo), 10f64.powf(f.x_cross_hi)),
-                fit: Box::new(f),
-                window,
-                at_time: ca.t,
-            }
-        }
-        Err(e) => TwoRegime::Undefined {
-            reason: format!("two-regime fit undefined: {e}"),
-        },
-    }
-}
-
 fn box_sizes(a: f64, extent: f64, per_decade: usize) -> Vec<f64> {
     if !(a > 0.0 && extent > a) {
         return Vec::new();
@@ -1070,43 +915,6 @@ fn counts_curve(rows: &[Vec<f64>], sizes: &[f64], ctx: &Ctx) -> Curve {
         .map(|(a, b)| a * b.max(1.0 / (12f64.sqrt() * a * nr.sqrt())))
         .collect();
     ctx.curve(sizes.to_vec(), y, s)
-}
-
-fn df_fit(
-    c: &Curve,
-    win: Option<(f64, f64)>,
-    auto: (f64, f64),
-    what: &str,
-    t: f64,
-    notes: &mut Vec<String>,
-) -> Estimate {
-    let window = match win {
-        Some((a, b)) => Window {
-            lo: a,
-            hi: b,
-            automatic: false,
-            rule: format!("explicit, at t = {t}"),
-        },
-        None => Window {
-            lo: auto.0,
-            hi: auto.1,
-            automatic: true,
-            rule: format!(
-                "automatic: box sizes from 4 point spacings (median nearest-neighbour distance or segment length) to 1/8 of the extent, at t = {t}"
-            ),
-        },
-    };
-    log_fit(
-        c,
-        window,
-        0.0,
-        what,
-        "N(eps) ~ eps^-d_f: d_f = -slope",
-        -1.0,
-        0.0,
-        Some(t),
-        notes,
-    )
 }
 
 fn front_box_counts(
@@ -1221,14 +1029,37 @@ impl BoxCounted<'_> {
             })
             .collect();
         let counts = counts_curve(&rows, &sizes, ctx);
-        let est = df_fit(
-            &counts,
-            self.window,
-            (4.0 * a * 0.999, extent / 8.0),
-            self.what,
-            self.t,
-            notes,
-        );
+        let window = match self.window {
+            Some((a, b)) => Window {
+                lo: a,
+                hi: b,
+                automatic: false,
+                rule: format!("explicit, at t = {}", self.t),
+            },
+            None => Window {
+                lo: 4.0 * a * 0.999,
+                hi: extent / 8.0,
+                automatic: true,
+                rule: format!(
+                    "automatic: box sizes from 4 point spacings (median nearest-neighbour distance or segment length) to 1/8 of the extent, at t = {}",
+                    self.t
+                ),
+            },
+        };
+        let est = CurveSpec {
+            what: self.what,
+            quantity: "the box count",
+            x: &sizes,
+            log_x: true,
+            rows: &rows,
+            transform: Transform::NaturalToLog10,
+            zero: 0.0,
+            factor: -1.0,
+            offset: 0.0,
+            relation: "N(eps) ~ eps^-d_f: d_f = -slope",
+            at_time: Some(self.t),
+        }
+        .estimate(window, notes);
         (Some(BoxCounts { t: self.t, counts }), est)
     }
 }

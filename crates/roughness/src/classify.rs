@@ -1,6 +1,6 @@
 //! Universality classes and anomalous-roughening flags.
 
-use crate::analysis::Exponents;
+use crate::estimate::Exponents;
 use serde::Serialize;
 
 /// Reference exponents of a universality class in 1+1 dimensions.

@@ -74,19 +74,28 @@
 
 pub mod analysis;
 pub mod classify;
+pub mod distribution;
 pub mod error;
+pub mod estimate;
 pub mod fit;
 pub mod front;
 pub mod io;
+mod resample;
 pub mod stats;
 
 pub use analysis::{
-    Analysis, AnalysisOptions, BoxCounts, Curve, CurveTimes, Estimate, Exponents, FitWindows,
-    Measurement, TimeCurves, TimeSeries, TwoRegime, Window, analyze,
+    Analysis, AnalysisOptions, BoxCounts, CurveTimes, FitWindows, Fluctuations, TimeCurves,
+    TimeSeries, analyze,
 };
 pub use classify::{CLASSES, ClassExponents, Classification, ClassifyOptions, classify};
+pub use distribution::{Covariance, DistributionSummary, Moments, REFERENCE_DISTRIBUTIONS};
 pub use error::{Location, Result, RoughnessError};
-pub use fit::{BrokenLineFit, LineFit, chi2_survival, fit_broken_line, fit_line};
+pub use estimate::{
+    Curve, ErrorMethod, Estimate, Exponents, Measurement, PerRun, TwoRegime, Window,
+};
+pub use fit::{
+    BrokenLineFit, FitError, Goodness, LineFit, chi2_survival, fit_broken_line, fit_line, line_test,
+};
 pub use front::{
     ExtractOptions, ExtractionReport, FrontEnsemble, Geometry, PointEnsemble, PointSnapshot,
     Snapshot, extract_fronts,

@@ -1,26 +1,43 @@
 //! Human summary and JSON report of an [`Analysis`].
 
-use crate::analysis::{Analysis, Estimate, TwoRegime};
+use crate::analysis::Analysis;
 use crate::classify::CLASSES;
+use crate::estimate::{ErrorMethod, Estimate, TwoRegime};
 use serde_json::{Value, json};
 
-fn fmt_est(e: &Estimate) -> (String, String, String) {
+fn fmt_est(e: &Estimate) -> [String; 4] {
     match e {
-        Estimate::Measured(m) => (
+        Estimate::Measured(m) => [
             format!("{:.4} ± {:.4}", m.value, m.error),
-            m.fit
-                .p_value
-                .map_or("n/a (unweighted)".into(), |p| format!("{p:.3}")),
+            m.p_value.map_or("n/a".into(), |p| format!("{p:.3}")),
+            match (m.per_run.mean, m.per_run.se) {
+                (Some(a), Some(b)) => format!("{a:.4} ± {b:.4}"),
+                (Some(a), None) => format!("{a:.4}"),
+                _ => "-".into(),
+            },
             format!(
                 "[{:.4}, {:.4}]{}",
                 m.window.lo,
                 m.window.hi,
                 if m.window.automatic { " auto" } else { "" }
             ),
-        ),
-        Estimate::Undefined { .. } => ("undefined".into(), "-".into(), "-".into()),
+        ],
+        Estimate::Undefined { .. } => ["undefined".into(), "-".into(), "-".into(), "-".into()],
     }
 }
+
+/// What the error bars are, in words.
+pub(crate) fn error_bars_text(a: &Analysis) -> String {
+    match a.error_method {
+        ErrorMethod::Jackknife { runs } => format!(
+            "the spread between the {runs} runs: delete-one jackknife of the whole estimate (average over runs, fit of the averaged curve); for the velocity this equals the standard error of the runs' own fitted velocities"
+        ),
+        ErrorMethod::SingleRunResidual => "one run: no spread between runs; each error is the residual scatter of the fit, which treats the curve's points as independent and understates the error".into(),
+    }
+}
+
+/// How the p-values are obtained, in words.
+pub(crate) const P_VALUES_TEXT: &str = "goodness of the straight line by Hotelling's T^2 with the covariance of the curve's points estimated across runs (jackknife pseudo-values), F(q, R - q) with q = points - 2; at most R - 1 points of a window, evenly spaced, enter the test; none with fewer than 4 runs. p_value_independent is the chi^2 p-value that treats the points as independent, for comparison only";
 
 impl Analysis {
     /// The content of `exponents.json`: every exponent with error, fit
@@ -34,14 +51,17 @@ impl Analysis {
             "n_runs": self.n_runs,
             "runs": self.runs,
             "n_times": self.series.width.x.len(),
-            "weighted_fits": self.weighted,
-            "error_bars": if self.weighted { "standard error of the mean over runs" } else { "none (single run): unweighted fits, errors from residual scatter" },
+            "error_bars": error_bars_text(self),
+            "error_method": self.error_method,
+            "p_values": P_VALUES_TEXT,
+            "fits": "unweighted least squares of the ensemble-averaged curve in the window (log10-log10; lin-lin for the velocity); per_run holds each run's own fit of its own curve",
             "analysis_time": self.analysis_time,
             "detrend": self.detrend,
             "notes": self.notes,
             "exponents": self.exponents,
             "classification": self.classification,
             "extraction": self.extraction,
+            "fluctuations": self.fluctuations,
         })
     }
 
@@ -64,28 +84,33 @@ impl Analysis {
             ("d_f colony", &e.df_colony, none()),
         ];
         let mut s = format!(
-            "{} fronts, {} run(s), {} time(s); fits at t = {}; {}\n",
+            "{} fronts, {} run(s), {} time(s); fits at t = {}; errors: {}; p: {}\n",
             self.geometry,
             self.n_runs,
             self.series.width.x.len(),
             self.analysis_time,
-            if self.weighted {
-                "weighted fits (sigma = standard error over runs)"
+            match self.error_method {
+                ErrorMethod::Jackknife { runs } => format!("jackknife over {runs} runs"),
+                ErrorMethod::SingleRunResidual =>
+                    "SINGLE RUN, no spread between runs (residual scatter only)".into(),
+            },
+            if self.n_runs >= crate::fit::MIN_RUNS_FOR_TEST {
+                "Hotelling T^2, covariance of the points across runs"
             } else {
-                "SINGLE RUN: no error bars, unweighted fits"
+                "none (needs at least 4 runs)"
             }
         );
         s.push_str(&format!(
-            "{:<13} {:>22} {:>17} {:>27}",
-            "exponent", "value", "p-value", "window"
+            "{:<13} {:>22} {:>8} {:>22} {:>27}",
+            "exponent", "value ± error", "p-value", "per-run mean ± se", "window"
         ));
         for c in CLASSES.iter() {
             s.push_str(&format!(" {:>6}", c.name));
         }
         s.push('\n');
         for (name, est, refs) in rows {
-            let (v, p, w) = fmt_est(est);
-            s.push_str(&format!("{name:<13} {v:>22} {p:>17} {w:>27}"));
+            let [v, p, pr, w] = fmt_est(est);
+            s.push_str(&format!("{name:<13} {v:>22} {p:>8} {pr:>22} {w:>27}"));
             for r in refs {
                 s.push_str(&format!(" {r:>6}"));
             }
@@ -97,6 +122,24 @@ impl Analysis {
                 crossover_interval.0, crossover_interval.1
             )),
             TwoRegime::Undefined { reason } => s.push_str(&format!("two-regime C(l): {reason}\n")),
+        }
+        if let Some(d) = &self.fluctuations.at_analysis_time {
+            let ve = |v: &crate::distribution::ValueError| match v.error {
+                Some(e) => format!("{:.3} ± {:.3}", v.value, e),
+                None => format!("{:.3}", v.value),
+            };
+            let refs: Vec<String> = d
+                .references
+                .iter()
+                .map(|r| format!("{} {:.4} / {:.4}", r.name, r.skewness, r.excess_kurtosis))
+                .collect();
+            s.push_str(&format!(
+                "fluctuations at t = {}: skewness {}, excess kurtosis {} ({})\n",
+                d.t,
+                ve(&d.skewness),
+                ve(&d.excess_kurtosis),
+                refs.join("; ")
+            ));
         }
         let c = &self.classification;
         s.push_str(&format!(

@@ -244,6 +244,45 @@ impl Spectral {
     }
 }
 
+impl Spectral {
+    /// Sums over x of (h(x + n) - c)(h(x) - c) for n = 0..=L/2, with the number of pairs in
+    /// each: every x with wrap-around for a periodic front (L pairs), the L - n pairs inside an
+    /// open one. O(L log L).
+    pub fn autocovariance_sums(
+        &mut self,
+        h: &[f64],
+        c: f64,
+        periodic: bool,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let l = h.len();
+        let half = l / 2;
+        let p = if periodic { l } else { 2 * l };
+        if l == 0 {
+            return (Vec::new(), Vec::new());
+        }
+        let fft = self.planner.plan_fft_forward(p);
+        self.buf.clear();
+        self.buf
+            .extend(h.iter().map(|v| Complex64::new(v - c, 0.0)));
+        self.buf.resize(p, Complex64::new(0.0, 0.0));
+        self.scratch
+            .resize(fft.get_inplace_scratch_len(), Complex64::new(0.0, 0.0));
+        fft.process_with_scratch(&mut self.buf, &mut self.scratch);
+        for z in self.buf.iter_mut() {
+            *z = Complex64::new(z.norm_sqr(), 0.0);
+        }
+        let ifft = self.planner.plan_fft_inverse(p);
+        self.scratch
+            .resize(ifft.get_inplace_scratch_len(), Complex64::new(0.0, 0.0));
+        ifft.process_with_scratch(&mut self.buf, &mut self.scratch);
+        let sums = (0..=half).map(|n| self.buf[n].re / p as f64).collect();
+        let counts = (0..=half)
+            .map(|n| if periodic { l as f64 } else { (l - n) as f64 })
+            .collect();
+        (sums, counts)
+    }
+}
+
 /// Counts of occupied boxes of side `eps` for each size, boxes anchored at
 /// `origin`. Non-finite points are ignored.
 pub fn box_count_points(points: &[[f64; 2]], origin: [f64; 2], sizes: &[f64]) -> Vec<usize> {
@@ -266,14 +305,23 @@ pub fn box_count_points(points: &[[f64; 2]], origin: [f64; 2], sizes: &[f64]) ->
 
 fn cell(p: &[f64; 2], origin: [f64; 2], eps: f64) -> (i64, i64) {
     (
-        ((p[0] - origin[0]) / eps).floor() as i64,
-        ((p[1] - origin[1]) / eps).floor() as i64,
+        floor_i64((p[0] - origin[0]) / eps),
+        floor_i64((p[1] - origin[1]) / eps),
     )
 }
 
-/// Counts of boxes of side `eps` visited by a polyline (each segment is
-/// sampled at steps of at most eps/4, so the count is that of the curve,
-/// not of its vertices). `closed` joins the last vertex to the first.
+/// floor(x) as an integer (saturating), without a library call on processors that lack a
+/// rounding instruction in the baseline build.
+#[inline(always)]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
+}
+
+/// Counts of boxes of side `eps` visited by a polyline: every box a segment passes through
+/// (an exact grid traversal of each segment, so the count is that of the curve itself, not of
+/// its vertices), boxes anchored at `origin`; `closed` joins the last vertex to the first.
+/// Non-finite vertices end the segments that touch them.
 pub fn box_count_curve(
     vertices: &[[f64; 2]],
     closed: bool,
@@ -281,34 +329,103 @@ pub fn box_count_curve(
     sizes: &[f64],
 ) -> Vec<usize> {
     let mut keys: Vec<(i64, i64)> = Vec::new();
-    let nseg = if closed {
-        vertices.len()
-    } else {
-        vertices.len().saturating_sub(1)
-    };
+    let nv = vertices.len();
+    let nseg = if closed { nv } else { nv.saturating_sub(1) };
+    let finite = |p: &[f64; 2]| p[0].is_finite() && p[1].is_finite();
+    let mut occupied = BoxSet::default();
     sizes
         .iter()
         .map(|&eps| {
             keys.clear();
-            if vertices.len() == 1 {
-                keys.push(cell(&vertices[0], origin, eps));
+            for v in vertices.iter().filter(|v| finite(v)) {
+                keys.push(cell(v, origin, eps));
             }
             for s in 0..nseg {
-                let a = vertices[s];
-                let b = vertices[(s + 1) % vertices.len()];
-                let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-                let steps = ((4.0 * len / eps).ceil() as usize).clamp(1, 1 << 24);
-                for j in 0..=steps {
-                    let f = j as f64 / steps as f64;
-                    let p = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])];
-                    keys.push(cell(&p, origin, eps));
+                let (a, b) = (vertices[s], vertices[(s + 1) % nv]);
+                if finite(&a) && finite(&b) {
+                    traverse(a, b, origin, eps, &mut keys);
                 }
             }
-            keys.sort_unstable();
-            keys.dedup();
-            keys.len()
+            occupied.count(&mut keys)
         })
         .collect()
+}
+
+/// Counts distinct boxes: in a bit set over the boxes' bounding range when that is small
+/// enough, by sorting otherwise.
+#[derive(Default)]
+struct BoxSet {
+    bits: Vec<u64>,
+}
+
+impl BoxSet {
+    /// Bit sets up to this many boxes (8 MB).
+    const MAX_BITS: i64 = 1 << 26;
+
+    fn count(&mut self, keys: &mut Vec<(i64, i64)>) -> usize {
+        let Some(&first) = keys.first() else {
+            return 0;
+        };
+        let (mut lo, mut hi) = (first, first);
+        for &(i, j) in keys.iter() {
+            lo = (lo.0.min(i), lo.1.min(j));
+            hi = (hi.0.max(i), hi.1.max(j));
+        }
+        let (nx, ny) = (hi.0 - lo.0 + 1, hi.1 - lo.1 + 1);
+        if nx.checked_mul(ny).is_none_or(|n| n > Self::MAX_BITS) {
+            keys.sort_unstable();
+            keys.dedup();
+            return keys.len();
+        }
+        let words = ((nx * ny + 63) / 64) as usize;
+        self.bits.clear();
+        self.bits.resize(words, 0);
+        let mut n = 0;
+        for &(i, j) in keys.iter() {
+            let b = ((j - lo.1) * nx + (i - lo.0)) as usize;
+            let (w, m) = (b / 64, 1u64 << (b % 64));
+            n += (self.bits[w] & m == 0) as usize;
+            self.bits[w] |= m;
+        }
+        n
+    }
+}
+
+/// Appends the boxes strictly between the end boxes that the segment a-b crosses (the end
+/// boxes are added by the caller), walking from box to box across the nearer grid line.
+fn traverse(a: [f64; 2], b: [f64; 2], origin: [f64; 2], eps: f64, keys: &mut Vec<(i64, i64)>) {
+    let (ca, cb) = (cell(&a, origin, eps), cell(&b, origin, eps));
+    if ca == cb {
+        return;
+    }
+    let u = [(a[0] - origin[0]) / eps, (a[1] - origin[1]) / eps];
+    let d = [(b[0] - a[0]) / eps, (b[1] - a[1]) / eps];
+    let mut c = [ca.0, ca.1];
+    let step = [d[0].signum() as i64, d[1].signum() as i64];
+    // parameter of the next grid line crossed on each axis, and between two of them
+    let mut next = [f64::INFINITY; 2];
+    let mut delta = [f64::INFINITY; 2];
+    for k in 0..2 {
+        if d[k] != 0.0 {
+            let edge = if d[k] > 0.0 {
+                c[k] as f64 + 1.0
+            } else {
+                c[k] as f64
+            };
+            next[k] = (edge - u[k]) / d[k];
+            delta[k] = 1.0 / d[k].abs();
+        }
+    }
+    let moves = (cb.0 - ca.0).abs() + (cb.1 - ca.1).abs();
+    for _ in 0..moves {
+        let k = if next[0] < next[1] { 0 } else { 1 };
+        c[k] += step[k];
+        next[k] += delta[k];
+        if (c[0], c[1]) == cb {
+            return;
+        }
+        keys.push((c[0], c[1]));
+    }
 }
 
 /// Median nearest-neighbour distance of a point set (grid hashing, O(n));

@@ -28,7 +28,12 @@ fn random_deposition_beta_is_one_half() {
     let (v, _) = val(&a.exponents.velocity, "velocity");
     assert!((v - 1.0).abs() < 1e-3, "v = {v}");
     let m = a.exponents.beta.measured().unwrap();
-    assert!(m.fit.weighted && m.fit.p_value.is_some() && m.window.automatic);
+    // ten runs: jackknife error, a Hotelling p-value, each run's own value
+    assert_eq!(m.error_method, ErrorMethod::Jackknife { runs: 10 });
+    assert!(m.p_value.is_some() && m.window.automatic && !m.fit.weighted);
+    assert_eq!(m.per_run.values.len(), 10);
+    let pr = m.per_run.mean.unwrap();
+    assert!((pr - 0.5).abs() < 0.02, "per-run mean beta = {pr}");
 }
 
 #[test]
@@ -152,13 +157,31 @@ fn straight_line_has_zero_width_and_no_exponents() {
     let a = analyze(&ens, None, &AnalysisOptions::default()).unwrap();
     assert_flat_undefined(&a);
     assert!(a.series.width.y.iter().all(|w| *w == 0.0));
-    // velocity 3 exactly (tol 1e-12); identical runs give an unweighted fit, stated in the notes
-    let (v, _) = val(&a.exponents.velocity, "velocity");
-    assert!((v - 3.0).abs() < 1e-12);
-    assert!(
-        a.notes
+    // velocity 3 exactly (tol 1e-12); identical runs: no spread, so a zero error and no
+    // p-value, with the reason
+    let (v, e) = val(&a.exponents.velocity, "velocity");
+    assert!((v - 3.0).abs() < 1e-12 && e == 0.0, "v = {v} ± {e}");
+    let m = a.exponents.velocity.measured().unwrap();
+    assert!(matches!(&m.goodness, Goodness::NotTested { .. }));
+    // with four identical runs the reason is the singular covariance
+    let four = FrontEnsemble::new(
+        Geometry::Linear,
+        true,
+        (0..4).map(|r| r.to_string()).collect(),
+        ens.snapshots()
             .iter()
-            .any(|n| n.contains("velocity") && n.contains("unweighted"))
+            .map(|s| Snapshot {
+                fronts: vec![s.fronts[0].clone(); 4],
+                ..s.clone()
+            })
+            .collect(),
+    )
+    .unwrap();
+    let a4 = analyze(&four, None, &AnalysisOptions::default()).unwrap();
+    let g = &a4.exponents.velocity.measured().unwrap().goodness;
+    assert!(
+        matches!(g, Goodness::NotTested { reason } if reason.contains("do not vary")),
+        "{g:?}"
     );
     // a straight line has d_f = 1; box counting of a finite segment counts
     // L/eps + 1 boxes, which lowers the slope slightly: tolerance 0.03
@@ -223,8 +246,49 @@ fn filled_disk_has_dimension_two() {
     let fe = extract_fronts(&pe, Geometry::Radial, &ExtractOptions::default()).unwrap();
     let a = analyze(&fe, Some(&pe), &AnalysisOptions::default()).unwrap();
     let (d, e) = val(&a.exponents.df_colony, "d_f colony");
-    // d_f = 2; the disk boundary lowers box counting at the largest boxes: tolerance 0.06
-    assert!((d - 2.0).abs() < 0.06, "d_f = {d} ± {e}");
+    // d_f = 2, lowered by the boundary's 2 pi R / eps boxes at the largest boxes: the boxes
+    // that meet an ideal disk of radius 300 give, over the same window and fit, the value below
+    let m = a.exponents.df_colony.measured().unwrap();
+    let sizes: Vec<f64> = a
+        .box_counts_colony
+        .as_ref()
+        .unwrap()
+        .counts
+        .x
+        .iter()
+        .copied()
+        .filter(|&s| s >= m.window.lo && s <= m.window.hi)
+        .collect();
+    let ideal: Vec<(f64, f64)> = sizes
+        .iter()
+        .map(|&eps| {
+            let r = 300.0;
+            let k = (2.0 * r / eps).ceil() as i64 + 1;
+            let mut n = 0;
+            for i in 0..k {
+                for j in 0..k {
+                    let (x0, y0) = (-r + i as f64 * eps, -r + j as f64 * eps);
+                    let cx = 0f64.clamp(x0, x0 + eps);
+                    let cy = 0f64.clamp(y0, y0 + eps);
+                    n += (cx * cx + cy * cy <= r * r) as usize;
+                }
+            }
+            (eps.log10(), (n as f64).log10())
+        })
+        .collect();
+    let (mx, my) = (
+        ideal.iter().map(|p| p.0).sum::<f64>() / ideal.len() as f64,
+        ideal.iter().map(|p| p.1).sum::<f64>() / ideal.len() as f64,
+    );
+    let slope = ideal.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / ideal.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    // the lattice disks and the ideal one: tolerance 0.01
+    assert!(
+        (d + slope).abs() < 0.01,
+        "d_f = {d} ± {e}, ideal disk {}",
+        -slope
+    );
+    assert!((d - 2.0).abs() < 0.1, "d_f = {d} ± {e}");
     let (df, _) = val(&a.exponents.df_front, "d_f front");
     // its front is a (lattice) circle: d_f = 1, tolerance 0.05
     assert!((df - 1.0).abs() < 0.05, "front d_f = {df}");
@@ -258,14 +322,15 @@ fn single_run_gives_unweighted_fits_and_says_so() {
         &AnalysisOptions::default(),
     )
     .unwrap();
-    assert!(!a.weighted);
+    assert_eq!(a.error_method, ErrorMethod::SingleRunResidual);
     let m = a.exponents.beta.measured().unwrap();
-    assert!(!m.fit.weighted && m.fit.p_value.is_none() && m.fit.chi2.is_none());
+    assert!(!m.fit.weighted && m.p_value.is_none() && m.fit.chi2.is_none());
+    assert!(matches!(&m.goodness, Goodness::NotTested { reason } if reason.contains("one run")));
     assert!(m.error > 0.0);
     assert!(a.notes.iter().any(|n| n.starts_with("single run")));
     assert!(a.summary_table().contains("SINGLE RUN"));
     let j = a.exponents_json("x");
-    assert_eq!(j["weighted_fits"], serde_json::Value::Bool(false));
+    assert_eq!(j["error_method"]["method"], "single_run_residual");
     // still beta = 1/2 (tol 0.05, one run)
     assert!((m.value - 0.5).abs() < 0.05, "beta = {}", m.value);
 }
@@ -371,6 +436,24 @@ fn outputs_are_written() {
     assert_eq!(j["n_runs"], 3);
     assert_eq!(j["exponents"]["beta"]["status"], "measured");
     assert!(j["exponents"]["beta"]["window"]["lo"].is_number());
-    assert!(j["exponents"]["beta"]["fit"]["p_value"].is_number());
+    // three runs: a jackknife error, each run's value, and no p-value (it needs four runs)
+    assert_eq!(
+        j["exponents"]["beta"]["error_method"]["method"],
+        "jackknife"
+    );
+    assert_eq!(
+        j["exponents"]["beta"]["per_run"]["values"]
+            .as_array()
+            .unwrap()
+            .len(),
+        3
+    );
+    assert!(j["exponents"]["beta"]["p_value"].is_null());
+    assert!(
+        j["exponents"]["beta"]["goodness"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("at least 4")
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
