@@ -12,8 +12,17 @@ fuzz_target!(|data: &[u8]| {
         Some(Layout::Radial),
         Some(Layout::Points),
     ] {
-        for open in [false, true] {
-            let opts = CsvOptions { layout, open };
+        for (open, delimiter, decimal_comma) in [
+            (false, None, false),
+            (true, None, false),
+            (false, Some(b';'), true),
+        ] {
+            let opts = CsvOptions {
+                layout,
+                open,
+                delimiter,
+                decimal_comma,
+            };
             if let Ok(CsvInput::Points(p)) = read_csv(data, "fuzz.csv", &opts) {
                 // extraction on small inputs only (column count is bounded by the data range / dx)
                 let n: usize = p

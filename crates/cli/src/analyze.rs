@@ -68,6 +68,14 @@ pub struct AnalyzeArgs {
     /// Output directory for exponents.json, curve CSVs and plots.
     #[arg(long, default_value = "roughness")]
     pub out: PathBuf,
+    /// Field delimiter: comma, tab, semicolon, space or one character (default: detected from
+    /// the header line).
+    #[arg(long, value_parser = io::parse_delimiter)]
+    pub delimiter: Option<u8>,
+    /// Numbers use a decimal comma (1,5), as spreadsheets write them in many locales; needs a
+    /// delimiter other than the comma.
+    #[arg(long)]
+    pub decimal_comma: bool,
     /// Column width for linear front extraction from point sets.
     #[arg(long)]
     pub dx: Option<f64>,
@@ -154,6 +162,8 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
         &CsvOptions {
             layout,
             open: args.open,
+            delimiter: args.delimiter,
+            decimal_comma: args.decimal_comma,
         },
     )
     .map_err(|e| e.to_string())?;

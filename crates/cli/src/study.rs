@@ -224,6 +224,7 @@ fn velocity_plot(
             slope: m.fit.slope,
             intercept: m.fit.intercept,
             broken: None,
+            style: None,
         });
     }
     let plot = Plot {
@@ -316,7 +317,7 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
         &centres,
         &CsvOptions {
             layout: Some(Layout::Points),
-            open: false,
+            ..Default::default()
         },
     )
     .map_err(|e| e.to_string())?;

@@ -89,6 +89,20 @@ pub enum RoughnessError {
         /// The offending text (truncated to 40 characters).
         value: String,
     },
+    /// A field that needs a number is empty.
+    #[error("{location}: the field is empty; expected a number")]
+    EmptyField {
+        /// Where.
+        location: Location,
+    },
+    /// A line is not valid CSV (an unterminated quote, …).
+    #[error("{location}: {message}")]
+    Malformed {
+        /// Where.
+        location: Location,
+        /// The parser's message.
+        message: String,
+    },
     /// A field is NaN or infinite.
     #[error(
         "{location}: '{value}' is not finite; NaN and infinite values are not valid, expected a finite number"

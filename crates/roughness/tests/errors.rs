@@ -55,7 +55,7 @@ fn missing_columns() {
         "in.csv",
         &CsvOptions {
             layout: Some(Layout::Radial),
-            open: false,
+            ..Default::default()
         },
     )
     .unwrap_err()
@@ -297,7 +297,7 @@ mod no_panic {
         fn readers_never_panic(body in "(run|t|x|h|y|theta|r|,|[0-9]|\\.|-|e|nan|inf|\"|#|\n| ){0,400}", layout in 0usize..4, open in any::<bool>()) {
             let layout = [None, Some(Layout::Profiles), Some(Layout::Radial), Some(Layout::Points)][layout];
             for text in [body.clone(), format!("run,t,x,h\n{body}"), format!("run,t,x,y\n{body}")] {
-                match read_csv(text.as_bytes(), "p.csv", &CsvOptions { layout, open }) {
+                match read_csv(text.as_bytes(), "p.csv", &CsvOptions { layout, open, ..Default::default() }) {
                     Ok(CsvInput::Fronts(f)) => { let _ = analyze(&f, None, &AnalysisOptions::default()); }
                     Ok(CsvInput::Points(p)) => {
                         let _ = extract_fronts(&p, Geometry::Radial, &ExtractOptions::default());
@@ -308,4 +308,110 @@ mod no_panic {
             }
         }
     }
+}
+
+fn fronts(text: &str, opts: &CsvOptions) -> FrontEnsemble {
+    match read_csv(text.as_bytes(), "in.csv", opts).unwrap() {
+        CsvInput::Fronts(f) => f,
+        CsvInput::Points(_) => panic!("expected fronts"),
+    }
+}
+
+#[test]
+fn spreadsheet_and_pandas_dialects_read_the_same_numbers() {
+    let plain = profile(&["a", "b"], &[1.0, 2.0], 8);
+    let reference = fronts(&plain, &CsvOptions::default());
+    // quoted fields (with a doubled quote inside a run label), CRLF line ends, a byte-order
+    // mark, spaces around fields
+    let mut quoted = String::from("\u{feff}\"run\", \"t\" ,\"x\",\"h\"\r\n");
+    for l in plain.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        quoted.push_str(&format!(
+            "\"{}\", \"{}\" , {},\"{}\"\r\n",
+            f[0], f[1], f[2], f[3]
+        ));
+    }
+    assert_eq!(fronts(&quoted, &CsvOptions::default()), reference);
+    // tab-separated (detected from the header, or given)
+    let tabs = plain.replace(',', "\t");
+    assert_eq!(fronts(&tabs, &CsvOptions::default()), reference);
+    let given = CsvOptions {
+        delimiter: Some(b'\t'),
+        ..Default::default()
+    };
+    assert_eq!(fronts(&tabs, &given), reference);
+    // semicolons with decimal commas, as a spreadsheet in many locales writes them
+    let semi: String = plain
+        .lines()
+        .map(|l| {
+            let f: Vec<String> = l.split(',').map(|v| v.replace('.', ",")).collect();
+            f.join(";") + "\n"
+        })
+        .collect();
+    let comma = CsvOptions {
+        decimal_comma: true,
+        ..Default::default()
+    };
+    assert_eq!(fronts(&semi, &comma), reference);
+    // a quoted label holding the delimiter and a doubled quote is one field
+    let odd: String = plain
+        .lines()
+        .map(|l| match l.strip_prefix("a,") {
+            Some(rest) => format!("\"a,\"\"x\"\"\",{rest}\n"),
+            None => format!("{l}\n"),
+        })
+        .collect();
+    let e = fronts(&odd, &CsvOptions::default());
+    assert!(e.runs().iter().any(|r| r == "a,\"x\""), "{:?}", e.runs());
+}
+
+#[test]
+fn dialect_errors_name_the_line() {
+    // an empty field
+    let e = err("run,t,x,h\n0,1,,3\n");
+    assert!(
+        e.starts_with("in.csv:2:3 (column 'x')") && e.contains("empty"),
+        "{e}"
+    );
+    // NaN in a tab-separated file
+    let e = err("run\tt\tx\th\n0\t1\t2\tNaN\n");
+    assert!(
+        e.starts_with("in.csv:2:4 (column 'h')") && e.contains("not finite"),
+        "{e}"
+    );
+    // a tab file read with a comma delimiter: one column, and the header's columns listed
+    let e = read_csv(
+        "run\tt\tx\th\n0\t1\t2\t3\n".as_bytes(),
+        "in.csv",
+        &CsvOptions {
+            delimiter: Some(b','),
+            ..Default::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("in.csv:1") && e.contains("missing column"),
+        "{e}"
+    );
+    // an unterminated quote: the line where the record starts
+    let e = err("run,t,x,h\n0,1,2,3\n0,\"1,2,3\n");
+    assert!(e.starts_with("in.csv:3"), "{e}");
+    // a row with too few fields after CRLF lines
+    let e = err("run,t,x,h\r\n0,1,2,3\r\n0,1,2\r\n");
+    assert!(e.starts_with("in.csv:3") && e.contains("3 field(s)"), "{e}");
+    // decimal comma with comma-separated fields is refused
+    let e = read_csv(
+        "run,t,x,h\n0,1,2,3\n".as_bytes(),
+        "in.csv",
+        &CsvOptions {
+            decimal_comma: true,
+            ..Default::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("decimal comma"), "{e}");
+    assert!(cellsim_roughness::io::parse_delimiter("tab") == Ok(b'\t'));
+    assert!(cellsim_roughness::io::parse_delimiter("ab").is_err());
 }

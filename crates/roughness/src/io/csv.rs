@@ -53,6 +53,27 @@ pub struct CsvOptions {
     pub layout: Option<Layout>,
     /// Treat linear profiles as open (non-periodic) instead of periodic.
     pub open: bool,
+    /// Field delimiter (an ASCII byte such as `b','`, `b'\t'`, `b';'`); `None`: detected from
+    /// the header line (the first of comma, tab, semicolon it contains; comma if none).
+    pub delimiter: Option<u8>,
+    /// Numbers are written with a decimal comma (`1,5`), as spreadsheets do in many locales;
+    /// needs a delimiter other than the comma.
+    pub decimal_comma: bool,
+}
+
+/// The delimiter a CLI user names: `comma`, `tab`, `semicolon`, `space` or one ASCII
+/// character (`\t` for a tab).
+pub fn parse_delimiter(name: &str) -> std::result::Result<u8, String> {
+    match name {
+        "comma" | "," => Ok(b','),
+        "tab" | "\\t" | "\t" => Ok(b'\t'),
+        "semicolon" | ";" => Ok(b';'),
+        "space" | " " => Ok(b' '),
+        s if s.len() == 1 && s.is_ascii() && s != "\"" && s != "#" => Ok(s.as_bytes()[0]),
+        s => Err(format!(
+            "'{s}' is not a delimiter; expected comma, tab, semicolon, space or one ASCII character other than '\"' and '#'"
+        )),
+    }
 }
 
 /// Detects the layout from header names (lower-case, trimmed): `theta` and
@@ -106,6 +127,7 @@ fn short(s: &str) -> String {
     }
 }
 
+/// A field the reader left quoted because of spaces before its opening quote.
 fn unquote(s: &str) -> &str {
     let s = s.trim();
     if s.len() >= 2 && s.starts_with('"') && s.ends_with('"') {
@@ -115,9 +137,28 @@ fn unquote(s: &str) -> &str {
     }
 }
 
-fn parse_num(field: &str, source: &str, line: usize, col: usize, name: &str) -> Result<f64> {
-    let f = unquote(field);
-    match f.parse::<f64>() {
+fn parse_num(
+    field: &str,
+    decimal_comma: bool,
+    source: &str,
+    line: usize,
+    col: usize,
+    name: &str,
+) -> Result<f64> {
+    let f = field.trim();
+    if f.is_empty() {
+        return Err(RoughnessError::EmptyField {
+            location: loc(source, line, Some((col, name))),
+        });
+    }
+    let owned;
+    let text = if decimal_comma && f.contains(',') {
+        owned = f.replace(',', ".");
+        owned.as_str()
+    } else {
+        f
+    };
+    match text.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(_) => Err(RoughnessError::NotFinite {
             location: loc(source, line, Some((col, name))),
@@ -132,7 +173,9 @@ fn parse_num(field: &str, source: &str, line: usize, col: usize, name: &str) -> 
 
 /// Reads a CSV with a header line: any column order, extra columns ignored,
 /// blank lines and lines starting with `#` skipped, fields optionally in
-/// double quotes. `source` names the input in error messages.
+/// double quotes (with `""` for a quote inside), spaces around fields ignored, CRLF or LF line
+/// ends, an optional UTF-8 byte-order mark; the delimiter given in `opts` or detected from the
+/// header. `source` names the input in error messages.
 ///
 /// Linear profiles and radial fronts must form, at every time, the same
 /// uniform grid for every run (radial: theta in radians covering the full
@@ -161,21 +204,76 @@ pub fn read_csv(mut reader: impl Read, source: &str, opts: &CsvOptions) -> Resul
         }
     };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text
+    let skip = |l: &str| {
+        let t = l.trim();
+        t.is_empty() || t.starts_with('#')
+    };
+    let Some((hline, header)) = text
         .lines()
         .enumerate()
         .map(|(i, l)| (i + 1, l))
-        .filter(|(_, l)| {
-            let t = l.trim();
-            !t.is_empty() && !t.starts_with('#')
-        });
-    let Some((hline, header)) = lines.next() else {
+        .find(|(_, l)| !skip(l))
+    else {
         return Err(RoughnessError::EmptyInput {
             source_name: source.to_string(),
         });
     };
-    let names: Vec<String> = header
-        .split(',')
+    let delimiter = opts.delimiter.unwrap_or_else(|| {
+        [b',', b'\t', b';']
+            .into_iter()
+            .find(|d| header.as_bytes().contains(d))
+            .unwrap_or(b',')
+    });
+    if opts.decimal_comma && delimiter == b',' {
+        return Err(RoughnessError::Grid {
+            location: loc(source, hline, None),
+            message: "numbers with a decimal comma need another field delimiter (tab or semicolon); the header is separated by commas".into(),
+        });
+    }
+    // The records are the lines that are neither blank nor comments, numbered as in the file:
+    // the csv reader sees only those lines, so record k is kept line k (a quoted field that
+    // runs over a line end is refused, which keeps the two in step).
+    let mut numbers = Vec::new();
+    let mut kept = String::with_capacity(text.len());
+    for (i, l) in text.lines().enumerate() {
+        if !skip(l) {
+            numbers.push(i + 1);
+            kept.push_str(l);
+            kept.push('\n');
+        }
+    }
+    let mut reader = ::csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .has_headers(false)
+        .flexible(true)
+        .trim(::csv::Trim::All)
+        .from_reader(kept.as_bytes());
+    let mut records = reader.records();
+    let mut k = 0usize;
+    let mut next_record = || -> Option<Result<(usize, ::csv::StringRecord)>> {
+        let r = records.next()?;
+        let line = numbers.get(k).copied().unwrap_or(0);
+        k += 1;
+        Some(match r {
+            Ok(rec) if rec.iter().any(|f| f.contains('\n')) => Err(RoughnessError::Malformed {
+                location: loc(source, line, None),
+                message: "a quoted field is not closed on its line (an unterminated quote, or a quoted line break); every record must be on one line".into(),
+            }),
+            Ok(rec) => Ok((line, rec)),
+            Err(e) => Err(RoughnessError::Malformed {
+                location: loc(source, line, None),
+                message: format!("not valid CSV: {e}"),
+            }),
+        })
+    };
+    let Some(first) = next_record() else {
+        return Err(RoughnessError::EmptyInput {
+            source_name: source.to_string(),
+        });
+    };
+    let (hline, hrec) = first?;
+    let names: Vec<String> = hrec
+        .iter()
         .map(|s| unquote(s).to_ascii_lowercase())
         .collect();
     for (i, n) in names.iter().enumerate() {
@@ -220,8 +318,9 @@ pub fn read_csv(mut reader: impl Read, source: &str, opts: &CsvOptions) -> Resul
     let mut runs: Vec<String> = Vec::new();
     let mut run_ix: HashMap<String, usize> = HashMap::new();
     let mut rows = Vec::new();
-    for (ln, l) in lines {
-        let fields: Vec<&str> = l.split(',').collect();
+    while let Some(rec) = next_record() {
+        let (ln, rec) = rec?;
+        let fields: Vec<&str> = rec.iter().map(unquote).collect();
         if fields.len() != names.len() {
             return Err(RoughnessError::FieldCount {
                 location: loc(source, ln, None),
@@ -229,7 +328,7 @@ pub fn read_csv(mut reader: impl Read, source: &str, opts: &CsvOptions) -> Resul
                 expected: names.len(),
             });
         }
-        let run = unquote(fields[idx[0]]);
+        let run = fields[idx[0]];
         if run.is_empty() {
             return Err(RoughnessError::Grid {
                 location: loc(source, ln, Some((idx[0] + 1, "run"))),
@@ -246,9 +345,30 @@ pub fn read_csv(mut reader: impl Read, source: &str, opts: &CsvOptions) -> Resul
                 runs.len() - 1
             }
         };
-        let t = parse_num(fields[idx[1]], source, ln, idx[1] + 1, cols[1])? + 0.0;
-        let a = parse_num(fields[idx[2]], source, ln, idx[2] + 1, cols[2])?;
-        let b = parse_num(fields[idx[3]], source, ln, idx[3] + 1, cols[3])?;
+        let t = parse_num(
+            fields[idx[1]],
+            opts.decimal_comma,
+            source,
+            ln,
+            idx[1] + 1,
+            cols[1],
+        )? + 0.0;
+        let a = parse_num(
+            fields[idx[2]],
+            opts.decimal_comma,
+            source,
+            ln,
+            idx[2] + 1,
+            cols[2],
+        )?;
+        let b = parse_num(
+            fields[idx[3]],
+            opts.decimal_comma,
+            source,
+            ln,
+            idx[3] + 1,
+            cols[3],
+        )?;
         rows.push(Row {
             run: r,
             t,

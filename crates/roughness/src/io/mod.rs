@@ -9,6 +9,8 @@ pub mod csv;
 pub mod output;
 pub mod plot;
 
-pub use csv::{CsvInput, CsvOptions, Layout, detect_layout, read_csv, read_csv_path};
+pub use csv::{
+    CsvInput, CsvOptions, Layout, detect_layout, parse_delimiter, read_csv, read_csv_path,
+};
 pub use output::{write_all, write_curves, write_exponents_json};
 pub use plot::write_plots;

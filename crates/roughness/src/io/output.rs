@@ -1,7 +1,8 @@
 //! Writers of the curve CSVs and of `exponents.json`.
 
-use crate::analysis::{Analysis, Curve};
+use crate::analysis::Analysis;
 use crate::error::{Result, RoughnessError};
+use crate::estimate::Curve;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -25,7 +26,9 @@ fn write_file(path: &Path, body: &str) -> Result<()> {
 /// `timeseries.csv` (t, mean height, W, C(1) with standard errors, L,
 /// points), `local_width.csv`, `correlation.csv`, `structure_factor.csv`,
 /// `structure_factor_binned.csv` (long format: one block per curve time) and
-/// `box_counts_front.csv` / `box_counts_colony.csv` when computed. A
+/// `box_counts_front.csv` / `box_counts_colony.csv` when computed, `fluctuations.csv`
+/// (skewness and excess kurtosis of h - <h> over time) and `covariance.csv` (its normalised
+/// covariance at the curve times, with the correlation length and the variance). A
 /// standard-error field is empty for a single run.
 pub fn write_curves(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
@@ -69,6 +72,44 @@ pub fn write_curves(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
             }
         }
         let p = dir.join(name);
+        write_file(&p, &b)?;
+        out.push(p);
+    }
+    let f = &a.fluctuations;
+    if !f.skewness.x.is_empty() {
+        let mut b = String::from("t,skewness,skewness_se,excess_kurtosis,excess_kurtosis_se\n");
+        for i in 0..f.skewness.x.len() {
+            b.push_str(&format!(
+                "{},{},{},{},{}\n",
+                f.skewness.x[i],
+                f.skewness.y[i],
+                se_at(&f.skewness, i),
+                f.excess_kurtosis.y[i],
+                se_at(&f.excess_kurtosis, i)
+            ));
+        }
+        let p = dir.join("fluctuations.csv");
+        write_file(&p, &b)?;
+        out.push(p);
+    }
+    if !f.covariance.is_empty() {
+        let mut b = String::from("t,l,covariance,covariance_se,correlation_length,variance\n");
+        for c in &f.covariance {
+            let xi = c
+                .correlation_length
+                .map_or(String::new(), |v| v.to_string());
+            for i in 0..c.normalised.x.len() {
+                b.push_str(&format!(
+                    "{},{},{},{},{xi},{}\n",
+                    c.t,
+                    c.normalised.x[i],
+                    c.normalised.y[i],
+                    se_at(&c.normalised, i),
+                    c.variance
+                ));
+            }
+        }
+        let p = dir.join("covariance.csv");
         write_file(&p, &b)?;
         out.push(p);
     }

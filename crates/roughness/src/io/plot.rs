@@ -4,8 +4,9 @@
 //! (`assets/DejaVuSans.ttf`, Bitstream Vera / DejaVu licence beside it), so
 //! the PNGs render on machines without any system font.
 
-use crate::analysis::{Analysis, Curve, Estimate, TwoRegime};
+use crate::analysis::Analysis;
 use crate::error::{Result, RoughnessError};
+use crate::estimate::{Curve, Estimate, TwoRegime};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -77,6 +78,8 @@ pub struct FitLine {
     pub intercept: f64,
     /// Break point (data units) and second slope for a broken line.
     pub broken: Option<(f64, f64)>,
+    /// Colour (RGB) and whether dashed; `None`: solid black.
+    pub style: Option<([u8; 3], bool)>,
 }
 
 /// A plot description.
@@ -99,7 +102,8 @@ pub struct Plot {
 }
 
 fn fmt_tick(v: f64) -> String {
-    if v == 0.0 {
+    // a tick at zero computed as a sum of steps may come out as 1e-16
+    if v.abs() < 1e-12 {
         return "0".into();
     }
     let a = v.abs();
@@ -227,11 +231,20 @@ fn draw<DB: DrawingBackend>(
                 ]
             }
         };
-        chart
-            .draw_series(LineSeries::new(pts, BLACK.stroke_width(2)))
-            .map_err(e)?
-            .label(f.label.clone())
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        let (colour, dashed) = f
+            .style
+            .map_or((BLACK, false), |(c, d)| (RGBColor(c[0], c[1], c[2]), d));
+        let style = colour.stroke_width(2);
+        let drawn = if dashed {
+            chart
+                .draw_series(DashedLineSeries::new(pts, 8, 6, style))
+                .map_err(e)?
+        } else {
+            chart.draw_series(LineSeries::new(pts, style)).map_err(e)?
+        };
+        drawn.label(f.label.clone()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+        });
     }
     chart
         .configure_series_labels()
@@ -279,6 +292,7 @@ fn fit_of(e: &Estimate, label: &str) -> Option<FitLine> {
         slope: m.fit.slope,
         intercept: m.fit.intercept,
         broken: None,
+        style: None,
     })
 }
 
@@ -297,10 +311,99 @@ fn pick_times(a: &Analysis) -> Vec<usize> {
     v
 }
 
+/// The skewness and excess kurtosis of h - <h> over time beside the Tracy–Widom and Gaussian
+/// values, and the normalised covariance against l / xi at the curve times.
+fn fluctuation_plots(a: &Analysis) -> Vec<(&'static str, Plot)> {
+    let f = &a.fluctuations;
+    let mut out = Vec::new();
+    if f.skewness.x.len() >= 2 {
+        let (t0, t1) = (f.skewness.x[0], f.skewness.x[f.skewness.x.len() - 1]);
+        let sign = f
+            .at_analysis_time
+            .as_ref()
+            .map_or(1.0, |d| if d.skewness.value < 0.0 { -1.0 } else { 1.0 });
+        let mut fits = Vec::new();
+        for r in crate::distribution::REFERENCE_DISTRIBUTIONS.iter().take(2) {
+            let short = r.name.split(" (").next().unwrap_or(r.name);
+            let dashed = !short.ends_with("GOE");
+            let [b, rr] = [COLORS[0], COLORS[1]].map(|c| [c.0, c.1, c.2]);
+            fits.push(FitLine {
+                label: format!("{short}: skewness {:+.4}", sign * r.skewness),
+                x_range: (t0, t1),
+                slope: 0.0,
+                intercept: sign * r.skewness,
+                broken: None,
+                style: Some((b, dashed)),
+            });
+            fits.push(FitLine {
+                label: format!("{short}: excess kurtosis {:.4}", r.excess_kurtosis),
+                x_range: (t0, t1),
+                slope: 0.0,
+                intercept: r.excess_kurtosis,
+                broken: None,
+                style: Some((rr, dashed)),
+            });
+        }
+        out.push((
+            "fluctuations",
+            Plot {
+                title: "One-point distribution of h - <h>".into(),
+                x_label: "t".into(),
+                y_label: "skewness, excess kurtosis".into(),
+                log_x: t0 > 0.0,
+                log_y: false,
+                series: vec![
+                    series_of(&f.skewness, "skewness".into(), true),
+                    series_of(&f.excess_kurtosis, "excess kurtosis".into(), true),
+                ],
+                fits,
+            },
+        ));
+    }
+    let rescaled: Vec<Series> = f
+        .covariance
+        .iter()
+        .filter_map(|c| {
+            let xi = c.correlation_length?;
+            let n = c.normalised.x.len();
+            Some(Series {
+                label: format!("t = {}, xi = {}", fmt_tick(c.t), fmt_tick(xi)),
+                points: (0..n)
+                    .filter(|&i| c.normalised.x[i] <= 4.0 * xi)
+                    .map(|i| {
+                        (
+                            c.normalised.x[i] / xi,
+                            c.normalised.y[i],
+                            c.normalised.se.as_ref().map_or(0.0, |s| s[i]),
+                        )
+                    })
+                    .collect(),
+                line: true,
+            })
+        })
+        .collect();
+    if !rescaled.is_empty() {
+        out.push((
+            "covariance",
+            Plot {
+                title: "Covariance of h - <h>, rescaled by its correlation length".into(),
+                x_label: "l / xi(t)".into(),
+                y_label: "<dh(x+l) dh(x)> / <dh^2>".into(),
+                log_x: false,
+                log_y: false,
+                series: rescaled,
+                fits: Vec::new(),
+            },
+        ));
+    }
+    out
+}
+
 /// Writes every plot of an analysis into `dir` (SVG and PNG each):
 /// `width` (W(t), beta), `mean_height` (velocity), `step_height` (lambda),
 /// `local_width` (alpha_loc), `correlation` (zeta and the two-regime fit),
-/// `structure_factor` (alpha) and `box_counts` (d_f).
+/// `structure_factor` (alpha), `box_counts` (d_f), `fluctuations` (skewness and excess
+/// kurtosis of h - <h> over time) and `covariance` (its normalised covariance against l / xi).
 pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| RoughnessError::Io {
         path: dir.display().to_string(),
@@ -401,6 +504,7 @@ pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
             slope: fit.slope1,
             intercept: fit.y_cross,
             broken: Some((*crossover, fit.slope2)),
+            style: None,
         });
     }
     plots.push((
@@ -457,6 +561,7 @@ pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
             },
         ));
     }
+    plots.extend(fluctuation_plots(a));
     let mut out = Vec::new();
     for (name, p) in plots {
         match render(&p, &dir.join(name)) {
