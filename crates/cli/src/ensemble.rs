@@ -112,10 +112,17 @@ fn finished(dir: &Path, config: &Config) -> bool {
     let done = std::fs::read_to_string(dir.join("run.json"))
         .map(|s| s.contains("\"ended\": \"completed\""))
         .unwrap_or(false);
-    let same = std::fs::read_to_string(dir.join("config.toml"))
-        .map(|s| s == config.to_toml())
-        .unwrap_or(false);
-    done && same
+    done && same_config(&dir.join("config.toml"), config)
+}
+
+/// Whether the TOML file at `path` holds exactly `config` (compared as configurations, so that
+/// a file written by another version of the program, with keys in another order or defaults
+/// written out, still matches).
+fn same_config(path: &Path, config: &Config) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|s| Config::from_toml(&s, &path.display().to_string()).ok())
+        .is_some_and(|c| &c == config)
 }
 
 /// Writes the master configuration, refusing a directory that holds another ensemble.
@@ -124,8 +131,8 @@ fn claim_dir(out: &Path, master: &Config) -> Result<PathBuf, String> {
         .map_err(|e| format!("cannot create the output directory {}: {e}", out.display()))?;
     let path = out.join(MASTER_CONFIG);
     let text = master.to_toml();
-    if let Ok(old) = std::fs::read_to_string(&path) {
-        if old != text {
+    if path.exists() {
+        if !same_config(&path, master) {
             return Err(format!(
                 "{} holds an ensemble of another configuration ({}); use another --out or remove it",
                 out.display(),
@@ -197,6 +204,35 @@ fn save_node_snapshot(sim: &Simulation, k: u64, path: &Path) -> Result<(), Strin
     Ok(())
 }
 
+/// Cell cycles of a replicate from its divisions file: the mean time from a cell's birth (its
+/// mother's division) to its own division, and how many cells were both born and divided
+/// within the run. Cells still growing at the end are not counted, so long cycles are
+/// under-represented in a short run.
+pub fn mean_cycle(dir: &Path) -> Option<(f64, usize)> {
+    let text = std::fs::read_to_string(dir.join(DIVISIONS)).ok()?;
+    let mut born = std::collections::HashMap::new();
+    let (mut sum, mut n) = (0.0, 0usize);
+    for line in text.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        if v.len() < 5 {
+            continue;
+        }
+        let (Ok(t), Ok(m)) = (v[1].parse::<f64>(), v[2].parse::<u64>()) else {
+            continue;
+        };
+        if let Some(b) = born.remove(&m) {
+            sum += t - b;
+            n += 1;
+        }
+        for d in &v[3..5] {
+            if let Ok(d) = d.parse::<u64>() {
+                born.insert(d, t);
+            }
+        }
+    }
+    (n > 0).then(|| (sum / n as f64, n))
+}
+
 /// Writes every division of a run: `step,t,mother,daughter1,daughter2`.
 fn save_divisions(sim: &Simulation, path: &Path) -> Result<(), String> {
     let mut f = AtomicFile::create(path).map_err(err)?;
@@ -244,7 +280,11 @@ fn resumable(dir: &Path, config: &Config) -> Result<(Checkpoint, u64), Option<St
         .meta("len.timeseries")
         .and_then(|v| v.parse().ok())
         .ok_or_else(|| Some(format!("{shown} does not record the time-series length")))?;
-    if ck.config_toml != config.to_toml() {
+    if Config::from_toml(&ck.config_toml, "checkpoint")
+        .ok()
+        .as_ref()
+        != Some(config)
+    {
         return Err(Some(format!("{shown} belongs to another configuration")));
     }
     Ok((ck, len))

@@ -172,6 +172,10 @@ fn table(
         classes.push(serde_json::json!({"name": c.name, "alpha": c.alpha, "alpha_loc": c.alpha_loc, "beta": c.beta}));
     }
     md.push_str(&format!(
+        "\nErrors: {}. p: goodness of each power law or line (Hotelling's T^2 with the covariance of the curve's points across runs; none with fewer than 4 runs). Each replicate's own values: {REPLICATES}.\n",
+        a.error_method.describe()
+    ));
+    md.push_str(&format!(
         "\nNearest class: {} (from {}).\n",
         a.classification.class,
         a.classification.used.join(", ")
@@ -298,6 +302,69 @@ fn fronts_plot(fronts: &FrontEnsemble, stem: &Path) -> Result<Vec<PathBuf>, Stri
     render(&plot, stem).map_err(|e| e.to_string())
 }
 
+/// Name of the per-replicate table of a study.
+pub const REPLICATES: &str = "replicates.csv";
+
+/// Writes `replicates.csv`: one row per replicate with its seed, final time, cells and
+/// divisions, its mean cell cycle, and its own velocity and exponents (each from its own
+/// curve alone, the `per_run` values of the analysis; empty where undefined), so that every
+/// entry of the study's table can be recomputed from the replicates.
+fn replicate_table(a: &cellsim_roughness::Analysis, out: &Path) -> Result<PathBuf, String> {
+    let e = &a.exponents;
+    let df = if matches!(e.df_front, Estimate::Measured(_)) {
+        &e.df_front
+    } else {
+        &e.df_colony
+    };
+    let cols: [(&str, &Estimate); 7] = [
+        ("velocity", &e.velocity),
+        ("d_f", df),
+        ("alpha_loc", &e.alpha_loc),
+        ("zeta", &e.zeta),
+        ("alpha", &e.alpha),
+        ("beta", &e.beta),
+        ("lambda", &e.lambda),
+    ];
+    let mut text =
+        String::from("replicate,seed,time,cells,divisions,mean_cycle,cycles,velocity_per_cycle");
+    for (name, _) in &cols {
+        text.push_str(&format!(",{name}"));
+    }
+    text.push('\n');
+    let value = |est: &Estimate, r: usize| -> Option<f64> {
+        est.measured()
+            .and_then(|m| m.per_run.values.get(r).copied().flatten())
+    };
+    let fmt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
+    for (r, label) in a.runs.iter().enumerate() {
+        let k: u64 = label
+            .parse()
+            .map_err(|_| format!("replicate label '{label}' is not a number"))?;
+        let dir = ensemble::replicate_dir(out, k);
+        let run: serde_json::Value = std::fs::read_to_string(dir.join("run.json"))
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok())
+            .unwrap_or_default();
+        let cycle = ensemble::mean_cycle(&dir);
+        let v = value(&e.velocity, r);
+        text.push_str(&format!(
+            "{k},{},{},{},{},{},{},{}",
+            run["seed"],
+            run["time"],
+            run["cells"],
+            run["divisions"],
+            fmt(cycle.map(|c| c.0)),
+            cycle.map_or(String::new(), |c| c.1.to_string()),
+            fmt(v.zip(cycle).map(|(v, c)| v * c.0)),
+        ));
+        for (_, est) in &cols {
+            text.push_str(&format!(",{}", fmt(value(est, r))));
+        }
+        text.push('\n');
+    }
+    write_text(&out.join(REPLICATES), &text)
+}
+
 /// Runs `cellsim study`.
 pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
     if !(0.0..=1.0).contains(&args.max_empty) {
@@ -359,6 +426,7 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
     };
     let (md, json) = table(&analysis, &master, &label, paper);
     files.push(write_text(&out.join("table.md"), &md)?);
+    files.push(replicate_table(&analysis, out)?);
     files.push(write_text(
         &out.join("table.json"),
         &serde_json::to_string_pretty(&json).expect("json"),

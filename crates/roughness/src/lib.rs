@@ -14,10 +14,20 @@
 //! * the structure factor S(k,t) and the global alpha
 //!   (S ~ k^-(2 alpha + 1) at small k);
 //! * box-counting fractal dimensions of the front and of the colony;
+//! * the one-point distribution of h - ⟨h⟩ (skewness, excess kurtosis beside
+//!   the Tracy–Widom and Gaussian values) and its spatial covariance rescaled
+//!   by the correlation length ([`distribution`]);
 //!
-//! then fits straight lines by weighted least squares (sigma_i = ensemble
-//! standard error) with chi^2 and the p-value Q(chi^2 | N - 2), and compares
-//! the exponents with KPZ, qKPZ, EW and MBE.
+//! then fits a straight line to each ensemble-averaged curve (least squares,
+//! log–log or lin–lin), takes the error of every exponent from the spread
+//! between runs (delete-one jackknife: the whole estimate repeated without
+//! each run), tests the line's goodness of fit with Hotelling's T^2 using the
+//! covariance of the curve's points across runs ([`fit::line_test`]), gives
+//! each run's own value, and compares the exponents with KPZ, qKPZ, EW and
+//! MBE. The points of one curve come from the same fronts and are correlated,
+//! so none of this treats them as independent; the calibration test of the
+//! crate shows the errors cover the known values of model ensembles at the
+//! nominal rates.
 //!
 //! # Conventions
 //!
@@ -37,11 +47,11 @@
 //!   computed per run and time (co-moving frame); the lateral coordinate
 //!   is the arc length, spacing ⟨R⟩(t) dtheta with ⟨R⟩(t) the ensemble-mean
 //!   radius at that time.
-//! * **Fits** are in log10–log10 variables (lin–lin for the velocity) with
-//!   sigma_log = se / (y ln 10). Windows are automatic (rules in
-//!   [`analyze`]'s documentation and docs/roughness.md) or explicit; the
-//!   window used is always reported. A single run gives unweighted fits
-//!   (flagged in [`Analysis::weighted`] and the notes).
+//! * **Fits** are unweighted least squares in log10–log10 variables (lin–lin
+//!   for the velocity). Windows are automatic (rules in docs/roughness.md) or
+//!   explicit; the window used is always reported. A single run has no spread
+//!   between runs: its errors are the fit's residual scatter and it has no
+//!   p-value ([`Analysis::error_method`] and the notes say so).
 //! * **Zero width**: values below [`analysis::ZERO_WIDTH_RELATIVE`] times
 //!   the data scale are zero; an exponent whose whole window is zero is
 //!   [`Estimate::Undefined`] with the reason, never NaN.
