@@ -3,8 +3,8 @@
 use std::collections::HashMap;
 
 use cellsim_forces::minimum_image;
-use cellsim_forces::random::{Purpose, stream, uniform};
 use cellsim_mesh::Vec3;
+use cellsim_random::{Purpose, stream, uniform};
 
 /// Smallest distance between pin centres, and between a pin centre and an initial cell's centre:
 /// twice CellSim3D's check radius 0.5725.

@@ -125,11 +125,10 @@ fn the_index_finds_exactly_the_pairs_of_brute_force() {
     let centres = UniformHardCore::new(60).place(&region, &[], 9).unwrap();
     let pins = PinSet::new(&mesh, centres.clone(), domain, 0.3);
     let periods = domain.periods();
-    let mut rng =
-        cellsim_forces::random::stream(4, cellsim_forces::random::Purpose::Placement, 0, 0);
+    let mut rng = cellsim_random::stream(4, cellsim_random::Purpose::Placement, 0, 0);
     let mut found = 0;
     for q in 0..3000 {
-        let u = |r: &mut _| cellsim_forces::random::uniform(r);
+        let u = |r: &mut _| cellsim_random::uniform(r);
         // Queries near pin surfaces (most) and anywhere, including beyond the seam.
         let p: Vec3 = if q % 3 == 0 {
             [

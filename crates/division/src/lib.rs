@@ -22,9 +22,9 @@
 //! # let _ = PlaneMode::Isotropic;
 //! ```
 
-use cellsim_forces::random::{self, Purpose};
 use cellsim_mesh::geometry::{self, Shape};
 use cellsim_mesh::{NODES, Topology, Vec3};
+use cellsim_random::{self as random, Purpose};
 
 /// How the division plane's normal is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,9 +1,9 @@
 //! Division planes and daughters.
 
 use cellsim_division::{DivisionParams, PlaneMode, orthonormal_basis, sample_normal, split};
-use cellsim_forces::random::{Purpose, stream};
 use cellsim_mesh::CellMesh;
 use cellsim_mesh::geometry::shape;
+use cellsim_random::{Purpose, stream};
 
 #[test]
 fn isotropic_normals_are_uniform_on_the_sphere() {

@@ -35,7 +35,6 @@
 
 mod boundary;
 pub mod grid;
-pub mod random;
 pub mod simd;
 pub mod terms;
 

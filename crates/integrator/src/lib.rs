@@ -12,9 +12,10 @@
 //! 6. dissipative kick `v += dt Fd' / 2m`;
 //! 7. `Fd = Fd(x, v)` stored for the next step.
 //!
-//! Random forces come from [`cellsim_forces::random::node_noise`], keyed by (seed, step, stable
-//! cell id, node), and all loops are partitioned by cell, so a step is bit-for-bit identical on any
-//! number of threads.
+//! Random forces come from a [`NoiseSource`]: by default [`CounterNoise`], CellSim3D's Gaussian
+//! force drawn from [`cellsim_random::node_noise`], keyed by (seed, step, stable cell id, node).
+//! All loops are partitioned by cell, so a step is bit-for-bit identical on any number of
+//! threads.
 //!
 //! ```
 //! use cellsim_forces::{CellSim3dField, Domain, ForceParams};
@@ -36,9 +37,59 @@
 //! assert!(r > cellsim_mesh::REST_RADIUS);
 //! ```
 
-use cellsim_forces::{CellForces, ForceBuffer, ForceField, Nodes, random, simd_dispatch};
+use cellsim_forces::{CellForces, ForceBuffer, ForceField, Nodes, simd_dispatch};
 use cellsim_mesh::{CellMesh, NODES, Vec3};
 use rayon::prelude::*;
+
+/// The random force on the nodes of one cell at one step: a pure function of (step, the cell's
+/// stable id), so that it does not depend on the order cells are visited in or on the threads.
+pub trait NoiseSource: Send + Sync {
+    /// True when every force is zero (the integrator then zeroes the buffers itself).
+    fn is_silent(&self) -> bool;
+    /// Writes the random force on each node of the cell with stable id `cell_id` at `step`
+    /// (one slice per component, one entry per node).
+    fn fill(&self, step: u64, cell_id: u64, fx: &mut [f64], fy: &mut [f64], fz: &mut [f64]);
+}
+
+/// CellSim3D's random force, `sigma N(0,1)` per component, from the counter-based stream of
+/// `seed` ([`cellsim_random::node_noise`]), computed with AVX2 where the processor has it (the
+/// same bits either way).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CounterNoise {
+    /// Standard deviation of each component (0: no noise).
+    pub sigma: f64,
+    /// Master seed.
+    pub seed: u64,
+}
+
+impl CounterNoise {
+    /// The noise a [`StepParams`] describes.
+    pub fn of(params: &StepParams) -> CounterNoise {
+        CounterNoise {
+            sigma: params.noise.sigma(),
+            seed: params.seed,
+        }
+    }
+}
+
+impl NoiseSource for CounterNoise {
+    fn is_silent(&self) -> bool {
+        self.sigma == 0.0
+    }
+
+    fn fill(&self, step: u64, cell_id: u64, fx: &mut [f64], fy: &mut [f64], fz: &mut [f64]) {
+        simd_dispatch!(
+            cellsim_random::node_noise,
+            self.seed,
+            step,
+            cell_id,
+            self.sigma,
+            fx,
+            fy,
+            fz
+        )
+    }
+}
 
 /// The random force.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -232,38 +283,55 @@ impl Dynamics {
         self.random.reset(self.nodes.len());
     }
 
-    /// Draws the random force of the cells `cells` for the current step into the stored buffer.
+    /// Draws the random force of the cells `cells` for the current step into the stored buffer,
+    /// from the noise `params` describe.
     pub fn draw_noise(&mut self, cells: &[usize], params: &StepParams) {
-        let sigma = params.noise.sigma();
+        self.draw_noise_from(cells, &CounterNoise::of(params));
+    }
+
+    /// Draws the random force of the cells `cells` for the current step from `noise`.
+    pub fn draw_noise_from<N: NoiseSource>(&mut self, cells: &[usize], noise: &N) {
         for &c in cells {
             let r = Nodes::range(c);
-            if sigma == 0.0 {
-                self.random.fx[r.clone()].fill(0.0);
-                self.random.fy[r.clone()].fill(0.0);
-                self.random.fz[r].fill(0.0);
+            let (fx, fy, fz) = (
+                &mut self.random.fx[r.clone()],
+                &mut self.random.fy[r.clone()],
+                &mut self.random.fz[r],
+            );
+            if noise.is_silent() {
+                fx.fill(0.0);
+                fy.fill(0.0);
+                fz.fill(0.0);
             } else {
-                random::node_noise(
-                    params.seed,
-                    self.step,
-                    self.ids[c],
-                    sigma,
-                    &mut self.random.fx[r.clone()],
-                    &mut self.random.fy[r.clone()],
-                    &mut self.random.fz[r],
-                );
+                noise.fill(self.step, self.ids[c], fx, fy, fz);
             }
         }
     }
 
-    /// Advances one time step.
+    /// Advances one time step with the noise `params` describe ([`CounterNoise`]).
     pub fn step<F: ForceField>(&mut self, field: &mut F, params: &StepParams) {
+        self.step_with(field, params, &CounterNoise::of(params));
+    }
+
+    /// Advances one time step with the random forces of `noise`.
+    pub fn step_with<F: ForceField, N: NoiseSource>(
+        &mut self,
+        field: &mut F,
+        params: &StepParams,
+        noise: &N,
+    ) {
         // The step's parallel loops are started from a thread of the pool: called from outside
         // it, each loop would hand its work to the pool and put the caller to sleep until done,
         // some ten round trips per step (a tenth of the time of a 100-cell step).
-        rayon::scope(|_| self.step_in_pool(field, params));
+        rayon::scope(|_| self.step_in_pool(field, params, noise));
     }
 
-    fn step_in_pool<F: ForceField>(&mut self, field: &mut F, params: &StepParams) {
+    fn step_in_pool<F: ForceField, N: NoiseSource>(
+        &mut self,
+        field: &mut F,
+        params: &StepParams,
+        noise: &N,
+    ) {
         let dt = params.dt;
         let half = 0.5 / params.mass;
         let sdt = dt.sqrt();
@@ -310,8 +378,8 @@ impl Dynamics {
         //    also the part of Fd(x, v_{n+1}) that needs only the cell's own new velocities.
         let split = field.splits_dissipative();
         {
-            let sigma = params.noise.sigma();
-            let (seed, step, ids) = (params.seed, self.step, &self.ids);
+            let silent = noise.is_silent();
+            let (step, ids) = (self.step, &self.ids);
             let fc = &self.conservative;
             let (r, fd) = (&mut self.random, &mut self.dissipative);
             r.resize(self.nodes.len());
@@ -323,12 +391,12 @@ impl Dynamics {
                     &mut fd.fy, &mut fd.fz,
                 ],
                 |c, [vx, vy, vz, rx, ry, rz, dx, dy, dz]| {
-                    if sigma == 0.0 {
+                    if silent {
                         for v in [&mut *rx, &mut *ry, &mut *rz] {
                             v.fill(0.0);
                         }
                     } else {
-                        random::node_noise(seed, step, ids[c], sigma, rx, ry, rz);
+                        noise.fill(step, ids[c], rx, ry, rz);
                     }
                     let r = Nodes::range(c);
                     for (k, (v, (fr, fd))) in

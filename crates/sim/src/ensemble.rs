@@ -5,7 +5,7 @@
 //! `(master, Purpose::Replicate, 0)` at word `2 k`, so any replicate can be rerun alone (on a
 //! cluster node, say) and gives the same result as inside the whole ensemble.
 
-use cellsim_forces::random::{Purpose, stream};
+use cellsim_random::{Purpose, stream};
 use rand_core::RngCore;
 
 use crate::config::Config;

@@ -1,6 +1,18 @@
 //! Counter-based random numbers: every draw is a pure function of
 //! (seed, purpose, step, stable id), so results never depend on thread count or call order.
 //!
+//! ```
+//! use cellsim_random::{Purpose, node_noise, stream, uniform};
+//! // the same (seed, purpose, step, word) always gives the same numbers
+//! let a = uniform(&mut stream(7, Purpose::Placement, 0, 0));
+//! let b = uniform(&mut stream(7, Purpose::Placement, 0, 0));
+//! assert_eq!(a, b);
+//! // sigma N(0,1) for the 180 nodes of the cell with stable id 3 at step 12
+//! let (mut fx, mut fy, mut fz) = (vec![0.0; 180], vec![0.0; 180], vec![0.0; 180]);
+//! node_noise(1, 12, 3, 0.001, &mut fx, &mut fy, &mut fz);
+//! assert!(fx.iter().all(|v| v.abs() < 0.01));
+//! ```
+//!
 //! A ChaCha8 generator is keyed by the seed and a purpose tag; its stream is the step number and
 //! its word position is derived from the stable id. Gaussian numbers use the Box–Muller
 //! transform on 53-bit uniforms.
@@ -192,20 +204,12 @@ pub fn gaussian_pair_fast(w1: u64, w2: u64) -> (f64, f64) {
 /// node-major order (x, y, z of node 0, then node 1, ...), read from the words
 /// `[cell_id * n * 8, (cell_id + 1) * n * 8)` of the step's stream (`n` = nodes per cell), so
 /// they depend only on (seed, step, cell id). The transform is [`gaussian_pair_fast`].
-pub fn node_noise(
-    seed: u64,
-    step: u64,
-    cell_id: u64,
-    sigma: f64,
-    fx: &mut [f64],
-    fy: &mut [f64],
-    fz: &mut [f64],
-) {
-    crate::simd_dispatch!(node_noise_body, seed, step, cell_id, sigma, fx, fy, fz)
-}
-
+///
+/// `#[inline(always)]`, and free of calls, so that a caller compiling it for a wider
+/// instruction set (the integrator's run-time AVX2 dispatch) gets the whole loop in that build;
+/// every build computes the same bits.
 #[inline(always)]
-fn node_noise_body(
+pub fn node_noise(
     seed: u64,
     step: u64,
     cell_id: u64,

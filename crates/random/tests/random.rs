@@ -1,8 +1,6 @@
 //! Counter-based random numbers: statistics, keying, and a golden value.
 
-use cellsim_forces::random::{
-    Purpose, gaussian_pair, ln_unit, node_noise, sin_cos_turns, stream, uniform,
-};
+use cellsim_random::{Purpose, gaussian_pair, ln_unit, node_noise, sin_cos_turns, stream, uniform};
 
 #[test]
 fn node_noise_is_standard_normal_times_sigma() {
@@ -145,7 +143,7 @@ fn node_noise_matches_reference_box_muller() {
 /// `uniform` itself is `(w >> 11) 2^-53`.
 #[test]
 fn fast_pair_takes_the_reference_uniforms() {
-    use cellsim_forces::random::gaussian_pair_fast;
+    use cellsim_random::gaussian_pair_fast;
     for (w1, w2) in [
         (0u64, 0u64),
         (u64::MAX, u64::MAX),
