@@ -252,6 +252,54 @@ impl Dynamics {
         self.register_cell(id, pressure);
     }
 
+    /// The node positions of cell `c` (`[x, y, z]`, one entry per node).
+    pub fn cell_positions(&self, c: usize) -> [&[f64]; 3] {
+        let r = Nodes::range(c);
+        let n = &self.nodes;
+        [&n.x[r.clone()], &n.y[r.clone()], &n.z[r]]
+    }
+
+    /// The node velocities of cell `c`.
+    pub fn cell_velocities(&self, c: usize) -> [&[f64]; 3] {
+        let r = Nodes::range(c);
+        let n = &self.nodes;
+        [&n.vx[r.clone()], &n.vy[r.clone()], &n.vz[r]]
+    }
+
+    /// Moves the nodes of cell `c` to `pos` (velocities kept) and gives the cell a new stable
+    /// id and pressure (the first daughter of a division takes its mother's slot). Its centre
+    /// is recomputed by [`Dynamics::update_centres`].
+    pub fn replace_cell_positions(&mut self, c: usize, pos: [&[f64]; 3], id: u64, pressure: f64) {
+        let r = Nodes::range(c);
+        let n = &mut self.nodes;
+        n.x[r.clone()].copy_from_slice(pos[0]);
+        n.y[r.clone()].copy_from_slice(pos[1]);
+        n.z[r].copy_from_slice(pos[2]);
+        self.ids[c] = id;
+        self.pressures[c] = pressure;
+    }
+
+    /// After cells were replaced or appended: recomputes the stored conservative and
+    /// dissipative forces of the cells `stale` (those the field's contacts say depend on the
+    /// change) and draws the random force of the cells `new` for the current step.
+    pub fn refresh_cells<F: ForceField>(
+        &mut self,
+        field: &F,
+        stale: &[usize],
+        new: &[usize],
+        params: &StepParams,
+    ) {
+        field.refresh_cells(
+            stale,
+            &self.nodes,
+            &self.centres,
+            &self.pressures,
+            &mut self.conservative,
+            &mut self.dissipative,
+        );
+        self.draw_noise(new, params);
+    }
+
     /// Recomputes every cell's centre of mass.
     pub fn update_centres(&mut self) {
         let nodes = &self.nodes;

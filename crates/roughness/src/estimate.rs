@@ -130,7 +130,7 @@ pub struct Measurement {
 #[serde(tag = "status", rename_all = "lowercase")]
 pub enum Estimate {
     /// Measured.
-    Measured(Measurement),
+    Measured(Box<Measurement>),
     /// Not defined for these data.
     Undefined {
         /// Why.

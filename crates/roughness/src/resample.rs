@@ -213,7 +213,7 @@ impl CurveSpec<'_> {
             }
         };
         let p_value_independent = independent_p(&p);
-        Estimate::Measured(Measurement {
+        Estimate::Measured(Box::new(Measurement {
             value: self.factor * fit.slope + self.offset,
             error,
             error_method,
@@ -226,7 +226,7 @@ impl CurveSpec<'_> {
             at_time: self.at_time,
             relation: self.relation.to_string(),
             points_dropped: p.dropped,
-        })
+        }))
     }
 }
 

@@ -1,10 +1,9 @@
 //! The running simulation: state, the step with division, observers.
 
-use std::collections::BTreeSet;
 use std::sync::Arc;
 
 use cellsim_division::{DivisionParams, split};
-use cellsim_forces::{Axis, CellSim3dField, ForceField, Nodes, PINNED};
+use cellsim_forces::{Axis, CellSim3dField, Nodes};
 use cellsim_integrator::{Dynamics, StepParams};
 use cellsim_mesh::geometry::{Shape, VOLUME_LANES, shape};
 use cellsim_mesh::{CellMesh, NODES};
@@ -200,53 +199,38 @@ impl Simulation {
         if max > 0 {
             dividing.truncate(max.saturating_sub(self.cells()));
         }
-        // Cells whose contacts involve a dividing cell before the division.
-        let mut affected: BTreeSet<usize> = BTreeSet::new();
-        let div_set: BTreeSet<usize> = dividing.iter().copied().collect();
-        for (c, pairs) in self.field.pairs().iter().enumerate() {
-            if pairs
-                .iter()
-                .any(|p| p.other != PINNED && div_set.contains(&(p.other as usize / NODES)))
-            {
-                affected.insert(c);
-            }
-        }
         let step = self.dynamics.step;
         let min_p = self.config.growth.min_pressure;
-        let mut new_cells = Vec::new();
+        let mut changed = Vec::with_capacity(2 * dividing.len());
         for &c in &dividing {
             let mother = self.dynamics.ids[c];
             let normal = self.division.normal(self.step_params.seed, step, mother);
-            let r = Nodes::range(c);
-            let n = &self.dynamics.nodes;
             let d = split(
-                [&n.x[r.clone()], &n.y[r.clone()], &n.z[r.clone()]],
+                self.dynamics.cell_positions(c),
                 self.dynamics.centres[c],
                 normal,
                 self.division.half_gap,
             );
-            let vel: [Vec<f64>; 3] = [
-                n.vx[r.clone()].to_vec(),
-                n.vy[r.clone()].to_vec(),
-                n.vz[r.clone()].to_vec(),
-            ];
-            let n = &mut self.dynamics.nodes;
-            n.x[r.clone()].copy_from_slice(&d.first[0]);
-            n.y[r.clone()].copy_from_slice(&d.first[1]);
-            n.z[r].copy_from_slice(&d.first[2]);
             let (id1, id2) = (self.next_id, self.next_id + 1);
             self.next_id += 2;
-            self.dynamics.ids[c] = id1;
-            self.dynamics.pressures[c] = min_p;
+            // The second daughter copies the mother's velocities, the first keeps them.
+            let vel = self.dynamics.cell_velocities(c).map(<[f64]>::to_vec);
+            self.dynamics.replace_cell_positions(
+                c,
+                d.first.each_ref().map(Vec::as_slice),
+                id1,
+                min_p,
+            );
             self.parents[c] = mother;
             self.dynamics.push_nodes(
-                [&d.second[0], &d.second[1], &d.second[2]],
-                [&vel[0], &vel[1], &vel[2]],
+                d.second.each_ref().map(Vec::as_slice),
+                vel.each_ref().map(Vec::as_slice),
                 id2,
                 min_p,
             );
             self.parents.push(mother);
-            new_cells.push(self.cells() - 1);
+            changed.push(c);
+            changed.push(self.cells() - 1);
             self.events.push(DivisionEvent {
                 step,
                 mother,
@@ -255,30 +239,10 @@ impl Simulation {
             });
         }
         self.dynamics.update_centres();
-        let changed: BTreeSet<usize> = dividing.iter().chain(&new_cells).copied().collect();
-        let changed_list: Vec<usize> = changed.iter().copied().collect();
-        self.field
-            .prepare_changed(&self.dynamics.nodes, &self.dynamics.centres, &changed_list);
-        affected.extend(changed.iter().copied());
-        for (c, pairs) in self.field.pairs().iter().enumerate() {
-            if pairs
-                .iter()
-                .any(|p| p.other != PINNED && changed.contains(&(p.other as usize / NODES)))
-            {
-                affected.insert(c);
-            }
-        }
-        let affected: Vec<usize> = affected.into_iter().collect();
-        let d = &mut self.dynamics;
-        self.field.refresh_cells(
-            &affected,
-            &d.nodes,
-            &d.centres,
-            &d.pressures,
-            &mut d.conservative,
-            &mut d.dissipative,
-        );
-        d.draw_noise(&changed_list, &self.step_params);
+        changed.sort_unstable();
+        let stale = self.field.cells_changed(&self.dynamics.nodes, &changed);
+        self.dynamics
+            .refresh_cells(&self.field, &stale, &changed, &self.step_params);
     }
 
     /// Shifts every cell whose centre left a periodic axis's range by one period (whole cells).

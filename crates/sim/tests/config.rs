@@ -82,7 +82,11 @@ fn bad_choices_list_the_valid_ones() {
         "{e}"
     );
     let e = err("[growth]\npressure_model = \"magic\"\n");
-    assert!(e.contains("\"radial\" or \"surface\""), "{e}");
+    assert!(
+        e.contains("growth.pressure_model")
+            && e.contains("\"radial\", \"surface\" or \"radial-balanced\""),
+        "{e}"
+    );
     let e = err("[layout]\nkind = \"line\"\ncount = 0\n");
     assert!(e.contains("layout.count"), "{e}");
     let e = err("[run]\noutput_every = 0\n");

@@ -1,0 +1,359 @@
+//! The candidate list: its builds, its staleness, and its updates in place after divisions
+//! and around fast cells.
+
+use cellsim_mesh::NODES;
+use rayon::prelude::*;
+
+use super::filter::keep_where;
+use super::{CandidateList, ContactSearch, Staleness, bounding_sphere};
+use crate::{Nodes, minimum_image};
+
+impl ContactSearch {
+    /// Candidates of cell `c` within `cut`: partner nodes of other cells, sorted by (node,
+    /// partner), and for each node whether a pinned partner is within `cut`.
+    fn find_candidates(
+        &self,
+        c: usize,
+        nodes: &Nodes,
+        cut: f64,
+        out: &mut CandidateList,
+        near_static: &mut [bool],
+    ) -> u64 {
+        out.clear();
+        let mut checks = 0;
+        let periods = self.domain.periods();
+        let cut2 = cut * cut;
+        let own = Nodes::range(c);
+        let mut scratch = Vec::new();
+        for i in own.clone() {
+            let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
+            let local = (i - own.start) as u16;
+            let first = out.len();
+            self.grid.for_each_near(self.grid.bucket_of(i), |items| {
+                checks += items.len() as u64;
+                keep_where(items, out, (0, 0), |j| {
+                    let k = j as usize;
+                    let dx = minimum_image(xi - nodes.x[k], periods[0]);
+                    let dy = minimum_image(yi - nodes.y[k], periods[1]);
+                    let dz = minimum_image(zi - nodes.z[k], periods[2]);
+                    let other = k < own.start || k >= own.end;
+                    ((local, j), other && dx * dx + dy * dy + dz * dz < cut2)
+                });
+            });
+            out[first..].sort_unstable();
+            near_static[local as usize] = match &self.static_contacts {
+                Some(s) => {
+                    scratch.clear();
+                    s.pairs_near(local, [xi, yi, zi], cut, &self.domain, &mut scratch);
+                    !scratch.is_empty()
+                }
+                None => false,
+            };
+        }
+        // A list that once held many more (a squeezed start, a wider skin) gives the slack back.
+        if out.capacity() > 2 * out.len().max(8) {
+            out.shrink_to(out.len() + out.len() / 4);
+        }
+        checks
+    }
+
+    /// Whether the candidate list still covers every pair within r_A, and if not, why.
+    pub(super) fn list_is_stale(&self, nodes: &Nodes) -> Staleness {
+        let v = &self.verlet;
+        if v.reference.len() != nodes.len() || v.candidates.len() != nodes.cells() {
+            return Staleness::Resized;
+        }
+        if 0.5 * v.skin - v.reference_slack <= 0.0 {
+            return Staleness::Moved(Vec::new(), Vec::new());
+        }
+        let largest: Vec<f64> = (0..nodes.cells())
+            .into_par_iter()
+            .map(|c| self.largest_move(c, nodes))
+            .collect();
+        self.staleness_of(largest)
+    }
+
+    /// The staleness of the list given each cell's [`ContactSearch::largest_move`].
+    fn staleness_of(&self, largest: Vec<f64>) -> Staleness {
+        let v = &self.verlet;
+        let allowed = 0.5 * v.skin - v.reference_slack;
+        // NaN positions force a full rebuild.
+        if allowed <= 0.0 || largest.iter().any(|m| m.is_nan()) {
+            return Staleness::Moved(Vec::new(), Vec::new());
+        }
+        let limit = allowed * allowed;
+        let moved: Vec<usize> = (0..largest.len()).filter(|&c| largest[c] > limit).collect();
+        if moved.is_empty() {
+            Staleness::Fresh
+        } else {
+            Staleness::Moved(moved, largest)
+        }
+    }
+
+    /// The largest squared displacement of a node of cell `c` from its reference (NaN where
+    /// a position is not a number). Along periodic axes the displacement is taken to the
+    /// nearest image (to within a tie at half a period, where either is as far).
+    fn largest_move(&self, c: usize, nodes: &Nodes) -> f64 {
+        let r = Nodes::range(c);
+        let xyz = [
+            &nodes.x[r.clone()],
+            &nodes.y[r.clone()],
+            &nodes.z[r.clone()],
+        ];
+        let periods = self.domain.periods();
+        crate::simd_dispatch!(largest_move_body, xyz, &self.verlet.reference[r], periods)
+    }
+
+    /// Updates the candidate list in place after the cells `changed` got new nodes (see
+    /// [`ContactSearch::prepare_changed`]); returns the cells whose pairs must be refreshed, or
+    /// `None` where the list cannot be updated.
+    ///
+    /// A changed node's reference is where it is now; every other node is within half the skin
+    /// of its own reference (checked), so a partner of a changed node that can come within r_A
+    /// while the list stays fresh is now within `r_A + 1.5 skin` of it. Partners the grid holds
+    /// at their references are searched around the changed node's bucket; nodes changed since
+    /// the last build (not in the grid where they are) are checked directly, cell by cell
+    /// within reach of their bounding boxes. The lists stay symmetric and sorted, so the pairs
+    /// filtered from them are a full build's, in its order.
+    ///
+    /// `moves`, where given, holds every cell's [`ContactSearch::largest_move`] for the
+    /// present positions and references: only the changed cells' are then computed anew.
+    pub(super) fn update_candidates(
+        &mut self,
+        nodes: &Nodes,
+        changed: &[usize],
+        moves: Option<Vec<f64>>,
+    ) -> Option<Vec<bool>> {
+        let cells = nodes.cells();
+        let old = self.verlet.candidates.len();
+        if old == 0 || cells < old || self.verlet.reference.len() != old * NODES {
+            return None;
+        }
+        let mut is_changed = vec![false; cells];
+        for &c in changed {
+            *is_changed.get_mut(c)? = true;
+        }
+        if is_changed[old..].iter().any(|c| !c) {
+            return None;
+        }
+        let changed: Vec<usize> = (0..cells).filter(|&c| is_changed[c]).collect();
+        // The changed nodes' references: where they are now. The mothers' lists name the
+        // neighbours that hold entries for the old nodes.
+        let v = &mut self.verlet;
+        let mut touched = vec![false; cells];
+        for &c in changed.iter().filter(|&&c| c < old) {
+            for &(_, j) in &v.candidates[c] {
+                touched[j as usize / NODES] = true;
+            }
+        }
+        v.candidates.resize_with(cells, Vec::new);
+        v.reference.resize(cells * NODES, [0.0; 3]);
+        let mut largest = 0.0f64;
+        for &c in &changed {
+            for i in Nodes::range(c) {
+                let p = [nodes.x[i], nodes.y[i], nodes.z[i]];
+                v.reference[i] = p.map(|x| x as f32);
+                largest = p.iter().fold(largest, |m, x| m.max(x.abs()));
+            }
+        }
+        v.reference_slack = v
+            .reference_slack
+            .max(3f64.sqrt() * largest * 2f64.powi(-23));
+        let staleness = match moves {
+            Some(mut moves) if moves.len() == cells => {
+                for &c in &changed {
+                    moves[c] = self.largest_move(c, nodes);
+                }
+                self.staleness_of(moves)
+            }
+            _ => self.list_is_stale(nodes),
+        };
+        if !matches!(staleness, Staleness::Fresh) {
+            return None;
+        }
+        let v = &mut self.verlet;
+        v.recent.resize(cells, false);
+        for &c in &changed {
+            v.recent[c] = true;
+        }
+        let boxes: Vec<(usize, [f64; 3], f64)> = (0..cells)
+            .filter(|&c| self.verlet.recent[c])
+            .map(|c| {
+                let (centre, radius) = bounding_sphere(nodes, c);
+                (c, centre, radius)
+            })
+            .collect();
+        let found: Vec<(CandidateList, Vec<bool>, u64)> = changed
+            .par_iter()
+            .map(|&c| self.changed_candidates(c, nodes, &boxes))
+            .collect();
+        let checks = found.iter().map(|f| f.2).sum::<u64>();
+        // Every new candidate of a changed cell, seen from its partner's side.
+        let mut incoming: Vec<CandidateList> = vec![Vec::new(); cells];
+        for (&c, (list, _, _)) in changed.iter().zip(&found) {
+            for &(local, j) in list {
+                let other = j as usize / NODES;
+                if !is_changed[other] {
+                    touched[other] = true;
+                    incoming[other].push((
+                        (j as usize % NODES) as u16,
+                        (c * NODES) as u32 + local as u32,
+                    ));
+                }
+            }
+        }
+        let v = &mut self.verlet;
+        v.candidates
+            .par_iter_mut()
+            .zip(incoming.par_iter_mut())
+            .enumerate()
+            .filter(|(c, _)| touched[*c] && !is_changed[*c])
+            .for_each(|(_, (list, add))| {
+                list.retain(|&(_, j)| !is_changed[j as usize / NODES]);
+                list.append(add);
+                list.sort_unstable();
+                list.dedup();
+            });
+        v.near_static.resize(cells * NODES, false);
+        for (&c, (list, flags, _)) in changed.iter().zip(found) {
+            v.candidates[c] = list;
+            v.near_static[Nodes::range(c)].copy_from_slice(&flags);
+            touched[c] = true;
+        }
+        v.candidate_count = v.candidates.iter().map(|c| c.len() as u64).sum();
+        v.build_checks += checks;
+        Some(touched)
+    }
+
+    /// Candidates of the changed cell `c` (see [`ContactSearch::update_candidates`]), sorted
+    /// by (node, partner), for each node whether a pinned partner is within `r_A + skin`, and
+    /// the number of nodes looked at.
+    fn changed_candidates(
+        &self,
+        c: usize,
+        nodes: &Nodes,
+        recent: &[(usize, [f64; 3], f64)],
+    ) -> (CandidateList, Vec<bool>, u64) {
+        let periods = self.domain.periods();
+        let skin = self.verlet.skin;
+        let cut = self.range + skin;
+        let reach = cut + 0.5 * skin;
+        let reach2 = reach * reach;
+        let (centre, radius) = bounding_sphere(nodes, c);
+        let near_recent: Vec<usize> = recent
+            .iter()
+            .filter(|&&(r, rc, rr)| {
+                let d: [f64; 3] =
+                    std::array::from_fn(|a| minimum_image(centre[a] - rc[a], periods[a]));
+                r != c && (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() <= radius + rr + reach
+            })
+            .map(|&(r, _, _)| r)
+            .collect();
+        let mut out = Vec::new();
+        let mut flags = vec![false; NODES];
+        let mut scratch = Vec::new();
+        let mut checks = 0;
+        let own = Nodes::range(c);
+        for i in own.clone() {
+            let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
+            let local = (i - own.start) as u16;
+            let first = out.len();
+            let mut check = |j: usize| {
+                checks += 1;
+                let dx = minimum_image(xi - nodes.x[j], periods[0]);
+                let dy = minimum_image(yi - nodes.y[j], periods[1]);
+                let dz = minimum_image(zi - nodes.z[j], periods[2]);
+                if dx * dx + dy * dy + dz * dz < reach2 {
+                    out.push((local, j as u32));
+                }
+            };
+            self.grid
+                .for_each_near(self.grid.bucket_index([xi, yi, zi]), |items| {
+                    for &j in items {
+                        if !self.verlet.recent[j as usize / NODES] {
+                            check(j as usize);
+                        }
+                    }
+                });
+            for &r in &near_recent {
+                Nodes::range(r).for_each(&mut check);
+            }
+            out[first..].sort_unstable();
+            if let Some(s) = &self.static_contacts {
+                scratch.clear();
+                s.pairs_near(local, [xi, yi, zi], cut, &self.domain, &mut scratch);
+                flags[local as usize] = !scratch.is_empty();
+            }
+        }
+        (out, flags, checks)
+    }
+
+    pub(super) fn rebuild_candidates(&mut self, nodes: &Nodes) {
+        let cut = self.range + self.verlet.skin;
+        self.grid
+            .rebuild(&self.domain, cut, &nodes.x, &nodes.y, &nodes.z);
+        let mut candidates = std::mem::take(&mut self.verlet.candidates);
+        let mut near = std::mem::take(&mut self.verlet.near_static);
+        candidates.resize_with(nodes.cells(), Vec::new);
+        candidates.truncate(nodes.cells());
+        near.clear();
+        near.resize(nodes.len(), false);
+        self.verlet.build_checks = candidates
+            .par_iter_mut()
+            .zip(near.par_chunks_mut(NODES))
+            .enumerate()
+            .map(|(c, (cand, flags))| self.find_candidates(c, nodes, cut, cand, flags))
+            .sum();
+        self.verlet.candidate_count = candidates.iter().map(|c| c.len() as u64).sum();
+        self.verlet.candidates = candidates;
+        self.verlet.near_static = near;
+        self.verlet.reference.clear();
+        self.verlet.reference.extend(
+            (0..nodes.len()).map(|i| [nodes.x[i] as f32, nodes.y[i] as f32, nodes.z[i] as f32]),
+        );
+        // Rounding to f32 moves a coordinate by at most |x| 2^-24; twice that per axis, over
+        // three axes, also covers the rounding of the f64 subtraction in the staleness test.
+        let largest = [&nodes.x, &nodes.y, &nodes.z]
+            .iter()
+            .flat_map(|a| a.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        self.verlet.reference_slack = 3f64.sqrt() * largest * 2f64.powi(-23);
+        self.verlet.builds += 1;
+        self.verlet.uses = 0;
+        self.verlet.recent.clear();
+        self.verlet.recent.resize(nodes.cells(), false);
+    }
+}
+
+/// The largest squared distance of the nodes at `[x, y, z]` (at most [`NODES`]) from their
+/// `reference`s (NaN if any is NaN), with the displacement along an axis of period `p > 0`
+/// taken as `d - p floor(d / p + 1/2)`: one axis at a time over the nodes, without branches,
+/// so that the loops run several nodes at once.
+#[inline(always)]
+fn largest_move_body(xyz: [&[f64]; 3], reference: &[[f32; 3]], periods: [f64; 3]) -> f64 {
+    let n = xyz[0].len().min(reference.len()).min(NODES);
+    let mut d2 = [0.0f64; NODES];
+    for (a, (x, p)) in xyz.into_iter().zip(periods).enumerate() {
+        let (x, r) = (&x[..n], &reference[..n]);
+        if p > 0.0 {
+            let inv = 1.0 / p;
+            for i in 0..n {
+                let d = x[i] - f64::from(r[i][a]);
+                let d = d - p * (d * inv + 0.5).floor();
+                d2[i] += d * d;
+            }
+        } else {
+            for i in 0..n {
+                let d = x[i] - f64::from(r[i][a]);
+                d2[i] += d * d;
+            }
+        }
+    }
+    let mut largest = 0.0f64;
+    let mut nan = false;
+    for &v in &d2[..n] {
+        nan |= v.is_nan();
+        largest = if v > largest { v } else { largest };
+    }
+    if nan { f64::NAN } else { largest }
+}

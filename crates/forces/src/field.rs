@@ -1,0 +1,454 @@
+//! The composed CellSim3D field: every term of the model in a fixed order, over the contact
+//! pairs the search keeps.
+
+use std::sync::Arc;
+
+use cellsim_mesh::{CellMesh, NODES, Vec3};
+use rayon::prelude::*;
+
+use crate::contacts::{ContactSearch, StaticContacts};
+use crate::terms::{
+    self, AngleSpring, BondSpring, ConservativeTerm, Contact, DissipativeTerm, DrivingTerm,
+    InternalDamping, MediumDrag, MembraneFriction, RadialPressure, SurfacePressure, Walls,
+};
+use crate::{
+    CellContext, CellForces, Domain, ForceBuffer, ForceField, ForceParams, Nodes, Pair,
+    PressureModel,
+};
+
+/// The CellSim3D force field: every term of the model composed in a fixed order.
+#[derive(Clone, Debug)]
+pub struct CellSim3dField {
+    mesh: Arc<CellMesh>,
+    params: ForceParams,
+    bonds: BondSpring,
+    angles: AngleSpring,
+    radial: RadialPressure,
+    contact: Contact,
+    walls: Walls,
+    damping: InternalDamping,
+    drag: MediumDrag,
+    friction: MembraneFriction,
+    contacts: ContactSearch,
+}
+
+impl CellSim3dField {
+    /// Builds the field.
+    pub fn new(mesh: Arc<CellMesh>, params: ForceParams, domain: Domain) -> CellSim3dField {
+        CellSim3dField {
+            bonds: BondSpring {
+                stiffness: params.bond_stiffness,
+            },
+            angles: AngleSpring {
+                stiffness: params.angle_stiffness,
+                epsilon: params.angle_epsilon,
+                clamp: params.angle_clamp,
+            },
+            radial: RadialPressure {
+                factor: params.pressure_factor,
+            },
+            contact: Contact {
+                attraction_stiffness: params.attraction_stiffness,
+                attraction_range: params.attraction_range,
+                repulsion_stiffness: params.repulsion_stiffness,
+                repulsion_range: params.repulsion_range,
+            },
+            walls: Walls {
+                stiffness: params.wall_stiffness,
+                threshold: params.wall_threshold,
+            },
+            damping: InternalDamping {
+                coefficient: params.internal_damping,
+            },
+            drag: MediumDrag {
+                coefficient: params.medium_drag,
+            },
+            friction: MembraneFriction {
+                coefficient: params.membrane_friction,
+            },
+            contacts: ContactSearch::new(
+                mesh.clone(),
+                params.attraction_range,
+                domain,
+                params.membrane_friction != 0.0,
+            ),
+            mesh,
+            params,
+        }
+    }
+
+    /// Builds the field after checking the parameters ([`ForceParams::validate`]).
+    pub fn try_new(
+        mesh: Arc<CellMesh>,
+        params: ForceParams,
+        domain: Domain,
+    ) -> Result<CellSim3dField, crate::ParamError> {
+        params.validate()?;
+        Ok(CellSim3dField::new(mesh, params, domain))
+    }
+
+    /// Fixes the Verlet skin (length; by default it adapts between
+    /// [`crate::contacts::DEFAULT_SKIN`] and 2 times that): candidate pairs are found within
+    /// `r_A + skin` and reused until some node has moved more than `skin / 2`. Results do not
+    /// depend on it: the pairs are exactly those within r_A, in the same order; 0 searches the
+    /// grid every step.
+    pub fn with_skin(mut self, skin: f64) -> CellSim3dField {
+        self.contacts.set_skin(skin);
+        self
+    }
+
+    /// How many times the candidate list has been rebuilt.
+    pub fn list_builds(&self) -> u64 {
+        self.contacts.builds()
+    }
+
+    /// How many times the candidate list has been updated in place after a division (see
+    /// [`CellSim3dField::cells_changed`]) instead of rebuilt.
+    pub fn list_updates(&self) -> u64 {
+        self.contacts.updates()
+    }
+
+    /// How many times the candidate list has been updated in place around the few cells whose
+    /// nodes had moved too far, instead of rebuilt (see [`ForceField::prepare`]).
+    pub fn list_motion_updates(&self) -> u64 {
+        self.contacts.motion_updates()
+    }
+
+    /// Refreshes the contact pairs after the nodes of the cells `changed` were replaced or
+    /// appended (see [`ContactSearch::prepare_changed`]).
+    pub fn prepare_changed(&mut self, nodes: &Nodes, _centres: &[Vec3], changed: &[usize]) {
+        self.contacts.prepare_changed(nodes, changed);
+    }
+
+    /// After the nodes of the cells `changed` were replaced or appended (divisions), refreshes
+    /// the contacts and returns every cell whose stored forces are stale, in increasing order:
+    /// the changed cells and every cell in contact with one of them before or after the change
+    /// (see [`ContactSearch::cells_changed`]). Recompute their forces with
+    /// [`ForceField::refresh_cells`].
+    pub fn cells_changed(&mut self, nodes: &Nodes, changed: &[usize]) -> Vec<usize> {
+        self.contacts.cells_changed(nodes, changed)
+    }
+
+    /// Adds immobile contact partners (pinned cells).
+    pub fn with_static_contacts(mut self, s: Arc<dyn StaticContacts>) -> CellSim3dField {
+        self.contacts.set_static_contacts(s);
+        self
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ForceParams {
+        &self.params
+    }
+
+    /// The domain.
+    pub fn domain(&self) -> &Domain {
+        self.contacts.domain()
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &Arc<CellMesh> {
+        &self.mesh
+    }
+
+    /// The contact pairs of each cell found by the last [`ForceField::prepare`].
+    pub fn pairs(&self) -> &[Vec<Pair>] {
+        self.contacts.pairs()
+    }
+
+    /// The contact search (its grid, counters and memory).
+    pub fn contacts(&self) -> &ContactSearch {
+        &self.contacts
+    }
+
+    /// Bytes held by caches (grid, pairs, normals, candidates).
+    pub fn heap_bytes(&self) -> usize {
+        self.contacts.heap_bytes()
+    }
+
+    /// The context of cell `c` as seen by the terms (valid after [`ForceField::prepare`]).
+    pub fn context<'a>(
+        &'a self,
+        c: usize,
+        nodes: &'a Nodes,
+        centres: &[Vec3],
+        pressure: f64,
+    ) -> CellContext<'a> {
+        self.context_with_pairs(c, nodes, centres, pressure, self.contacts.cell(c))
+    }
+
+    /// The context of cell `c` with the contact pairs `pairs` and their node normals.
+    fn context_with_pairs<'a>(
+        &'a self,
+        c: usize,
+        nodes: &'a Nodes,
+        centres: &[Vec3],
+        pressure: f64,
+        (pairs, normals): (&'a [Pair], &'a [Vec3]),
+    ) -> CellContext<'a> {
+        let r = Nodes::range(c);
+        CellContext {
+            mesh: &self.mesh,
+            domain: self.contacts.domain(),
+            x: &nodes.x[r.clone()],
+            y: &nodes.y[r.clone()],
+            z: &nodes.z[r.clone()],
+            vx: &nodes.vx[r.clone()],
+            vy: &nodes.vy[r.clone()],
+            vz: &nodes.vz[r.clone()],
+            all_vx: &nodes.vx,
+            all_vy: &nodes.vy,
+            all_vz: &nodes.vz,
+            centre: centres[c],
+            pressure,
+            pairs,
+            normals,
+        }
+    }
+
+    fn conservative_cell(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        crate::simd_dispatch!(conservative_cell_body, self, c, f)
+    }
+
+    fn dissipative_cell(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        crate::simd_dispatch!(dissipative_cell_body, self, c, f)
+    }
+
+    /// Conservative energies of all cells, by term, summed in cell order:
+    /// `[bonds, angles, surface pressure (-PV; 0 for the radial model), contacts, walls]`.
+    pub fn energies(&self, nodes: &Nodes, centres: &[Vec3], pressures: &[f64]) -> [f64; 5] {
+        let per_cell: Vec<[f64; 5]> = (0..nodes.cells())
+            .into_par_iter()
+            .map(|c| {
+                let ctx = self.context(c, nodes, centres, pressures[c]);
+                [
+                    self.bonds.energy(&ctx),
+                    self.angles.energy(&ctx),
+                    match self.params.pressure_model {
+                        PressureModel::Radial | PressureModel::RadialBalanced => 0.0,
+                        PressureModel::Surface => SurfacePressure.energy(&ctx),
+                    },
+                    self.contact.energy(&ctx),
+                    self.walls.energy(&ctx),
+                ]
+            })
+            .collect();
+        let mut total = [0.0; 5];
+        for e in per_cell {
+            for k in 0..5 {
+                total[k] += e[k];
+            }
+        }
+        total
+    }
+}
+
+/// Runs `f` in parallel on every cell's slices of `out`.
+fn per_cell_forces(out: &mut ForceBuffer, f: impl Fn(usize, CellForces<'_>) + Sync + Send) {
+    out.fx
+        .par_chunks_mut(NODES)
+        .zip(out.fy.par_chunks_mut(NODES))
+        .zip(out.fz.par_chunks_mut(NODES))
+        .enumerate()
+        .for_each(|(c, ((fx, fy), fz))| f(c, CellForces { fx, fy, fz }));
+}
+
+/// Zeroes a cell's forces (done per cell, while its slices are in cache).
+#[inline]
+fn zero(f: &mut CellForces<'_>) {
+    for v in [&mut *f.fx, &mut *f.fy, &mut *f.fz] {
+        v.fill(0.0);
+    }
+}
+
+#[inline(always)]
+fn conservative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+    if field.params.angle_stiffness != 0.0 {
+        terms::add_bonds_and_angles(&field.bonds, &field.angles, c, f);
+    } else {
+        field.bonds.add_forces(c, f);
+    }
+    match field.params.pressure_model {
+        PressureModel::Radial => field.radial.add_forces(c, f),
+        PressureModel::RadialBalanced => field.radial.add_balanced_forces(c, f),
+        PressureModel::Surface => SurfacePressure.add_forces(c, f),
+    }
+    field.contact.add_forces(c, f);
+    field.walls.add_forces(c, f);
+}
+
+/// Every dissipative term on one cell (terms with a zero coefficient are skipped).
+#[inline(always)]
+fn dissipative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+    own_dissipative_body(field, [c.vx, c.vy, c.vz], f);
+    pair_dissipative_body(field, c, f);
+}
+
+/// The dissipative terms that read only the cell's own velocities, in the model's order.
+#[inline(always)]
+fn own_dissipative_body(field: &CellSim3dField, v: [&[f64]; 3], f: &mut CellForces<'_>) {
+    if field.damping.coefficient != 0.0 {
+        let bonded = field.mesh.topology().bonded_neighbours();
+        field.damping.add_by_vertex(bonded, v, f);
+    }
+    if field.drag.coefficient != 0.0 {
+        field.drag.add_from(v, f);
+    }
+}
+
+/// The dissipative terms of the contact pairs, added after the others.
+#[inline(always)]
+fn pair_dissipative_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+    if field.friction.coefficient != 0.0 {
+        field.friction.add_forces(c, f);
+    }
+}
+
+impl ForceField for CellSim3dField {
+    fn prepare(&mut self, nodes: &Nodes, _centres: &[Vec3]) {
+        self.contacts.prepare(nodes);
+    }
+
+    /// One pass over the cells: each cell's contact pairs, then its conservative and its
+    /// dissipative forces (each cell's forces read only its own pairs).
+    fn prepare_and_forces(
+        &mut self,
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        conservative: &mut ForceBuffer,
+        dissipative: &mut ForceBuffer,
+    ) {
+        let (mut pairs, mut normals) = self.contacts.take_pairs(nodes);
+        conservative.resize(nodes.len());
+        dissipative.resize(nodes.len());
+        let this = &*self;
+        pairs
+            .par_iter_mut()
+            .zip(normals.par_iter_mut())
+            .zip(conservative.fx.par_chunks_mut(NODES))
+            .zip(conservative.fy.par_chunks_mut(NODES))
+            .zip(conservative.fz.par_chunks_mut(NODES))
+            .zip(dissipative.fx.par_chunks_mut(NODES))
+            .zip(dissipative.fy.par_chunks_mut(NODES))
+            .zip(dissipative.fz.par_chunks_mut(NODES))
+            .enumerate()
+            .for_each(|(c, (((((((p, n), cx), cy), cz), dx), dy), dz))| {
+                this.contacts.refresh_pairs(c, nodes, p, n);
+                // Zeroed here, while the cell's slices are in cache.
+                for v in [&mut *cx, &mut *cy, &mut *cz, &mut *dx, &mut *dy, &mut *dz] {
+                    v.fill(0.0);
+                }
+                let ctx = this.context_with_pairs(c, nodes, centres, pressures[c], (p, n));
+                this.conservative_cell(
+                    &ctx,
+                    &mut CellForces {
+                        fx: cx,
+                        fy: cy,
+                        fz: cz,
+                    },
+                );
+                let ctx = this.context_with_pairs(c, nodes, centres, 0.0, (p, n));
+                this.dissipative_cell(
+                    &ctx,
+                    &mut CellForces {
+                        fx: dx,
+                        fy: dy,
+                        fz: dz,
+                    },
+                );
+            });
+        self.contacts.put_back(pairs, normals);
+    }
+
+    fn conservative(
+        &self,
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        out: &mut ForceBuffer,
+    ) {
+        out.resize(nodes.len());
+        per_cell_forces(out, |c, mut f| {
+            zero(&mut f);
+            let ctx = self.context(c, nodes, centres, pressures[c]);
+            self.conservative_cell(&ctx, &mut f);
+        });
+    }
+
+    fn splits_dissipative(&self) -> bool {
+        true
+    }
+
+    fn own_dissipative(&self, _c: usize, v: [&[f64]; 3], out: &mut CellForces<'_>) {
+        zero(out);
+        crate::simd_dispatch!(own_dissipative_body, self, v, out)
+    }
+
+    fn add_pair_dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer) {
+        if self.friction.coefficient == 0.0 {
+            return;
+        }
+        per_cell_forces(out, |c, mut f| {
+            if self.contacts.pairs()[c].is_empty() {
+                return;
+            }
+            let ctx = self.context(c, nodes, centres, 0.0);
+            let f = &mut f;
+            crate::simd_dispatch!(pair_dissipative_body, self, &ctx, f)
+        });
+    }
+
+    fn dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer) {
+        out.resize(nodes.len());
+        per_cell_forces(out, |c, mut f| {
+            zero(&mut f);
+            let ctx = self.context(c, nodes, centres, 0.0);
+            self.dissipative_cell(&ctx, &mut f);
+        });
+    }
+
+    fn refresh_cells(
+        &self,
+        cells: &[usize],
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        conservative: &mut ForceBuffer,
+        dissipative: &mut ForceBuffer,
+    ) {
+        let fresh: Vec<[[f64; NODES]; 6]> = cells
+            .par_iter()
+            .map(|&c| {
+                let ctx = self.context(c, nodes, centres, pressures[c]);
+                let mut b = [[0.0; NODES]; 6];
+                let [b0, b1, b2, b3, b4, b5] = &mut b;
+                self.conservative_cell(
+                    &ctx,
+                    &mut CellForces {
+                        fx: b0,
+                        fy: b1,
+                        fz: b2,
+                    },
+                );
+                self.dissipative_cell(
+                    &ctx,
+                    &mut CellForces {
+                        fx: b3,
+                        fy: b4,
+                        fz: b5,
+                    },
+                );
+                b
+            })
+            .collect();
+        for (&c, b) in cells.iter().zip(&fresh) {
+            let r = Nodes::range(c);
+            conservative.fx[r.clone()].copy_from_slice(&b[0]);
+            conservative.fy[r.clone()].copy_from_slice(&b[1]);
+            conservative.fz[r.clone()].copy_from_slice(&b[2]);
+            dissipative.fx[r.clone()].copy_from_slice(&b[3]);
+            dissipative.fy[r.clone()].copy_from_slice(&b[4]);
+            dissipative.fz[r].copy_from_slice(&b[5]);
+        }
+    }
+}

@@ -1,0 +1,128 @@
+//! The parameters of the force field.
+
+/// A force-field parameter out of its range: which, its value, and what would be valid.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{name} = {value}: {expected}")]
+pub struct ParamError {
+    /// The parameter (the field of [`ForceParams`]).
+    pub name: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// What would be valid.
+    pub expected: &'static str,
+}
+
+/// Which pressure model drives growth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PressureModel {
+    /// CellSim3D's `3 P r_hat` from the centre of mass (the default).
+    #[default]
+    Radial,
+    /// `P dV/dx_i`, the paper's `P S n_hat`.
+    Surface,
+    /// CellSim3D's `3 P r_hat` less its mean over the cell's nodes, so that the pressure exerts
+    /// no net force on a cell whatever its shape (an alternative, never the default).
+    RadialBalanced,
+}
+
+/// All parameters of the force field, in simulation units, with the paper's values as default
+/// (weak adhesion).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceParams {
+    /// k_B, bond stiffness (strain form). Paper: 1000.
+    pub bond_stiffness: f64,
+    /// k_theta, angle stiffness. Paper/CellSim3D: 1000.
+    pub angle_stiffness: f64,
+    /// Regularisation under the square root of the angle gradient. CellSim3D: 1e-3.
+    pub angle_epsilon: f64,
+    /// Clamp of cos(theta). CellSim3D: 0.995.
+    pub angle_clamp: f64,
+    /// Pressure model.
+    pub pressure_model: PressureModel,
+    /// Factor of the radial pressure force. CellSim3D: 3.
+    pub pressure_factor: f64,
+    /// k_A, adhesion stiffness. Paper: 10 (weak) or 2000 (strong).
+    pub attraction_stiffness: f64,
+    /// r_A, adhesion range and contact cutoff. Paper: 0.3.
+    pub attraction_range: f64,
+    /// k_R, repulsion stiffness. Paper: 1e5.
+    pub repulsion_stiffness: f64,
+    /// r_R, repulsion range. Paper: 0.2.
+    pub repulsion_range: f64,
+    /// gamma_int, internal damping. Paper: 100.
+    pub internal_damping: f64,
+    /// gamma_ext, inter-membrane friction. Paper: 1.
+    pub membrane_friction: f64,
+    /// gamma_m, medium drag. Paper: 0.4.
+    pub medium_drag: f64,
+    /// Wall stiffness. CellSim3D: 100 E = 1e5.
+    pub wall_stiffness: f64,
+    /// Wall range. CellSim3D: 0.01.
+    pub wall_threshold: f64,
+}
+
+impl Default for ForceParams {
+    fn default() -> Self {
+        ForceParams {
+            bond_stiffness: 1000.0,
+            angle_stiffness: 1000.0,
+            angle_epsilon: 1e-3,
+            angle_clamp: 0.995,
+            pressure_model: PressureModel::Radial,
+            pressure_factor: 3.0,
+            attraction_stiffness: 10.0,
+            attraction_range: 0.3,
+            repulsion_stiffness: 1e5,
+            repulsion_range: 0.2,
+            internal_damping: 100.0,
+            membrane_friction: 1.0,
+            medium_drag: 0.4,
+            wall_stiffness: 1e5,
+            wall_threshold: 0.01,
+        }
+    }
+}
+
+impl ForceParams {
+    /// Checks every parameter: stiffnesses, coefficients and the angle regularisation finite and
+    /// at least 0; ranges, and the bond stiffness, finite and greater than 0; the angle clamp in
+    /// (0, 1].
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let bad = |name, value, expected| {
+            Err(ParamError {
+                name,
+                value,
+                expected,
+            })
+        };
+        for (name, v) in [
+            ("bond_stiffness", self.bond_stiffness),
+            ("attraction_range", self.attraction_range),
+            ("repulsion_range", self.repulsion_range),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(name, v, "must be a finite number greater than 0");
+            }
+        }
+        for (name, v) in [
+            ("angle_stiffness", self.angle_stiffness),
+            ("angle_epsilon", self.angle_epsilon),
+            ("pressure_factor", self.pressure_factor),
+            ("attraction_stiffness", self.attraction_stiffness),
+            ("repulsion_stiffness", self.repulsion_stiffness),
+            ("internal_damping", self.internal_damping),
+            ("membrane_friction", self.membrane_friction),
+            ("medium_drag", self.medium_drag),
+            ("wall_stiffness", self.wall_stiffness),
+            ("wall_threshold", self.wall_threshold),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(name, v, "must be a finite number of at least 0");
+            }
+        }
+        if !(self.angle_clamp > 0.0 && self.angle_clamp <= 1.0) {
+            return bad("angle_clamp", self.angle_clamp, "must be in (0, 1]");
+        }
+        Ok(())
+    }
+}

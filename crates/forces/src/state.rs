@@ -1,0 +1,209 @@
+//! The data the terms work on: node positions and velocities, force buffers, one cell's view
+//! and its contact pairs.
+
+use cellsim_mesh::{CellMesh, NODES, Vec3};
+
+use crate::Domain;
+
+/// Marker in [`Pair::other`] for a partner node that belongs to a pinned (immobile) cell.
+pub const PINNED: u32 = u32::MAX;
+
+/// Positions and velocities of all nodes, structure of arrays, cell after cell.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Nodes {
+    /// x positions.
+    pub x: Vec<f64>,
+    /// y positions.
+    pub y: Vec<f64>,
+    /// z positions.
+    pub z: Vec<f64>,
+    /// x velocities.
+    pub vx: Vec<f64>,
+    /// y velocities.
+    pub vy: Vec<f64>,
+    /// z velocities.
+    pub vz: Vec<f64>,
+}
+
+impl Nodes {
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when there are no nodes.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.x.len() / NODES
+    }
+
+    /// Appends a cell: the rest shape scaled by `scale` and centred at `centre`, at rest.
+    pub fn push_cell(&mut self, mesh: &CellMesh, centre: Vec3, scale: f64) {
+        for p in mesh.rest().positions() {
+            self.x.push(centre[0] + scale * p[0]);
+            self.y.push(centre[1] + scale * p[1]);
+            self.z.push(centre[2] + scale * p[2]);
+        }
+        self.vx.extend(std::iter::repeat_n(0.0, NODES));
+        self.vy.extend(std::iter::repeat_n(0.0, NODES));
+        self.vz.extend(std::iter::repeat_n(0.0, NODES));
+    }
+
+    /// The node range of cell `c`.
+    #[inline]
+    pub fn range(c: usize) -> std::ops::Range<usize> {
+        c * NODES..(c + 1) * NODES
+    }
+
+    /// Centre of mass of every cell.
+    pub fn centres(&self) -> Vec<Vec3> {
+        (0..self.cells())
+            .map(|c| {
+                let r = Nodes::range(c);
+                cellsim_mesh::geometry::centre_of_mass(
+                    &self.x[r.clone()],
+                    &self.y[r.clone()],
+                    &self.z[r],
+                )
+            })
+            .collect()
+    }
+}
+
+/// A force per node, structure of arrays.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ForceBuffer {
+    /// x components.
+    pub fx: Vec<f64>,
+    /// y components.
+    pub fy: Vec<f64>,
+    /// z components.
+    pub fz: Vec<f64>,
+}
+
+impl ForceBuffer {
+    /// A zero force on `n` nodes.
+    pub fn zeros(n: usize) -> ForceBuffer {
+        ForceBuffer {
+            fx: vec![0.0; n],
+            fy: vec![0.0; n],
+            fz: vec![0.0; n],
+        }
+    }
+
+    /// Resizes to `n` nodes; components kept keep their values, new ones are zero.
+    pub fn resize(&mut self, n: usize) {
+        for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
+            v.resize(n, 0.0);
+        }
+    }
+
+    /// Resizes to `n` nodes and sets every component to zero.
+    pub fn reset(&mut self, n: usize) {
+        for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+    }
+
+    /// The force slices of cell `c`.
+    pub fn cell_mut(&mut self, c: usize) -> CellForces<'_> {
+        let r = Nodes::range(c);
+        CellForces {
+            fx: &mut self.fx[r.clone()],
+            fy: &mut self.fy[r.clone()],
+            fz: &mut self.fz[r],
+        }
+    }
+}
+
+/// The force slices of one cell (180 entries each).
+#[derive(Debug)]
+pub struct CellForces<'a> {
+    /// x components.
+    pub fx: &'a mut [f64],
+    /// y components.
+    pub fy: &'a mut [f64],
+    /// z components.
+    pub fz: &'a mut [f64],
+}
+
+impl CellForces<'_> {
+    /// Adds the end forces `(fp, fq)` of an angle to its end nodes `p`, `q` and minus their sum
+    /// to its vertex `v`.
+    #[inline(always)]
+    pub fn add_angle(&mut self, v: usize, p: usize, q: usize, (fp, fq): ([f64; 3], [f64; 3])) {
+        self.fx[p] += fp[0];
+        self.fy[p] += fp[1];
+        self.fz[p] += fp[2];
+        self.fx[q] += fq[0];
+        self.fy[q] += fq[1];
+        self.fz[q] += fq[2];
+        self.fx[v] -= fp[0] + fq[0];
+        self.fy[v] -= fp[1] + fq[1];
+        self.fz[v] -= fp[2] + fq[2];
+    }
+}
+
+/// A contact: node `node` of this cell within the adhesion range of node `other` (a global node
+/// index, or [`PINNED`]) of another cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pair {
+    /// Local index (0..180) of the node in this cell.
+    pub node: u16,
+    /// Global index of the partner node, or [`PINNED`].
+    pub other: u32,
+    /// Minimum-image displacement `x_node - x_other`.
+    pub d: Vec3,
+}
+
+impl Pair {
+    /// The length of the displacement, `sqrt(dx^2 + dy^2 + dz^2)` (the value the contact search
+    /// compares with the cut-off, recomputed rather than stored: 8 bytes less per pair).
+    #[inline(always)]
+    pub fn r(&self) -> f64 {
+        let d = self.d;
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+    }
+}
+
+/// Everything a term may read about one cell.
+#[derive(Clone, Copy, Debug)]
+pub struct CellContext<'a> {
+    /// The shared mesh (topology and rest shape).
+    pub mesh: &'a CellMesh,
+    /// The domain.
+    pub domain: &'a Domain,
+    /// This cell's node positions.
+    pub x: &'a [f64],
+    /// y positions.
+    pub y: &'a [f64],
+    /// z positions.
+    pub z: &'a [f64],
+    /// This cell's node velocities.
+    pub vx: &'a [f64],
+    /// y velocities.
+    pub vy: &'a [f64],
+    /// z velocities.
+    pub vz: &'a [f64],
+    /// Velocities of all nodes (for contact partners).
+    pub all_vx: &'a [f64],
+    /// y velocities of all nodes.
+    pub all_vy: &'a [f64],
+    /// z velocities of all nodes.
+    pub all_vz: &'a [f64],
+    /// Centre of mass of the cell.
+    pub centre: Vec3,
+    /// Internal pressure of the cell.
+    pub pressure: f64,
+    /// Contacts of this cell's nodes with nodes of other cells, grouped by node.
+    pub pairs: &'a [Pair],
+    /// The outward normals of the contact nodes at the present positions: one per run of
+    /// equal [`Pair::node`] in `pairs`, in order (see [`contact_normals`]), or empty, and then
+    /// the friction computes them itself.
+    pub normals: &'a [Vec3],
+}
