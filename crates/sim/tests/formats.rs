@@ -1,7 +1,10 @@
 //! Output formats read back by real readers: VTP with VTK's own XML reader, extended XYZ with
 //! ASE, the CellSim3D trajectory with an independent reader that follows the byte layout.
-//! The Python packages `vtk` and `ase` are required (`.ci/run` installs them); a missing package
-//! fails the test.
+//! The VTK and ASE tests need the Python packages `vtk` and `ase`: where the `python3` on the
+//! PATH lacks them, they are installed once into a virtual environment under the target
+//! directory (see `readers`); without Python or network the tests fail saying what is missing.
+
+mod readers;
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -21,17 +24,25 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
-/// Runs a Python script with arguments; returns its standard output, failing on any error.
-fn python(script: &str, args: &[&Path]) -> String {
-    let o = Command::new("python3")
+/// Runs a Python script with arguments on `interpreter` (one from [`readers`]); returns
+/// its standard output, failing with the reason when there is no such interpreter or the script
+/// fails.
+fn python(
+    interpreter: Result<&'static Path, &'static str>,
+    script: &str,
+    args: &[&Path],
+) -> String {
+    let python = interpreter.unwrap_or_else(|e| panic!("{e}"));
+    let o = Command::new(python)
         .arg("-c")
         .arg(script)
         .args(args)
         .output()
-        .expect("python3 must be installed to read the files back");
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", python.display()));
     assert!(
         o.status.success(),
-        "python failed (install the readers with `python3 -m pip install vtk ase`):\n{}",
+        "the reader script failed ({}):\n{}",
+        python.display(),
         String::from_utf8_lossy(&o.stderr)
     );
     String::from_utf8(o.stdout).unwrap()
@@ -91,7 +102,8 @@ fn vtp_frame_reads_back_in_vtk_with_counts_connectivity_and_values() {
     let mut f = std::fs::File::create(&path).unwrap();
     write_vtp(&mut f, &frame, &mesh, &VtpOptions::default()).unwrap();
     drop(f);
-    let v: serde_json::Value = serde_json::from_str(&python(VTK_DUMP, &[&path])).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&python(readers::with_readers(), VTK_DUMP, &[&path])).unwrap();
 
     let objects = 3; // two cells and one pin
     assert_eq!(v["points"], objects * NODES);
@@ -199,7 +211,8 @@ for ds in root.iter("DataSet"):
     out.append([float(ds.get("timestep")), r.GetOutput().GetNumberOfPoints(), r.GetOutput().GetPointData().GetNumberOfArrays()])
 print(json.dumps(out))
 "#;
-    let v: Vec<(f64, usize, usize)> = serde_json::from_str(&python(script, &[&pvd])).unwrap();
+    let v: Vec<(f64, usize, usize)> =
+        serde_json::from_str(&python(readers::with_readers(), script, &[&pvd])).unwrap();
     assert_eq!(v.len(), 3);
     for (e, (t, points, arrays)) in entries.iter().zip(v) {
         assert!((t - e.time).abs() <= 1e-12 * e.time.max(1.0));
@@ -251,8 +264,12 @@ print(json.dumps({
   "node_pos": nodes[0].get_positions()[:3].tolist(),
 }))
 "#;
-    let v: serde_json::Value =
-        serde_json::from_str(&python(script, &[&path, &nodes_path])).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&python(
+        readers::with_readers(),
+        script,
+        &[&path, &nodes_path],
+    ))
+    .unwrap();
     assert_eq!(v["n"], 2);
     for (k, (step, centres, shapes)) in expected.iter().enumerate() {
         let fr = &v["frames"][k];
@@ -343,7 +360,8 @@ fn cellsim3d_trajectory_matches_the_byte_layout_and_round_trips() {
     w.finish().unwrap();
     let bytes = std::fs::read(&path).unwrap();
     assert_eq!(bytes.len(), 12 + 3 * (12 + 2 * (4 + 3 * 192 * 4)));
-    let v: serde_json::Value = serde_json::from_str(&python(TRAJ_READER, &[&path])).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&python(readers::plain(), TRAJ_READER, &[&path])).unwrap();
     assert_eq!(
         v["header"],
         serde_json::json!([2, 0, 2]),
