@@ -203,7 +203,7 @@ pub struct CellContext<'a> {
     /// Contacts of this cell's nodes with nodes of other cells, grouped by node.
     pub pairs: &'a [Pair],
     /// The outward normals of the contact nodes at the present positions: one per run of
-    /// equal [`Pair::node`] in `pairs`, in order (see [`contact_normals`]), or empty, and then
+    /// equal [`Pair::node`] in `pairs`, in order (see [`contact_normals`](crate::contact_normals)), or empty, and then
     /// the friction computes them itself.
     pub normals: &'a [Vec3],
 }

@@ -27,7 +27,7 @@ fn write_file(path: &Path, body: &str) -> Result<()> {
 /// points), `local_width.csv`, `correlation.csv`, `structure_factor.csv`,
 /// `structure_factor_binned.csv` (long format: one block per curve time) and
 /// `box_counts_front.csv` / `box_counts_colony.csv` when computed, `fluctuations.csv`
-/// (skewness and excess kurtosis of h - <h> over time) and `covariance.csv` (its normalised
+/// (skewness and excess kurtosis of h − ⟨h⟩ over time) and `covariance.csv` (its normalised
 /// covariance at the curve times, with the correlation length and the variance). A
 /// standard-error field is empty for a single run.
 pub fn write_curves(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {

@@ -403,7 +403,7 @@ fn fluctuation_plots(a: &Analysis) -> Vec<(&'static str, Plot)> {
 /// `width` (W(t), beta), `mean_height` (velocity), `step_height` (lambda),
 /// `local_width` (alpha_loc), `correlation` (zeta and the two-regime fit),
 /// `structure_factor` (alpha), `box_counts` (d_f), `fluctuations` (skewness and excess
-/// kurtosis of h - <h> over time) and `covariance` (its normalised covariance against l / xi).
+/// kurtosis of h − ⟨h⟩ over time) and `covariance` (its normalised covariance against l / xi).
 pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| RoughnessError::Io {
         path: dir.display().to_string(),
