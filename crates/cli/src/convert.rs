@@ -38,6 +38,9 @@ pub struct ConvertArgs {
     /// Time step used to give trajectory frames a time (CellSim3D files store steps only).
     #[arg(long, default_value_t = 1e-4)]
     pub dt: f64,
+    /// Replace output files that exist already (without it, an existing file is refused).
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// An input turned into frames.
@@ -162,6 +165,35 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
     let mesh = Arc::new(mesh_for_convert(args.cellsim3d_mesh.as_deref())?);
     let input = read_input(&args.input, args.dt)?;
     let out = &args.output;
+    let mut targets = vec![out.clone()];
+    if format == "pvd" {
+        let dir = out
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        targets.extend(
+            input
+                .frames
+                .iter()
+                .map(|f| dir.join(frame_file_name(f.step))),
+        );
+    }
+    let existing: Vec<String> = targets
+        .iter()
+        .filter(|p| p.symlink_metadata().is_ok())
+        .map(|p| p.display().to_string())
+        .collect();
+    if !existing.is_empty() && !args.overwrite {
+        return Err(format!(
+            "{} exist(s) already{}: choose another output, or add --overwrite to replace",
+            existing[..existing.len().min(3)].join(", "),
+            if existing.len() > 3 {
+                format!(" (and {} more)", existing.len() - 3)
+            } else {
+                String::new()
+            }
+        ));
+    }
     let ioerr = |p: &Path| {
         let p = p.to_path_buf();
         move |e: std::io::Error| format!("cannot write {}: {e}", p.display())

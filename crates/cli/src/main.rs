@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 mod analyze;
 mod convert;
 mod ensemble;
+mod exit;
 mod import;
 mod presets;
 mod resume;
@@ -60,10 +61,11 @@ fn main() -> ExitCode {
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
-        // A second Ctrl-C exits at once.
+        // Ctrl-C, SIGTERM (what Slurm sends at the time limit) and SIGHUP all stop after the
+        // current step with every output complete; a second one exits at once.
         let _ = ctrlc::set_handler(move || {
             if stop.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
+                std::process::exit(i32::from(exit::Exit::Interrupted.code()));
             }
             eprintln!("\ninterrupted: stopping after this step and writing the output");
         });
@@ -73,33 +75,31 @@ fn main() -> ExitCode {
         Command::Resume(args) => args.threads,
         _ => None,
     };
+    if threads == Some(0) {
+        eprintln!("error: -j/--threads 0: give at least 1 thread (or leave it out for all cores)");
+        return ExitCode::from(exit::Exit::Invalid.code());
+    }
     if let Some(t) = threads {
         if let Err(e) = rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build_global()
         {
             eprintln!("error: cannot start {t} threads: {e}");
-            return ExitCode::from(2);
+            return ExitCode::from(exit::Exit::Invalid.code());
         }
     }
-    let result = match &cli.command {
-        Command::Run(args) => run::run(args, stop),
-        Command::Resume(args) => resume::resume(args, stop),
-        Command::Convert(args) => convert::run(args),
-        Command::ImportCellsim3d(args) => import::run(args),
-        Command::Analyze(args) => analyze::run(args),
-        Command::Presets(args) => presets::run(args),
-        Command::Ensemble(args) => ensemble::run(args, stop),
-        Command::Study(args) => study::run(args, stop),
-        Command::Config { config } => {
-            run::load_config(config.as_deref()).map(|c| print!("{}", c.to_toml()))
-        }
+    let result: Result<(), exit::Failure> = match &cli.command {
+        Command::Run(args) => run::run(args, stop.clone()),
+        Command::Resume(args) => resume::resume(args, stop.clone()),
+        Command::Convert(args) => convert::run(args).map_err(Into::into),
+        Command::ImportCellsim3d(args) => import::run(args).map_err(Into::into),
+        Command::Analyze(args) => analyze::run(args).map_err(Into::into),
+        Command::Presets(args) => presets::run(args).map_err(Into::into),
+        Command::Ensemble(args) => ensemble::run(args, stop.clone()).map_err(Into::into),
+        Command::Study(args) => study::run(args, stop.clone()).map_err(Into::into),
+        Command::Config { config } => run::load_config(config.as_deref())
+            .map(|c| print!("{}", c.to_toml()))
+            .map_err(Into::into),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(msg) => {
-            eprintln!("error: {msg}");
-            ExitCode::from(2)
-        }
-    }
+    exit::report(result, &stop)
 }

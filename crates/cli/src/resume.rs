@@ -24,6 +24,8 @@ use cellsim_sim::xyz::{XyzContent, write_xyz_frame};
 use cellsim_sim::{Config, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::exit::{Exit, Failure};
+
 /// Name of the time series.
 pub const TIMESERIES: &str = "timeseries.csv";
 /// Name of the extended XYZ file.
@@ -312,118 +314,154 @@ fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), String> {
     Ok(())
 }
 
+/// The key of a checkpoint's meta data, and of `run.json`, that names the run it belongs to.
+pub const IDENTITY: &str = "run_identity";
+
+/// A new run's identity: its configuration hash, seed and replicate number, and when and by
+/// which process it started, hashed. Two runs never share one, even with the same configuration.
+fn new_identity(config_toml: &str, seed: u64, run_id: u64) -> String {
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    let text = format!(
+        "{:016x} {seed} {run_id} {now} {}",
+        fnv1a64(config_toml.as_bytes()),
+        std::process::id()
+    );
+    format!("{:016x}", fnv1a64(text.as_bytes()))
+}
+
+/// The identity `run.json` in `dir` records, if any.
+pub fn recorded_identity(dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(dir.join("run.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v.get(IDENTITY)?.as_str().map(str::to_owned)
+}
+
+/// How often a progress line is printed where stderr is not a terminal (a batch job's log).
+pub const PROGRESS_LINE_SECONDS: f64 = 60.0;
+
 /// Runs (or continues) a simulation into `out`.
-pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> Result<(), String> {
+pub fn execute(
+    out: &Path,
+    start: Start,
+    quiet: bool,
+    stop: Arc<AtomicBool>,
+) -> Result<(), Failure> {
     let setup = Instant::now();
-    let (mut sim, plan, mut outputs, resumed_from, prior_wall, prior_node_steps) = match start {
-        Start::Fresh(config, plan) => {
-            let config_path = out.join("config.toml");
-            let mut cf = AtomicFile::create(&config_path).map_err(|e| e.to_string())?;
-            cf.write_all(config.to_toml().as_bytes())
-                .map_err(|e| e.to_string())?;
-            cf.finish().map_err(|e| e.to_string())?;
-            let max_cells = config.run.max_cells;
-            let sim = crate::run::new_simulation(*config)?;
-            let mut ts = PartialFile::create(&out.join(TIMESERIES))?;
-            writeln!(ts, "{TIMESERIES_HEADER}").map_err(|e| describe_io(&ts.partial, &e))?;
-            let xyz = if plan.xyz_every > 0 {
-                Some(PartialFile::create(&out.join(XYZ))?)
-            } else {
-                None
-            };
-            let traj = if plan.traj_every > 0 {
-                let f = PartialFile::create(&out.join(TRAJ))?;
-                let header = TrajHeader {
-                    cells: i32::try_from(max_cells).unwrap_or(i32::MAX),
-                    type_flag: 0,
-                    max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
+    let (mut sim, plan, mut outputs, resumed_from, prior_wall, prior_node_steps, identity) =
+        match start {
+            Start::Fresh(config, plan) => {
+                let identity = new_identity(&config.to_toml(), config.run.seed, plan.run_id);
+                let config_path = out.join("config.toml");
+                let mut cf = AtomicFile::create(&config_path).map_err(|e| e.to_string())?;
+                cf.write_all(config.to_toml().as_bytes())
+                    .map_err(|e| e.to_string())?;
+                cf.finish().map_err(|e| e.to_string())?;
+                let max_cells = config.run.max_cells;
+                let sim = crate::run::new_simulation(*config)?;
+                let mut ts = PartialFile::create(&out.join(TIMESERIES))?;
+                writeln!(ts, "{TIMESERIES_HEADER}").map_err(|e| describe_io(&ts.partial, &e))?;
+                let xyz = if plan.xyz_every > 0 {
+                    Some(PartialFile::create(&out.join(XYZ))?)
+                } else {
+                    None
                 };
-                Some(TrajWriter::new(f, header).map_err(|e| format!("{}: {e}", TRAJ))?)
-            } else {
-                None
-            };
-            if plan.vtp_every > 0 {
-                std::fs::create_dir_all(out.join("frames"))
-                    .map_err(|e| format!("cannot create {}: {e}", out.join("frames").display()))?;
-            }
-            if plan.checkpoint_every > 0 {
-                std::fs::create_dir_all(out.join(CHECKPOINTS)).map_err(|e| {
-                    format!("cannot create {}: {e}", out.join(CHECKPOINTS).display())
-                })?;
-            }
-            let mut o = Outputs {
-                dir: out.to_path_buf(),
-                ts,
-                xyz,
-                traj,
-                pvd: Vec::new(),
-            };
-            o.record(&sim, &plan, true)?;
-            (sim, plan, o, None, 0.0, 0u64)
-        }
-        Start::Resume(ck, path) => {
-            let plan = Plan::from_meta(&ck, &path)?;
-            let sim = crate::run::simulation_from_checkpoint(&ck)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
-            let len = |k: &str| -> Result<u64, String> {
-                ck.meta(k)
-                    .and_then(|v| v.parse().ok())
-                    .ok_or_else(|| format!("{}: the checkpoint lacks `{k}`", path.display()))
-            };
-            let ts = PartialFile::reopen(&out.join(TIMESERIES), len("len.timeseries")?)?;
-            let xyz = if plan.xyz_every > 0 {
-                Some(PartialFile::reopen(&out.join(XYZ), len("len.xyz")?)?)
-            } else {
-                None
-            };
-            let traj = if plan.traj_every > 0 {
-                let f = PartialFile::reopen(&out.join(TRAJ), len("len.traj")?)?;
-                let header = TrajHeader {
-                    cells: sim.config().run.max_cells.try_into().unwrap_or(i32::MAX),
-                    type_flag: 0,
-                    max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
+                let traj = if plan.traj_every > 0 {
+                    let f = PartialFile::create(&out.join(TRAJ))?;
+                    let header = TrajHeader {
+                        cells: i32::try_from(max_cells).unwrap_or(i32::MAX),
+                        type_flag: 0,
+                        max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
+                    };
+                    Some(TrajWriter::new(f, header).map_err(|e| format!("{}: {e}", TRAJ))?)
+                } else {
+                    None
                 };
-                let frames = len("traj.frames")? as i32;
-                Some(TrajWriter::resume(f, 0, header, frames))
-            } else {
-                None
-            };
-            let mut pvd = Vec::new();
-            if plan.vtp_every > 0 {
-                let text = std::fs::read_to_string(out.join(PVD)).unwrap_or_default();
-                pvd = read_pvd(&text);
-                pvd.retain(|e| e.step <= sim.step_count());
-                // Frames after the checkpoint are rewritten; remove the stale ones.
-                if let Ok(rd) = std::fs::read_dir(out.join("frames")) {
-                    for e in rd.filter_map(Result::ok) {
-                        let name = format!("frames/{}", e.file_name().to_string_lossy());
-                        if !pvd.iter().any(|p| p.file == name) {
-                            let _ = std::fs::remove_file(e.path());
+                if plan.vtp_every > 0 {
+                    std::fs::create_dir_all(out.join("frames")).map_err(|e| {
+                        format!("cannot create {}: {e}", out.join("frames").display())
+                    })?;
+                }
+                if plan.checkpoint_every > 0 {
+                    std::fs::create_dir_all(out.join(CHECKPOINTS)).map_err(|e| {
+                        format!("cannot create {}: {e}", out.join(CHECKPOINTS).display())
+                    })?;
+                }
+                let mut o = Outputs {
+                    dir: out.to_path_buf(),
+                    ts,
+                    xyz,
+                    traj,
+                    pvd: Vec::new(),
+                };
+                o.record(&sim, &plan, true)?;
+                (sim, plan, o, None, 0.0, 0u64, identity)
+            }
+            Start::Resume(ck, path) => {
+                let plan = Plan::from_meta(&ck, &path)?;
+                let identity = ck.meta(IDENTITY).unwrap_or_default().to_owned();
+                let sim = crate::run::simulation_from_checkpoint(&ck)
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                let len = |k: &str| -> Result<u64, String> {
+                    ck.meta(k)
+                        .and_then(|v| v.parse().ok())
+                        .ok_or_else(|| format!("{}: the checkpoint lacks `{k}`", path.display()))
+                };
+                let ts = PartialFile::reopen(&out.join(TIMESERIES), len("len.timeseries")?)?;
+                let xyz = if plan.xyz_every > 0 {
+                    Some(PartialFile::reopen(&out.join(XYZ), len("len.xyz")?)?)
+                } else {
+                    None
+                };
+                let traj = if plan.traj_every > 0 {
+                    let f = PartialFile::reopen(&out.join(TRAJ), len("len.traj")?)?;
+                    let header = TrajHeader {
+                        cells: sim.config().run.max_cells.try_into().unwrap_or(i32::MAX),
+                        type_flag: 0,
+                        max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
+                    };
+                    let frames = len("traj.frames")? as i32;
+                    Some(TrajWriter::resume(f, 0, header, frames))
+                } else {
+                    None
+                };
+                let mut pvd = Vec::new();
+                if plan.vtp_every > 0 {
+                    let text = std::fs::read_to_string(out.join(PVD)).unwrap_or_default();
+                    pvd = read_pvd(&text);
+                    pvd.retain(|e| e.step <= sim.step_count());
+                    // Frames after the checkpoint are rewritten; remove the stale ones.
+                    if let Ok(rd) = std::fs::read_dir(out.join("frames")) {
+                        for e in rd.filter_map(Result::ok) {
+                            let name = format!("frames/{}", e.file_name().to_string_lossy());
+                            if !pvd.iter().any(|p| p.file == name) {
+                                let _ = std::fs::remove_file(e.path());
+                            }
                         }
                     }
                 }
+                let o = Outputs {
+                    dir: out.to_path_buf(),
+                    ts,
+                    xyz,
+                    traj,
+                    pvd,
+                };
+                if plan.vtp_every > 0 {
+                    o.write_pvd()?;
+                }
+                let prior_wall = ck
+                    .meta("wall_seconds")
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(0.0);
+                let prior_ns = ck
+                    .meta("node_steps")
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(0);
+                (sim, plan, o, Some(path), prior_wall, prior_ns, identity)
             }
-            let o = Outputs {
-                dir: out.to_path_buf(),
-                ts,
-                xyz,
-                traj,
-                pvd,
-            };
-            if plan.vtp_every > 0 {
-                o.write_pvd()?;
-            }
-            let prior_wall = ck
-                .meta("wall_seconds")
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(0.0);
-            let prior_ns = ck
-                .meta("node_steps")
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(0);
-            (sim, plan, o, Some(path), prior_wall, prior_ns)
-        }
-    };
+        };
 
     let setup_seconds = setup.elapsed().as_secs_f64();
     let config_toml = sim.config().to_toml();
@@ -435,6 +473,7 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
     let summary = |sim: &Simulation, ended: &str, message: &str, wall: f64, node_steps: u64| {
         serde_json::json!({
             "version": env!("CARGO_PKG_VERSION"),
+            IDENTITY: identity,
             "config": serde_json::to_value(sim.config()).unwrap_or_default(),
             "config_hash_fnv1a64": config_hash,
             "seed": sim.config().run.seed,
@@ -469,7 +508,10 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
         &summary(&sim, "running", "", prior_wall, prior_node_steps),
     )?;
 
-    let bar = if quiet {
+    // Without a terminal (a batch job's log) a plain line every PROGRESS_LINE_SECONDS instead.
+    let lines = !quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let mut last_line = Instant::now();
+    let bar = if quiet || lines {
         ProgressBar::hidden()
     } else {
         let b = ProgressBar::new(plan.steps);
@@ -483,12 +525,13 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
         b
     };
     let started = Instant::now();
+    let start_step = sim.step_count();
     let mut node_steps: u64 = prior_node_steps;
     let mut last = (Instant::now(), node_steps);
     let mut ended = "completed";
     let mut message = String::new();
     let steps = plan.steps;
-    let mut failure: Option<String> = None;
+    let mut failure: Option<Failure> = None;
     while sim.step_count() < steps {
         sim.step();
         node_steps += sim.dynamics.nodes.len() as u64;
@@ -496,7 +539,8 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
         if let Some((c, node, what)) = sim.find_blow_up(plan.max_speed) {
             let id = sim.dynamics.ids[c];
             message = format!(
-                "numerical blow-up at step {s}: cell {id} (index {c}), node {node}: {what}"
+                "numerical blow-up at step {s}: cell {id} (index {c}), node {node}: {what}{}",
+                likely_cause(&sim, c)
             );
             ended = "blow-up";
             let snap = out.join("blowup-snapshot.csv");
@@ -511,18 +555,19 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
                     out.join(CHECKPOINTS).display()
                 ));
             }
-            failure = Some(message.clone());
+            failure = Some(Failure::new(Exit::BlowUp, message.clone()));
             break;
         }
         if let Err(e) = outputs.record(&sim, &plan, false) {
             ended = "error";
             message = e.clone();
-            failure = Some(e);
+            failure = Some(Failure::new(Exit::Failed, e));
             break;
         }
         if plan.checkpoint_every > 0 && s % plan.checkpoint_every == 0 {
             let mut ck = sim.checkpoint();
             plan.to_meta(&mut ck);
+            ck.set_meta(IDENTITY, identity.clone());
             let wall = prior_wall + started.elapsed().as_secs_f64();
             ck.set_meta("wall_seconds", format!("{wall:?}"));
             ck.set_meta("node_steps", node_steps.to_string());
@@ -532,7 +577,7 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
             if let Err(e) = r {
                 ended = "error";
                 message = e.clone();
-                failure = Some(e);
+                failure = Some(Failure::new(Exit::Failed, e));
                 break;
             }
         }
@@ -549,6 +594,21 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
                 last = (now, node_steps);
             }
             bar.set_position(s);
+            if lines && (last_line.elapsed().as_secs_f64() >= PROGRESS_LINE_SECONDS || s == steps) {
+                let done = (s - start_step) as f64;
+                let left = started.elapsed().as_secs_f64() / done.max(1.0) * (steps - s) as f64;
+                eprintln!(
+                    "step {s}/{steps} ({:.1}%), t = {:.3}, {} cells, {:.2}M node-steps/s, {} left",
+                    100.0 * s as f64 / steps.max(1) as f64,
+                    sim.time(),
+                    sim.cells(),
+                    (node_steps - prior_node_steps) as f64
+                        / started.elapsed().as_secs_f64().max(1e-9)
+                        / 1e6,
+                    clock(left)
+                );
+                last_line = Instant::now();
+            }
         }
         if stop.load(Ordering::Relaxed) {
             ended = "interrupted";
@@ -567,7 +627,7 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
         Ok(d) => d,
         Err(e) => {
             let _ = write_json(&run_path, &summary(&sim, "error", &e, wall, node_steps));
-            return Err(e);
+            return Err(Failure::new(Exit::Failed, e));
         }
     };
     let mut written = done;
@@ -604,7 +664,59 @@ pub fn execute(out: &Path, start: Start, quiet: bool, stop: Arc<AtomicBool>) -> 
     for p in &written {
         eprintln!("  {}", p.display());
     }
+    if ended == "interrupted" {
+        if plan.checkpoint_every > 0 {
+            eprintln!(
+                "continue it with `cellsim resume {}` (from its last checkpoint)",
+                out.display()
+            );
+        }
+        return Err(Failure::new(Exit::Interrupted, ""));
+    }
     Ok(())
+}
+
+/// Seconds as h:mm:ss.
+fn clock(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+}
+
+/// What most likely made cell `c` blow up, as a clause to append to the message (or nothing).
+fn likely_cause(sim: &Simulation, c: usize) -> String {
+    let cfg = sim.config();
+    let centres = &sim.dynamics.centres;
+    let Some(&here) = centres.get(c) else {
+        return String::new();
+    };
+    if here.iter().any(|v| !v.is_finite()) {
+        return "; the cell's centre is not finite: look for a non-finite or extreme parameter \
+                (pressures, stiffnesses, the time step) in the configuration"
+            .to_string();
+    }
+    let nearest = centres
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != c)
+        .map(|(_, p)| {
+            ((p[0] - here[0]).powi(2) + (p[1] - here[1]).powi(2) + (p[2] - here[2]).powi(2)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min);
+    if nearest < 0.25 {
+        return format!(
+            "; likely cause: its centre is {nearest:.3} from another cell's (overlapping cells: \
+             check the layout's spacing and origin)"
+        );
+    }
+    let z = &cfg.domain.z;
+    if z.boundary == "wall" && (here[2] < z.lo || here[2] > z.hi) {
+        return format!(
+            "; likely cause: its centre z = {:.3} is outside the walls [{}, {}] (check \
+             layout.origin)",
+            here[2], z.lo, z.hi
+        );
+    }
+    String::new()
 }
 
 /// Arguments of `cellsim resume`.
@@ -621,25 +733,40 @@ pub struct ResumeArgs {
 }
 
 /// Runs `cellsim resume`.
-pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
+pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     let ckdir = args.dir.join(CHECKPOINTS);
     if !args.dir.is_dir() {
         return Err(format!(
             "{} is not a directory (give the --out directory of the run)",
             args.dir.display()
-        ));
+        )
+        .into());
     }
     let (ck, path, rejected) = checkpoint::load_latest(&ckdir).map_err(|e| e.to_string())?;
     for r in &rejected {
         eprintln!("warning: {r}");
     }
     let steps = ck.meta("plan.steps").and_then(|v| v.parse::<u64>().ok());
+    let recorded = recorded_identity(&args.dir);
+    if ck.meta(IDENTITY).map(str::to_owned) != recorded {
+        return Err(format!(
+            "{} belongs to another run than {} (run identity {} against {}): the directory \
+             holds files of two runs, so resuming could splice them; start the run again with \
+             --overwrite, or into a new --out",
+            path.display(),
+            args.dir.join("run.json").display(),
+            ck.meta(IDENTITY).unwrap_or("none"),
+            recorded.as_deref().unwrap_or("none")
+        )
+        .into());
+    }
     if steps.is_some_and(|s| ck.step >= s) {
         return Err(format!(
             "the newest checkpoint {} is at step {}, the end of the run: nothing to resume",
             path.display(),
             ck.step
-        ));
+        )
+        .into());
     }
     if !args.quiet {
         eprintln!(

@@ -48,6 +48,102 @@ pub struct RunArgs {
     /// time step).
     #[arg(long, value_name = "SPEED")]
     pub max_speed: Option<f64>,
+    /// Allow an --out directory that holds an earlier run's outputs: cellsim's own files there
+    /// are removed first (nothing else is touched). Without it such a directory is refused.
+    #[arg(long)]
+    pub overwrite: bool,
+}
+
+/// The files `cellsim run` writes into its output directory (each also as `NAME.partial` while
+/// it is written).
+pub const RUN_FILES: &[&str] = &[
+    "timeseries.csv",
+    "snapshot.csv",
+    "colony.png",
+    "config.toml",
+    "run.json",
+    "colony.xyz",
+    "colony.pvd",
+    "trajectory.cellsim3d.bin",
+    "blowup-snapshot.csv",
+];
+
+/// The folders of `cellsim run`'s output directory, with the ending of the files it writes there.
+pub const RUN_FOLDERS: &[(&str, &str)] = &[("frames", ".vtp"), ("checkpoints", ".ckpt")];
+
+/// The entries of `dir` that a run writes: its files, their `.partial` forms, and the frames
+/// and checkpoints in its folders.
+pub fn run_outputs_in(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for name in RUN_FILES {
+        for n in [name.to_string(), format!("{name}.partial")] {
+            let p = dir.join(n);
+            if p.symlink_metadata().is_ok() {
+                found.push(p);
+            }
+        }
+    }
+    for (folder, ending) in RUN_FOLDERS {
+        if let Ok(rd) = std::fs::read_dir(dir.join(folder)) {
+            for e in rd.filter_map(Result::ok) {
+                let name = e.file_name().to_string_lossy().into_owned();
+                if name.ends_with(ending) || name.ends_with(&format!("{ending}.partial")) {
+                    found.push(e.path());
+                }
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+/// Refuses an output directory that holds an earlier run's outputs, or with `overwrite` removes
+/// them (and the run's folders, where they are left empty); nothing else is touched.
+pub fn claim_run_dir(dir: &Path, overwrite: bool) -> Result<(), String> {
+    let found = run_outputs_in(dir);
+    if found.is_empty() {
+        return Ok(());
+    }
+    if !overwrite {
+        let earlier = std::fs::read_to_string(dir.join("run.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .map(|v| {
+                format!(
+                    " (run.json: seed {}, configuration hash {}, {}, step {})",
+                    v["seed"], v["config_hash_fnv1a64"], v["ended"], v["steps_done"]
+                )
+            })
+            .unwrap_or_default();
+        let shown: Vec<String> = found
+            .iter()
+            .take(4)
+            .map(|p| p.display().to_string())
+            .collect();
+        let more = found.len().saturating_sub(4);
+        return Err(format!(
+            "the output directory {} holds an earlier run's outputs{earlier}: {}{}. Choose \
+             another --out, continue that run with `cellsim resume {}` if it was checkpointed, \
+             or add --overwrite to remove cellsim's files there first",
+            dir.display(),
+            shown.join(", "),
+            if more > 0 {
+                format!(" and {more} more")
+            } else {
+                String::new()
+            },
+            dir.display()
+        ));
+    }
+    for p in &found {
+        std::fs::remove_file(p)
+            .map_err(|e| format!("--overwrite: cannot remove {}: {e}", p.display()))?;
+    }
+    for (folder, _) in RUN_FOLDERS {
+        // Only when empty: a folder holding someone else's files stays.
+        let _ = std::fs::remove_dir(dir.join(folder));
+    }
+    Ok(())
 }
 
 /// `--steps`, `--seed` and `--output-every`: overrides of a configuration's `[run]` section,
@@ -132,7 +228,7 @@ fn prepare_out_dir(dir: &Path) -> Result<(), String> {
 }
 
 /// Runs `cellsim run`.
-pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
+pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Failure> {
     let mut config = load_config(args.config.as_deref())?;
     args.overrides.apply(&mut config);
     let source = args
@@ -141,13 +237,12 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
         .map_or("the command line".to_string(), |p| p.display().to_string());
     config.validate(&source).map_err(|e| e.to_string())?;
     prepare_out_dir(&args.out)?;
+    claim_run_dir(&args.out, args.overwrite)?;
     let max_speed = args
         .max_speed
         .unwrap_or_else(|| crate::resume::default_max_speed(&config));
     if !(max_speed.is_finite() && max_speed > 0.0) {
-        return Err(format!(
-            "--max-speed {max_speed}: must be a number greater than 0"
-        ));
+        return Err(format!("--max-speed {max_speed}: must be a number greater than 0").into());
     }
     let plan = crate::resume::Plan {
         steps: config.run.steps,

@@ -132,9 +132,10 @@ fn config_prints_the_builtin_scenario_which_parses_back() {
     assert_eq!(back, cellsim_sim::Config::default());
 }
 
-#[test]
-fn ctrl_c_stops_cleanly_with_every_output_written() {
-    let dir = temp_dir("sigint");
+/// Starts a long run, sends `signal` once it is under way, and checks that it stopped cleanly:
+/// exit status 130, every output complete, `run.json` "interrupted" at the step it stopped.
+fn stops_cleanly_on(signal: &str) {
+    let dir = temp_dir(&format!("signal-{signal}"));
     let out = dir.join("out");
     let child = cellsim()
         .args(["run", "--steps", "10000000", "-q", "--out"])
@@ -152,14 +153,18 @@ fn ctrl_c_stops_cleanly_with_every_output_written() {
     }
     std::thread::sleep(std::time::Duration::from_millis(300));
     let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
     assert!(status.success());
     let o = child.wait_with_output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{e}");
+    assert_eq!(o.status.code(), Some(130), "SIG{signal}: {e}");
     assert!(e.contains("interrupted"), "{e}");
+    assert!(
+        !e.contains("error:"),
+        "an interruption is not an error: {e}"
+    );
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["ended"], "interrupted");
@@ -179,6 +184,57 @@ fn ctrl_c_stops_cleanly_with_every_output_written() {
     assert_eq!(last_step, done);
     assert!(!partial.exists());
     assert!(out.join("snapshot.csv").is_file() && out.join("colony.png").is_file());
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_with_every_output_written() {
+    stops_cleanly_on("INT");
+}
+
+#[test]
+fn sigterm_and_sighup_stop_like_ctrl_c() {
+    // SIGTERM is what Slurm sends at a job's time limit; SIGHUP what a closed terminal sends.
+    stops_cleanly_on("TERM");
+    stops_cleanly_on("HUP");
+}
+
+#[test]
+fn without_a_terminal_progress_comes_as_lines() {
+    let dir = temp_dir("progress-lines");
+    let o = cellsim()
+        .args(["run", "--steps", "300", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{e}");
+    // stderr is a pipe here: no bar, but a line (at least the last one) with step, t, cells,
+    // speed and the time left.
+    let line = e
+        .lines()
+        .find(|l| l.starts_with("step 300/300 (100.0%), t = 0.030, 1 cells, "))
+        .unwrap_or_else(|| panic!("no progress line in: {e}"));
+    assert!(
+        line.contains("M node-steps/s") && line.ends_with("0:00:00 left"),
+        "{line}"
+    );
+    assert!(
+        !e.contains('\r'),
+        "no terminal control characters in a log: {e:?}"
+    );
+}
+
+#[test]
+fn zero_threads_is_refused() {
+    let dir = temp_dir("zero-threads");
+    let o = cellsim()
+        .args(["run", "-j", "0", "-q", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let e = common::input_error(&o);
+    assert!(e.contains("-j/--threads 0"), "{e}");
+    assert!(!dir.join("out").exists());
 }
 
 #[test]

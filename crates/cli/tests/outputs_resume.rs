@@ -129,6 +129,152 @@ fn run_killed_with_sigkill_and_resumed_equals_an_uninterrupted_run() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to resume"));
 }
 
+/// Starts `cellsim run CFG RUN_ARGS --seed SEED --out OUT [extra]` and kills it with SIGKILL once
+/// it has written a checkpoint at step `at` or later.
+fn start_and_kill(cfg: &Path, seed: &str, out: &Path, extra: &[&str], at: u64) {
+    let mut child = cellsim()
+        .arg("run")
+        .arg(cfg)
+        .args(RUN_ARGS)
+        .args(["--seed", seed])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    kill_after_checkpoint(&mut child, &out.join("checkpoints"), at);
+    assert!(!child.wait().unwrap().success());
+}
+
+#[test]
+fn a_used_output_directory_is_refused_and_overwrite_removes_only_cellsims_files() {
+    let dir = temp_dir("reuse");
+    let cfg = dir.join("four.toml");
+    std::fs::write(&cfg, FOUR_CELLS).unwrap();
+    let out = dir.join("out");
+    run_ok(
+        cellsim()
+            .arg("run")
+            .arg(&cfg)
+            .args(RUN_ARGS)
+            .arg("--out")
+            .arg(&out),
+    );
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    std::fs::write(out.join("frames").join("mine.txt"), "mine too").unwrap();
+    let before = std::fs::read(out.join("timeseries.csv")).unwrap();
+    // Another run into it, even of the same configuration: refused, nothing changed.
+    let o = cellsim()
+        .args(["run", "--steps", "100", "-q", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = common::input_error(&o);
+    assert!(e.contains("holds an earlier run's outputs"), "{e}");
+    assert!(e.contains("seed 1") && e.contains("completed"), "{e}");
+    assert!(e.contains("--overwrite"), "{e}");
+    assert_eq!(std::fs::read(out.join("timeseries.csv")).unwrap(), before);
+    // With --overwrite: the earlier run's frames, XYZ, trajectory and checkpoints are gone,
+    // the user's files stay.
+    run_ok(
+        cellsim()
+            .args(["run", "--steps", "100", "-q", "--overwrite", "--out"])
+            .arg(&out),
+    );
+    for gone in [
+        "colony.xyz",
+        "colony.pvd",
+        "trajectory.cellsim3d.bin",
+        "frames/frame_0000000000.vtp",
+    ] {
+        assert!(
+            !out.join(gone).exists(),
+            "{gone} is left from the earlier run"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert!(out.join("frames").join("mine.txt").is_file());
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["steps_done"], 100);
+}
+
+#[test]
+fn the_splice_scenario_refuses_or_leaves_each_file_wholly_one_runs() {
+    // A checkpointed run killed mid-run, then a fresh run with another seed into the same
+    // directory, then `resume`: the fresh run is refused; with --overwrite the resume
+    // continues the second run only, and equals an uninterrupted run of it byte for byte.
+    let dir = temp_dir("splice");
+    let cfg = dir.join("four.toml");
+    std::fs::write(&cfg, FOUR_CELLS).unwrap();
+    let straight = dir.join("straight");
+    run_ok(
+        cellsim()
+            .arg("run")
+            .arg(&cfg)
+            .args(RUN_ARGS)
+            .args(["--seed", "2", "--out"])
+            .arg(&straight),
+    );
+    let out = dir.join("out");
+    start_and_kill(&cfg, "1", &out, &[], 2000);
+    let o = cellsim()
+        .arg("run")
+        .arg(&cfg)
+        .args(RUN_ARGS)
+        .args(["--seed", "2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = common::input_error(&o);
+    assert!(
+        e.contains("holds an earlier run's outputs") && e.contains("running"),
+        "{e}"
+    );
+    // The first run's checkpoints are moved aside (so that the kill below waits for the second
+    // run's own checkpoint), the rest of its files stay for --overwrite to remove.
+    let first = dir.join("first-checkpoints");
+    std::fs::rename(out.join("checkpoints"), &first).unwrap();
+    start_and_kill(&cfg, "2", &out, &["--overwrite"], 200);
+    // The first run's later checkpoints, put back by hand, belong to another run: refused.
+    for e in std::fs::read_dir(&first).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), out.join("checkpoints").join(e.file_name())).unwrap();
+    }
+    let o = cellsim()
+        .arg("resume")
+        .arg(&out)
+        .arg("-q")
+        .output()
+        .unwrap();
+    let e = common::input_error(&o);
+    assert!(e.contains("belongs to another run"), "{e}");
+    let ts = std::fs::read(out.join("timeseries.csv.partial")).unwrap();
+    // Without them the resume continues the second run alone, to the same bytes.
+    for e in std::fs::read_dir(&first).unwrap() {
+        let _ = std::fs::remove_file(out.join("checkpoints").join(e.unwrap().file_name()));
+    }
+    assert_eq!(
+        std::fs::read(out.join("timeseries.csv.partial")).unwrap(),
+        ts
+    );
+    run_ok(cellsim().arg("resume").arg(&out).arg("-q"));
+    for f in [
+        "timeseries.csv",
+        "colony.xyz",
+        "trajectory.cellsim3d.bin",
+        "snapshot.csv",
+        "colony.pvd",
+        "frames/frame_0000003000.vtp",
+    ] {
+        same_file(&straight.join(f), &out.join(f));
+    }
+}
+
 #[test]
 fn resume_falls_back_to_the_previous_checkpoint_when_the_newest_is_corrupt() {
     let dir = temp_dir("corrupt");
@@ -190,7 +336,8 @@ fn blow_up_stops_with_step_and_cell_and_writes_a_diagnostic_snapshot() {
         .arg(&out)
         .output()
         .unwrap();
-    let e = common::input_error(&o);
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(3), "a blow-up exits with 3: {e}");
     assert!(e.contains("numerical blow-up at step 1: cell 0"), "{e}");
     assert!(e.contains("exceeds the bound"), "{e}");
     assert!(out.join("blowup-snapshot.csv").is_file());
@@ -232,6 +379,32 @@ fn convert_trajectory_to_every_format_and_back_byte_for_byte() {
         run_ok(cellsim().arg("convert").arg(&traj).arg(dir.join(name)));
     }
     same_file(&traj, &dir.join("c.bin"));
+    // An existing output is not replaced without --overwrite; the series' frames count too.
+    std::fs::write(
+        dir.join("c.xyz.keep"),
+        std::fs::read(dir.join("c.xyz")).unwrap(),
+    )
+    .unwrap();
+    std::fs::remove_file(dir.join("c.pvd")).unwrap();
+    for (name, names) in [("c.xyz", "c.xyz"), ("c.pvd", "frame_0000000000.vtp")] {
+        let o = cellsim()
+            .arg("convert")
+            .arg(&traj)
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        let e = common::input_error(&o);
+        assert!(e.contains(names) && e.contains("--overwrite"), "{e}");
+    }
+    assert!(!dir.join("c.pvd").exists());
+    run_ok(
+        cellsim()
+            .arg("convert")
+            .arg(&traj)
+            .arg(dir.join("c.pvd"))
+            .arg("--overwrite"),
+    );
+    same_file(&dir.join("c.xyz"), &dir.join("c.xyz.keep"));
     let xyz = std::fs::read_to_string(dir.join("c.xyz")).unwrap();
     assert_eq!(xyz.lines().filter(|l| *l == "1").count(), 3);
     let csv = std::fs::read_to_string(dir.join("c.csv")).unwrap();

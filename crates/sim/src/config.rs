@@ -557,6 +557,35 @@ impl Config {
                 return bad(k, v.to_string(), "must be a finite number of at least 0");
             }
         }
+        // A configuration is written back as TOML (config.toml, checkpoints), whose integers
+        // are signed 64-bit.
+        let integers = [
+            ("run.steps", self.run.steps),
+            ("run.seed", self.run.seed),
+            ("run.output_every", self.run.output_every),
+            ("run.max_cells", self.run.max_cells as u64),
+            ("layout.count", self.layout.count as u64),
+            ("layout.nx", self.layout.nx as u64),
+            ("layout.ny", self.layout.ny as u64),
+            ("disorder.count", self.disorder.count as u64),
+            ("disorder.seed_offset", self.disorder.seed_offset),
+        ];
+        for (k, v) in integers {
+            if v > i64::MAX as u64 {
+                return bad(
+                    k,
+                    v.to_string(),
+                    "must be at most 9223372036854775807 (2^63 - 1, the largest TOML integer)",
+                );
+            }
+        }
+        if let Some(i) = self.layout.origin.iter().position(|v| !v.is_finite()) {
+            return bad(
+                "layout.origin",
+                format!("{:?}", self.layout.origin),
+                &format!("must be three finite numbers (component {i} is not)"),
+            );
+        }
         if !(self.mechanics.angle_clamp > 0.0 && self.mechanics.angle_clamp <= 1.0) {
             return bad(
                 "mechanics.angle_clamp",

@@ -91,4 +91,36 @@ fn bad_choices_list_the_valid_ones() {
     assert!(e.contains("layout.count"), "{e}");
     let e = err("[run]\noutput_every = 0\n");
     assert!(e.contains("run.output_every"), "{e}");
+    let e = err("[layout]\norigin = [0.0, nan, 0.9]\n");
+    assert!(
+        e.contains("layout.origin") && e.contains("component 1"),
+        "{e}"
+    );
+}
+
+#[test]
+fn integers_that_toml_cannot_hold_are_refused_before_anything_is_written() {
+    // Set from the command line or an import, then validated: 2^63 and above cannot be
+    // written back to config.toml.
+    for key in ["steps", "seed", "output_every"] {
+        let mut c = Config::default();
+        let big = 1u64 << 63;
+        match key {
+            "steps" => c.run.steps = big,
+            "seed" => c.run.seed = big,
+            _ => c.run.output_every = big,
+        }
+        let e = c.validate("cli").unwrap_err().to_string();
+        assert!(
+            e.contains(&format!("run.{key}")) && e.contains("9223372036854775807"),
+            "{e}"
+        );
+        match key {
+            "steps" => c.run.steps = big - 1,
+            "seed" => c.run.seed = big - 1,
+            _ => c.run.output_every = big - 1,
+        }
+        c.validate("cli").unwrap();
+        assert!(Config::from_toml(&c.to_toml(), "back").is_ok());
+    }
 }
