@@ -11,8 +11,8 @@ use std::sync::atomic::AtomicBool;
 use cellsim_roughness::io::plot::{FitLine, Plot, Series, render};
 use cellsim_roughness::io::{self, CsvInput, CsvOptions, Layout};
 use cellsim_roughness::{
-    AnalysisOptions, CLASSES, Estimate, ExtractOptions, FrontEnsemble, Geometry, analyze,
-    extract_fronts,
+    AnalysisOptions, CLASSES, Estimate, ExtractOptions, FrontEnsemble, Geometry, PointEnsemble,
+    analyze, extract_fronts,
 };
 use cellsim_sim::Config;
 use cellsim_sim::io::AtomicFile;
@@ -309,6 +309,67 @@ pub const REPLICATES: &str = "replicates.csv";
 /// divisions, its mean cell cycle, and its own velocity and exponents (each from its own
 /// curve alone, the `per_run` values of the analysis; empty where undefined), so that every
 /// entry of the study's table can be recomputed from the replicates.
+/// The fewest cells a radial colony needs at a time for its front to be analysed: with fewer,
+/// most of the angular bins (about 2 sqrt(cells)) are empty.
+pub const MIN_RADIAL_CELLS: usize = 32;
+
+/// The replicates and times a radial analysis can use: replicates that never reach
+/// [`MIN_RADIAL_CELLS`] cells (a seed cell caged by pins stops growing) are left out, and so are
+/// the times at which a remaining replicate has fewer. Returns what was left out, in words.
+fn radial_selection(mut points: PointEnsemble) -> Result<(PointEnsemble, Vec<String>), String> {
+    let mut notes = Vec::new();
+    let most: Vec<usize> = (0..points.runs.len())
+        .map(|r| {
+            points
+                .snapshots
+                .iter()
+                .map(|s| s.points[r].len())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let keep: Vec<usize> = (0..points.runs.len())
+        .filter(|&r| most[r] >= MIN_RADIAL_CELLS)
+        .collect();
+    for (r, label) in points.runs.iter().enumerate() {
+        if most[r] < MIN_RADIAL_CELLS {
+            notes.push(format!(
+                "replicate {label} (never more than {} cells: the colony stopped growing)",
+                most[r]
+            ));
+        }
+    }
+    if keep.len() < 2 {
+        return Err(format!(
+            "fewer than 2 replicates reach {MIN_RADIAL_CELLS} cells, the fewest a radial front \
+             can be analysed with ({} did not)",
+            notes.join(", ")
+        ));
+    }
+    points.runs = keep.iter().map(|&r| points.runs[r].clone()).collect();
+    for s in &mut points.snapshots {
+        s.points = keep
+            .iter()
+            .map(|&r| std::mem::take(&mut s.points[r]))
+            .collect();
+    }
+    let before = points.snapshots.len();
+    points
+        .snapshots
+        .retain(|s| s.points.iter().all(|p| p.len() >= MIN_RADIAL_CELLS));
+    if let Some(first) = points.snapshots.first() {
+        if points.snapshots.len() < before {
+            notes.push(format!(
+                "the {} times before t = {} (some replicate had fewer than {MIN_RADIAL_CELLS} \
+                 cells)",
+                before - points.snapshots.len(),
+                first.t
+            ));
+        }
+    }
+    Ok((points, notes))
+}
+
 fn replicate_table(a: &cellsim_roughness::Analysis, out: &Path) -> Result<PathBuf, String> {
     let e = &a.exponents;
     let df = if matches!(e.df_front, Estimate::Measured(_)) {
@@ -411,6 +472,13 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
         presets::Geometry::Linear => Geometry::Linear,
         presets::Geometry::Radial => Geometry::Radial,
     };
+    let (points, left_out) = match geometry {
+        presets::Geometry::Radial => radial_selection(points)?,
+        presets::Geometry::Linear => (points, Vec::new()),
+    };
+    for note in &left_out {
+        eprintln!("note: {note}");
+    }
     let fronts =
         extract_fronts(&points, g, &opts).map_err(|e| format!("{}: {e}", centres.display()))?;
     let analysis = analyze(&fronts, Some(&points), &AnalysisOptions::default())
@@ -424,7 +492,14 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
     } else {
         None
     };
-    let (md, json) = table(&analysis, &master, &label, paper);
+    let (mut md, mut json) = table(&analysis, &master, &label, paper);
+    if !left_out.is_empty() {
+        md.push_str(&format!(
+            "\nLeft out of the analysis: {}.\n",
+            left_out.join("; ")
+        ));
+        json["left_out"] = serde_json::json!(left_out);
+    }
     files.push(write_text(&out.join("table.md"), &md)?);
     files.push(replicate_table(&analysis, out)?);
     files.push(write_text(
@@ -455,4 +530,58 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
         eprintln!("wrote {} files to {}", files.len(), out.display());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cellsim_roughness::PointSnapshot;
+
+    /// `n` points on a circle of radius 1 + n / 10.
+    fn colony(n: usize) -> Vec<[f64; 2]> {
+        (0..n)
+            .map(|i| {
+                let a = i as f64 / n as f64 * std::f64::consts::TAU;
+                let r = 1.0 + n as f64 / 10.0;
+                [r * a.cos(), r * a.sin()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn radial_selection_leaves_out_stalled_replicates_and_early_times() {
+        // Replicate 0 stalls at 2 cells; 1 and 2 grow, 2 more slowly.
+        let sizes = [[1, 1, 1], [2, 8, 4], [2, 40, 20], [2, 80, 40], [2, 160, 80]];
+        let points = PointEnsemble {
+            runs: vec!["0".into(), "1".into(), "2".into()],
+            snapshots: sizes
+                .iter()
+                .enumerate()
+                .map(|(t, n)| PointSnapshot {
+                    t: t as f64,
+                    points: n.iter().map(|&n| colony(n)).collect(),
+                })
+                .collect(),
+        };
+        let (kept, notes) = radial_selection(points.clone()).unwrap();
+        assert_eq!(kept.runs, ["1", "2"]);
+        let times: Vec<f64> = kept.snapshots.iter().map(|s| s.t).collect();
+        assert_eq!(times, [3.0, 4.0], "t = 2 has a replicate with 20 cells");
+        assert_eq!(kept.snapshots[0].points[1].len(), 40);
+        assert_eq!(notes.len(), 2, "{notes:?}");
+        assert!(notes[0].contains("replicate 0") && notes[0].contains("never more than 2"));
+        assert!(notes[1].contains("before t = 3"), "{notes:?}");
+        // With only one replicate left: an error that names the stalled ones.
+        let mut two = points;
+        two.runs.truncate(2);
+        for s in &mut two.snapshots {
+            s.points.truncate(2);
+            s.points[1] = colony(3);
+        }
+        let e = radial_selection(two).unwrap_err();
+        assert!(
+            e.contains("replicate 0") && e.contains("replicate 1"),
+            "{e}"
+        );
+    }
 }
