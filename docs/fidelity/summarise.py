@@ -6,8 +6,10 @@ Usage: summarise.py STUDY_DIR...   (each the --out folder of a finished `cellsim
 For each folder it copies replicates.csv and table.md into docs/fidelity/<name>/ and appends a
 row to docs/fidelity/ensembles.csv: the front velocity with the jackknife error over replicates
 that `cellsim study` reports, the replicates' mean cell cycle and cells at the end, and the
-velocity in cell diameters per mean cell cycle. The difference from the reference ensemble
-(v-base) is given in units of the two errors combined, sqrt(e1^2 + e2^2).
+velocity in cell diameters per mean cell cycle. For the velocity-gap variants (v-*) the
+difference from the reference ensemble v-base is given in units of the two errors combined,
+sqrt(e1^2 + e2^2). For the paper's configurations it also copies the first replicate's colony
+at the end and the overlaid fronts.
 """
 import csv, json, math, os, shutil, statistics, sys
 
@@ -43,6 +45,12 @@ def row(folder):
     os.makedirs(out, exist_ok=True)
     for f in ("replicates.csv", "table.md"):
         shutil.copy(os.path.join(folder, f), out)
+    # The pictures of a paper configuration: the first replicate's colony at the end, with its
+    # pins (Fig. 1a/2a-like), and every replicate's fronts overlaid (Fig. 1c/2c-like).
+    if not name.startswith("v-"):
+        last = sorted(f for f in os.listdir(folder) if f.startswith("colony-step"))[-1]
+        shutil.copy(os.path.join(folder, last), os.path.join(out, "colony-end.png"))
+        shutil.copy(os.path.join(folder, "fronts.png"), out)
     return {
         "ensemble": name,
         "replicates": len(reps),
@@ -76,7 +84,7 @@ def main():
         for name in sorted(keep, key=lambda n: (n != REFERENCE, n)):
             r = dict(keep[name])
             d = ""
-            if ref is not None and name != REFERENCE:
+            if ref is not None and name != REFERENCE and name.startswith("v-"):
                 a, ea = float(r["velocity"]), float(r["velocity_err"])
                 b, eb = float(ref["velocity"]), float(ref["velocity_err"])
                 d = f"{(a - b) / math.hypot(ea, eb):.2f}"
