@@ -221,22 +221,47 @@ const KNOWN: &[(&str, &[&str])] = &[
             "pbcAx",
         ],
     ),
-    ("walls", &["threshDist"]),
+    // CellSim3D's deprecated walls block only computes wall positions that no force uses.
+    (
+        "walls",
+        &[
+            "threshDist",
+            "useWalls",
+            "perpAxis",
+            "dAxis",
+            "wallLen",
+            "wallWidth",
+        ],
+    ),
     (
         "rand_params",
         &["add_rands", "rand_scale_factor", "rand_seed", "rand_dist"],
     ),
 ];
 
-/// Sections that hold a feature cellsim does not implement.
-const FEATURE_SECTIONS: &[(&str, &str)] = &[
-    ("ECMparams", "extracellular matrix (ECM)"),
-    ("ColloidParams", "colloid mode"),
-    ("apoptosis", "apoptosis (cell death and removal)"),
-    ("NewCell", "a second cell type"),
-    ("stiffnessParams", "soft cells with a second stiffness"),
-    ("population", "the population model"),
-    ("counting", "the mitotic-index output"),
+/// Sections that hold a feature cellsim does not implement, each with the switch keys that turn
+/// it on in CellSim3D (the feature is on when one of them is non-zero; the section's other
+/// values are its parameters and do not count).
+const FEATURE_SECTIONS: &[(&str, &[&str], &str)] = &[
+    ("ECMparams", &["ECM"], "extracellular matrix (ECM)"),
+    ("ColloidParams", &["colloidal_dynamics"], "colloid mode"),
+    (
+        "apoptosis",
+        &["apoptosis"],
+        "apoptosis (cell death and removal)",
+    ),
+    ("NewCell", &["useDifferentCell"], "a second cell type"),
+    (
+        "stiffnessParams",
+        &["useDifferentStiffnesses"],
+        "soft cells with a second stiffness",
+    ),
+    ("population", &["doPopModel"], "the population model"),
+    (
+        "counting",
+        &["countCells", "countcells"],
+        "the mitotic-index output",
+    ),
 ];
 
 struct Reader<'a> {
@@ -550,14 +575,38 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
             unsupported.push((*what).to_string());
         }
     }
-    for (s, what) in FEATURE_SECTIONS {
-        if let Some(v) = root.get(*s) {
-            if truthy(v) {
-                unsupported.push(format!("{what} (section \"{s}\")"));
-            } else {
-                notes.push(format!("section \"{s}\" ({what}) is present but off"));
-            }
+    for (s, switches, what) in FEATURE_SECTIONS {
+        let Some(v) = root.get(*s) else { continue };
+        let on: Vec<&str> = switches
+            .iter()
+            .copied()
+            .filter(|k| v.get(k).is_some_and(truthy))
+            .collect();
+        if let Some(k) = on.first() {
+            unsupported.push(format!("{what} ({s}.{k} = {})", v[*k]));
+        } else if switches.iter().any(|k| v.get(k).is_some()) {
+            notes.push(format!(
+                "section \"{s}\" ({what}) is present but off ({s}.{} = 0)",
+                switches
+                    .iter()
+                    .find(|k| v.get(**k).is_some())
+                    .unwrap_or(&"")
+            ));
+        } else {
+            notes.push(format!(
+                "section \"{s}\" ({what}) has none of its switch keys ({}); read as off, as \
+                 CellSim3D reads a missing key as 0",
+                switches.join(", ")
+            ));
         }
+    }
+    if r.opt("walls", "useWalls").is_some_and(|v| v != 0.0) {
+        notes.push(
+            "walls.useWalls = 1: CellSim3D's walls block only computes wall positions that no \
+             force uses (it is deprecated there); the walls of this configuration come from \
+             boxParams"
+                .to_string(),
+        );
     }
     for k in [
         "MaxNoofC180s",
@@ -597,7 +646,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
                     }
                 }
             }
-            (None, _) if FEATURE_SECTIONS.iter().any(|(s, _)| s == name) => {}
+            (None, _) if FEATURE_SECTIONS.iter().any(|(s, _, _)| s == name) => {}
             (None, _) => notes.push(format!(
                 "section \"{name}\" is not known to cellsim; it is ignored"
             )),

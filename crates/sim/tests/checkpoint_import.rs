@@ -152,7 +152,7 @@ const INP: &str = r#"
                   "box_len_x": 600, "box_len_y": 1000, "box_len_z": 1.8, "threshDist": 0.01,
                   "impurity": 1, "impurityNum": 300, "line": 1},
     "rand_params": {"add_rands": 1, "rand_scale_factor": 0.001, "rand_seed": 17},
-    "ECMparams": {"useECM": 1},
+    "ECMparams": {"ECM": 1, "Max_ECM_nodes": 10000},
     "apoptosis": {"apoptosis": 0},
     "ColloidParams": {"colloidal_dynamics": 1},
     "mystery": {"x": 1}
@@ -200,6 +200,56 @@ fn cellsim3d_input_maps_every_supported_key_and_names_unsupported_features() {
     let toml = cellsim_sim::import::to_commented_toml(&imp, "inp.json");
     assert!(toml.contains("NOT SUPPORTED"));
     assert_eq!(&Config::from_toml(&toml, "imported.toml").unwrap(), c);
+}
+
+#[test]
+fn features_are_judged_by_their_switch_keys_not_by_their_parameters() {
+    // Sections as CellSim3D ships them: switched off, with non-zero parameters; the deprecated
+    // walls block switched on (it computes positions no force uses).
+    let text = INP
+        .replace(
+            r#""ECMparams": {"ECM": 1, "Max_ECM_nodes": 10000},"#,
+            r#""ECMparams": {"ECM": 0, "Max_ECM_nodes": 10000},
+    "population": {"doPopModel": 0, "totalFood": 5000.0, "cellLifeTime": 20000},
+    "counting": {"countCells": 0, "cell_count_int": 1000, "radius_cutoff": 0.6},
+    "NewCell": {"useDifferentCell": 0, "SizeFactor": 1.2},
+    "stiffnessParams": {"useDifferentStiffnesses": 0, "softStiffFactor": 0.5},
+    "walls": {"useWalls": 1, "perpAxis": "z", "dAxis": 1.1, "wallLen": 10.0, "wallWidth": 10.0, "threshDist": 0.01},"#,
+        )
+        .replace(r#""apoptosis": {"apoptosis": 0},"#, r#""apoptosis": {"apoptosis": 0, "popToStartApo": 2000},"#)
+        .replace(r#""ColloidParams": {"colloidal_dynamics": 1},"#, r#""ColloidParams": {"colloidal_dynamics": 0, "dt_visc": 1},"#)
+        .replace(r#""correct_com": 1"#, r#""correct_com": 0"#)
+        .replace(r#""useLEbc": 1"#, r#""useLEbc": 0"#);
+    let imp = import_cellsim3d(&text, "inp.json").unwrap();
+    assert!(
+        imp.unsupported.is_empty(),
+        "every switch is off, so --strict must accept it: {:?}",
+        imp.unsupported
+    );
+    let notes = imp.notes.join("\n");
+    for off in [
+        "ECMparams.ECM = 0",
+        "population.doPopModel = 0",
+        "counting.countCells = 0",
+        "NewCell.useDifferentCell = 0",
+        "stiffnessParams.useDifferentStiffnesses = 0",
+        "apoptosis.apoptosis = 0",
+        "ColloidParams.colloidal_dynamics = 0",
+    ] {
+        assert!(notes.contains(off), "{off} not noted in:\n{notes}");
+    }
+    assert!(notes.contains("walls.useWalls = 1"), "{notes}");
+    assert!(!notes.contains("walls.useWalls is not a key"), "{notes}");
+    // One switch on: that feature, named by its switch.
+    let on = text.replace(
+        r#""NewCell": {"useDifferentCell": 0"#,
+        r#""NewCell": {"useDifferentCell": 1"#,
+    );
+    let imp = import_cellsim3d(&on, "inp.json").unwrap();
+    assert_eq!(
+        imp.unsupported,
+        ["a second cell type (NewCell.useDifferentCell = 1)"]
+    );
 }
 
 #[test]
