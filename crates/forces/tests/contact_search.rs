@@ -291,3 +291,49 @@ fn a_few_fast_cells_update_the_list_in_place() {
     );
     assert!(field.list_builds() <= 3, "{} builds", field.list_builds());
 }
+
+/// Cells far apart, or in a huge periodic box, would need astronomically many buckets of the
+/// cutoff's width; the grid widens its buckets instead, keeps its memory proportional to the
+/// nodes, and still finds exactly the pairs a brute-force search finds.
+#[test]
+fn sparse_and_huge_domains_keep_the_grid_small_and_exact() {
+    let mesh = Arc::new(CellMesh::c180());
+    let cases = [
+        // Two touching cells and one 1e9 away, in open space.
+        (
+            Domain::open(),
+            vec![[0.0, 0.0, 0.0], [1.1, 0.0, 0.0], [1e9, -1e9, 5e8]],
+        ),
+        // A periodic box of 1e7 × 1e7 with cells near both faces (contacts across the seam).
+        (
+            Domain {
+                axes: [
+                    Axis::Periodic { lo: 0.0, hi: 1e7 },
+                    Axis::Periodic { lo: 0.0, hi: 1e7 },
+                    Axis::Wall { lo: 0.0, hi: 1.8 },
+                ],
+            },
+            vec![[0.3, 5.0, 0.9], [1e7 - 0.8, 5.0, 0.9], [5e6, 5e6, 0.9]],
+        ),
+    ];
+    for (domain, centres) in cases {
+        let mut nodes = Nodes::default();
+        for c in &centres {
+            nodes.push_cell(&mesh, *c, 1.0);
+        }
+        let mut grid = grid::NodeGrid::new();
+        grid.rebuild(&domain, 0.35, &nodes.x, &nodes.y, &nodes.z);
+        assert!(
+            grid.heap_bytes() < 100 << 20,
+            "{} bytes for {} nodes",
+            grid.heap_bytes(),
+            nodes.len()
+        );
+        let mut field = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
+        field.prepare(&nodes, &nodes.centres());
+        let mut expect = brute_force(&nodes, &domain, 0.3);
+        expect.sort();
+        assert!(!expect.is_empty(), "the touching cells have contacts");
+        assert_eq!(grid_pairs(&field), expect, "{domain:?}");
+    }
+}

@@ -32,6 +32,8 @@ impl NodeGrid {
     pub fn rebuild(&mut self, domain: &Domain, cutoff: f64, x: &[f64], y: &[f64], z: &[f64]) {
         let n = x.len();
         let coords = [x, y, z];
+        let mut extent = [(0.0, cutoff, false); 3];
+        let mut dims = [1.0f64; 3];
         for a in 0..3 {
             let (lo, len, periodic) = match domain.axes[a] {
                 Axis::Periodic { lo, hi } => (lo, hi - lo, true),
@@ -41,23 +43,39 @@ impl NodeGrid {
                         lo = lo.min(v);
                         hi = hi.max(v);
                     }
-                    if n == 0 {
-                        (0.0, cutoff, false)
+                    if n == 0 || !(hi - lo).is_finite() {
+                        (if n == 0 { 0.0 } else { lo }, cutoff, false)
                     } else {
                         (lo, (hi - lo).max(cutoff), false)
                     }
                 }
             };
-            let mut dims = ((len / cutoff).floor() as usize).max(1);
-            if periodic && dims < 3 {
+            extent[a] = (lo, len, periodic);
+            dims[a] = (len / cutoff).floor().max(1.0);
+        }
+        // Buckets only need to be at least the cutoff wide: where the nodes are so sparse that
+        // buckets of the cutoff would outnumber them many times (cells far apart, a huge box),
+        // wider buckets keep the grid's memory bounded (64 buckets per node, at least 2^24 in
+        // all: 64 MiB). The search stays exact.
+        let cap = (64 * n).max(1 << 24) as f64;
+        while dims.iter().product::<f64>() > cap {
+            let f = (dims.iter().product::<f64>() / cap).cbrt().max(1.0 + 1e-9);
+            for d in &mut dims {
+                *d = (*d / f).floor().max(1.0);
+            }
+        }
+        for a in 0..3 {
+            let (lo, len, periodic) = extent[a];
+            let mut d = dims[a] as usize;
+            if periodic && d < 3 {
                 // Fewer than three buckets across a period: one bucket, every pair is checked.
-                dims = 1;
+                d = 1;
             }
             self.origin[a] = lo;
-            self.dims[a] = dims;
+            self.dims[a] = d;
             self.periodic[a] = periodic;
             // Width >= cutoff; the last bucket of an open axis absorbs the remainder.
-            self.inv_width[a] = dims as f64 / len;
+            self.inv_width[a] = d as f64 / len;
         }
         let total = self.dims[0] * self.dims[1] * self.dims[2];
         self.start.clear();
