@@ -164,6 +164,9 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
     }
     let mesh = Arc::new(mesh_for_convert(args.cellsim3d_mesh.as_deref())?);
     let input = read_input(&args.input, args.dt)?;
+    for w in input_warnings(&input, &mesh, args) {
+        eprintln!("warning: {}: {w}", args.input.display());
+    }
     let out = &args.output;
     let mut targets = vec![out.clone()];
     if format == "pvd" {
@@ -307,6 +310,91 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
         out.display()
     );
     Ok(())
+}
+
+/// Coordinates beyond this magnitude are reported as absurd: CellSim3D's and cellsim's boxes are
+/// at most a few thousand wide.
+const ABSURD_COORDINATE: f64 = 1e6;
+
+/// A bond counts as misfit when it is longer than this many rest lengths, or shorter than its
+/// inverse: cells in a trajectory deform by tens of per cent, never by such factors, while a
+/// wrong node numbering joins nodes a cell's diameter apart.
+const MISFIT_STRETCH: f64 = 2.5;
+
+/// Misfit bonds in the first frame above this fraction mean the numbering is not the mesh's.
+const MISFIT_FRACTION: f64 = 0.2;
+
+/// What is suspicious in a trajectory: coordinates that are not finite or absurdly large, and a
+/// node numbering that does not fit the mesh the frames are drawn with (the bond lengths of the
+/// first frame with cells against the mesh's rest lengths). Checkpoints hold cellsim's own
+/// state and are not checked.
+fn input_warnings(input: &Input, mesh: &CellMesh, args: &ConvertArgs) -> Vec<String> {
+    let mut out = Vec::new();
+    if input.header.is_none() {
+        return out;
+    }
+    let (mut nonfinite, mut absurd) = (0usize, 0usize);
+    let mut first: Option<(u64, u64)> = None;
+    for f in &input.frames {
+        for (k, v) in f.pos.iter().flat_map(|a| a.iter().enumerate()) {
+            let bad = !v.is_finite();
+            if bad {
+                nonfinite += 1;
+            } else if v.abs() > ABSURD_COORDINATE {
+                absurd += 1;
+            } else {
+                continue;
+            }
+            first.get_or_insert((f.step, f.ids.get(k / NODES).copied().unwrap_or(0)));
+        }
+    }
+    if let Some((step, id)) = first {
+        out.push(format!(
+            "{nonfinite} node coordinate(s) are NaN or infinite and {absurd} beyond ±{ABSURD_COORDINATE:e} \
+             (the first at step {step}, cell {id}): the file may be corrupt or not a CellSim3D \
+             trajectory; they are written out as they are"
+        ));
+    }
+    if let Some(f) = input.frames.iter().find(|f| !f.ids.is_empty()) {
+        let bonds = mesh.topology().bonds();
+        let rest = mesh.rest().bond_lengths();
+        let (mut misfit, mut total) = (0usize, 0usize);
+        for c in 0..f.ids.len() {
+            for (b, r) in bonds.iter().zip(rest) {
+                let (i, j) = (c * NODES + b[0] as usize, c * NODES + b[1] as usize);
+                let d = ((f.pos[0][i] - f.pos[0][j]).powi(2)
+                    + (f.pos[1][i] - f.pos[1][j]).powi(2)
+                    + (f.pos[2][i] - f.pos[2][j]).powi(2))
+                .sqrt();
+                if d.is_finite() {
+                    total += 1;
+                    if d > MISFIT_STRETCH * r || d * MISFIT_STRETCH < *r {
+                        misfit += 1;
+                    }
+                }
+            }
+        }
+        if total > 0 && misfit as f64 > MISFIT_FRACTION * total as f64 {
+            let hint = match &args.cellsim3d_mesh {
+                None => "cellsim's own mesh; a trajectory written by CellSim3D needs \
+                         --cellsim3d-mesh DIR with CellSim3D's C180, C180NN and C180_pentahexa"
+                    .to_string(),
+                Some(d) => format!(
+                    "the mesh files in {}; a trajectory written by cellsim needs no \
+                     --cellsim3d-mesh",
+                    d.display()
+                ),
+            };
+            out.push(format!(
+                "{:.0} % of the bonds in the frame at step {} are over {MISFIT_STRETCH} times \
+                 their rest length or under 1/{MISFIT_STRETCH} of it: the node numbering does not \
+                 fit {hint}; the faces drawn would join unrelated nodes",
+                100.0 * misfit as f64 / total as f64,
+                f.step
+            ));
+        }
+    }
+    out
 }
 
 fn cellsim_mesh_nodes() -> usize {

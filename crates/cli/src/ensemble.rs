@@ -91,6 +91,7 @@ pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {
     };
     args.overrides.apply(&mut config);
     config.validate(&source).map_err(|e| e.to_string())?;
+    crate::run::check_memory(&config).map_err(|e| format!("{source}: {e}"))?;
     Ok((config, source))
 }
 
@@ -130,21 +131,29 @@ fn claim_dir(out: &Path, master: &Config) -> Result<PathBuf, String> {
     std::fs::create_dir_all(out)
         .map_err(|e| format!("cannot create the output directory {}: {e}", out.display()))?;
     let path = out.join(MASTER_CONFIG);
-    let text = master.to_toml();
-    if path.exists() {
-        if !same_config(&path, master) {
-            return Err(format!(
+    let theirs = |path: PathBuf| {
+        if same_config(&path, master) {
+            Ok(path)
+        } else {
+            Err(format!(
                 "{} holds an ensemble of another configuration ({}); use another --out or remove it",
                 out.display(),
                 path.display()
-            ));
+            ))
         }
-        return Ok(path);
+    };
+    if path.exists() {
+        return theirs(path);
     }
     let mut f = AtomicFile::create(&path).map_err(err)?;
-    f.write_all(text.as_bytes()).map_err(err)?;
-    f.finish().map_err(err)?;
-    Ok(path)
+    f.write_all(master.to_toml().as_bytes()).map_err(err)?;
+    // Tasks of a job array start at once: the first to finish names the ensemble; the others
+    // then check that it is theirs.
+    if f.finish_new().map_err(err)? {
+        Ok(path)
+    } else {
+        theirs(path)
+    }
 }
 
 /// Outlines of the cells (red) and pins (blue) of a simulation, seen from above.

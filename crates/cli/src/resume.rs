@@ -616,13 +616,40 @@ pub fn execute(
         }
     }
     bar.finish_and_clear();
+    let wall = prior_wall + started.elapsed().as_secs_f64();
+    if ended == "error" {
+        // An output could not be written (a full disk, a lost mount). Nothing is renamed to
+        // look complete: the appended outputs stay under their .partial names, which `resume`
+        // cuts back to the last good checkpoint and continues.
+        drop(outputs);
+        if plan.checkpoint_every > 0 {
+            message.push_str(&format!(
+                "; the outputs stay as .partial files and the last good checkpoint is kept in {}: \
+                 make room, then continue with `cellsim resume {}`",
+                out.join(CHECKPOINTS).display(),
+                out.display()
+            ));
+        } else {
+            message.push_str("; the outputs stay as .partial files");
+        }
+        if let Err(e) = write_json(
+            &run_path,
+            &summary(&sim, "error", &message, wall, node_steps),
+        ) {
+            message.push_str(&format!(
+                " ({} could not be updated either: {e})",
+                run_path.display()
+            ));
+        }
+        return Err(Failure::new(Exit::Failed, message));
+    }
+    let failed = |e: String| Failure::new(Exit::Failed, e);
     let every = sim.config().run.output_every;
     if failure.is_none() && sim.step_count() % every != 0 {
         let p = outputs.ts.partial.clone();
         write_timeseries_rows(&mut outputs.ts, plan.run_id, &sim)
-            .map_err(|e| describe_io(&p, &e))?;
+            .map_err(|e| failed(describe_io(&p, &e)))?;
     }
-    let wall = prior_wall + started.elapsed().as_secs_f64();
     let done = match outputs.finish() {
         Ok(d) => d,
         Err(e) => {
@@ -633,15 +660,17 @@ pub fn execute(
     let mut written = done;
     if failure.is_none() {
         let snap_path = out.join("snapshot.csv");
-        let mut snap = AtomicFile::create(&snap_path).map_err(|e| e.to_string())?;
-        write_snapshot(snap.writer(), &sim).map_err(|e| describe_io(&snap_path, &e))?;
-        snap.finish().map_err(|e| e.to_string())?;
+        let mut snap = AtomicFile::create(&snap_path).map_err(|e| failed(e.to_string()))?;
+        write_snapshot(snap.writer(), &sim).map_err(|e| failed(describe_io(&snap_path, &e)))?;
+        snap.finish().map_err(|e| failed(e.to_string()))?;
         written.push(snap_path);
-        written.push(save_top_view(&sim, &out.join("colony.png"), 900).map_err(|e| e.to_string())?);
+        written.push(
+            save_top_view(&sim, &out.join("colony.png"), 900).map_err(|e| failed(e.to_string()))?,
+        );
     }
     written.push(out.join("config.toml"));
     written.push(run_path.clone());
-    write_json(&run_path, &summary(&sim, ended, &message, wall, node_steps))?;
+    write_json(&run_path, &summary(&sim, ended, &message, wall, node_steps)).map_err(failed)?;
     if let Some(f) = failure {
         return Err(f);
     }

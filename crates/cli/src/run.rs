@@ -54,8 +54,8 @@ pub struct RunArgs {
     pub overwrite: bool,
 }
 
-/// The files `cellsim run` writes into its output directory (each also as `NAME.partial` while
-/// it is written).
+/// The files `cellsim run` writes into its output directory (each also under a temporary
+/// `.partial` name while it is written).
 pub const RUN_FILES: &[&str] = &[
     "timeseries.csv",
     "snapshot.csv",
@@ -71,25 +71,33 @@ pub const RUN_FILES: &[&str] = &[
 /// The folders of `cellsim run`'s output directory, with the ending of the files it writes there.
 pub const RUN_FOLDERS: &[(&str, &str)] = &[("frames", ".vtp"), ("checkpoints", ".ckpt")];
 
-/// The entries of `dir` that a run writes: its files, their `.partial` forms, and the frames
-/// and checkpoints in its folders.
+/// The entries of `dir` that a run writes: its files, their temporary `.partial` forms, and the
+/// frames and checkpoints in its folders.
 pub fn run_outputs_in(dir: &Path) -> Vec<PathBuf> {
+    use cellsim_sim::io::AtomicFile;
+    let names = |d: &Path| -> Vec<(String, PathBuf)> {
+        std::fs::read_dir(d)
+            .map(|rd| {
+                rd.filter_map(Result::ok)
+                    .map(|e| (e.file_name().to_string_lossy().into_owned(), e.path()))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
     let mut found = Vec::new();
-    for name in RUN_FILES {
-        for n in [name.to_string(), format!("{name}.partial")] {
-            let p = dir.join(n);
-            if p.symlink_metadata().is_ok() {
-                found.push(p);
-            }
+    for (name, path) in names(dir) {
+        if RUN_FILES
+            .iter()
+            .any(|f| name == *f || AtomicFile::is_partial_of(&name, f))
+        {
+            found.push(path);
         }
     }
     for (folder, ending) in RUN_FOLDERS {
-        if let Ok(rd) = std::fs::read_dir(dir.join(folder)) {
-            for e in rd.filter_map(Result::ok) {
-                let name = e.file_name().to_string_lossy().into_owned();
-                if name.ends_with(ending) || name.ends_with(&format!("{ending}.partial")) {
-                    found.push(e.path());
-                }
+        for (name, path) in names(&dir.join(folder)) {
+            let base = name.find(ending).map(|i| &name[..i + ending.len()]);
+            if name.ends_with(ending) || base.is_some_and(|b| AtomicFile::is_partial_of(&name, b)) {
+                found.push(path);
             }
         }
     }
@@ -186,6 +194,46 @@ pub fn mesh_for(config: &Config) -> Result<Arc<cellsim_mesh::CellMesh>, String> 
         .map_err(|e| format!("mechanics.cellsim3d_mesh: {e}"))
 }
 
+/// Memory this machine has available (Linux's MemAvailable), in bytes; `None` where unknown.
+fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib.saturating_mul(1024))
+}
+
+/// Refuses a configuration whose initial cells would not fit in the memory available, before
+/// any is built; warns when `run.max_cells` allows a colony that would not.
+pub fn check_memory(config: &Config) -> Result<(), String> {
+    use cellsim_sim::config::BYTES_PER_CELL;
+    let Some(available) = available_memory() else {
+        return Ok(());
+    };
+    let gb = |b: u64| b as f64 / 1e9;
+    let cells = config.initial_cell_count();
+    let need = cells.saturating_mul(BYTES_PER_CELL);
+    if need > available {
+        return Err(format!(
+            "the layout's {cells} initial cells need about {:.1} GB ({} kB per cell), more than the \
+             {:.1} GB this machine has available: lay out fewer cells (layout.count, or layout.nx \
+             x layout.ny)",
+            gb(need),
+            BYTES_PER_CELL / 1000,
+            gb(available)
+        ));
+    }
+    let cap = config.run.max_cells as u64;
+    if cap > 0 && cap.saturating_mul(BYTES_PER_CELL) > available {
+        eprintln!(
+            "warning: run.max_cells = {cap} allows a colony of about {:.1} GB, more than the {:.1} GB \
+             available; the run may be killed for memory before it reaches it",
+            gb(cap.saturating_mul(BYTES_PER_CELL)),
+            gb(available)
+        );
+    }
+    Ok(())
+}
+
 /// A simulation of `config`, with the mesh it asks for.
 pub fn new_simulation(config: Config) -> Result<cellsim_sim::Simulation, String> {
     let mesh = mesh_for(&config)?;
@@ -236,6 +284,7 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Fai
         .as_ref()
         .map_or("the command line".to_string(), |p| p.display().to_string());
     config.validate(&source).map_err(|e| e.to_string())?;
+    check_memory(&config).map_err(|e| format!("{source}: {e}"))?;
     prepare_out_dir(&args.out)?;
     claim_run_dir(&args.out, args.overwrite)?;
     let max_speed = args

@@ -134,12 +134,13 @@ fn table(
         ("velocity", &e.velocity),
     ];
     let mut md = String::new();
+    let disorder = match config.pin_count() {
+        0 => "no disorder".to_string(),
+        pins => format!("disorder density {} ({pins} pins)", config.disorder.density),
+    };
     md.push_str(&format!(
-        "# {label}: {geometry} colony, {adhesion} adhesion (k_A = {}), disorder density {} ({} pins), {} runs\n\n",
-        config.contact.attraction_stiffness,
-        config.disorder.density,
-        config.pin_count(),
-        a.n_runs
+        "# {label}: {geometry} colony, {adhesion} adhesion (k_A = {}), {disorder}, {} runs\n\n",
+        config.contact.attraction_stiffness, a.n_runs
     ));
     md.push_str("| Configuration | Adhesion | d_f | α_loc | ζ | α | β | λ | ⟨v⟩ |\n");
     md.push_str("|---|---|---|---|---|---|---|---|---|\n");

@@ -1,7 +1,7 @@
 //! Outputs, checkpoints and failures of `cellsim` as a user meets them: a run killed with SIGKILL
 //! and resumed equals an uninterrupted one byte for byte; conversions; imports; bad input.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 mod common;
@@ -14,6 +14,20 @@ nx = 2
 ny = 2
 spacing = 1.2
 origin = [0.0, 0.0, 0.9]
+"#;
+
+/// The four cells with a division volume they reach at step 1900 (4 cells become 8), after the
+/// kill point of the kill-and-resume test.
+const FOUR_CELLS_DIVIDING: &str = r#"
+[layout]
+kind = "grid"
+nx = 2
+ny = 2
+spacing = 1.2
+origin = [0.0, 0.0, 0.9]
+
+[division]
+volume_threshold = 2.45
 "#;
 
 const RUN_ARGS: &[&str] = &[
@@ -44,11 +58,11 @@ fn same_file(a: &Path, b: &Path) {
     assert!(x == y, "{} and {} differ", a.display(), b.display());
 }
 
-#[test]
-fn run_killed_with_sigkill_and_resumed_equals_an_uninterrupted_run() {
-    let dir = temp_dir("kill");
+/// Writes the dividing four-cell configuration into `dir` and runs it uninterrupted into
+/// `dir/straight`: the reference of the interrupted runs.
+fn dividing_run_straight(dir: &Path) -> (PathBuf, PathBuf) {
     let cfg = dir.join("four.toml");
-    std::fs::write(&cfg, FOUR_CELLS).unwrap();
+    std::fs::write(&cfg, FOUR_CELLS_DIVIDING).unwrap();
     let straight = dir.join("straight");
     run_ok(
         cellsim()
@@ -58,6 +72,13 @@ fn run_killed_with_sigkill_and_resumed_equals_an_uninterrupted_run() {
             .arg("--out")
             .arg(&straight),
     );
+    (cfg, straight)
+}
+
+#[test]
+fn run_killed_with_sigkill_and_resumed_equals_an_uninterrupted_run() {
+    let dir = temp_dir("kill");
+    let (cfg, straight) = dividing_run_straight(&dir);
 
     let killed = dir.join("killed");
     let mut child = cellsim()
@@ -87,6 +108,7 @@ fn run_killed_with_sigkill_and_resumed_equals_an_uninterrupted_run() {
         "colony.xyz",
         "trajectory.cellsim3d.bin",
         "snapshot.csv",
+        "colony.png",
         "colony.pvd",
         "frames/frame_0000000000.vtp",
         "frames/frame_0000001500.vtp",
@@ -95,25 +117,54 @@ fn run_killed_with_sigkill_and_resumed_equals_an_uninterrupted_run() {
         same_file(&straight.join(f), &killed.join(f));
         assert!(!killed.join(format!("{f}.partial")).exists());
     }
-    // Each frame once: the time series has steps 0, 100, ..., 3000, four cells each.
+    // Each frame once, in order; the cells divided after the checkpoint the run resumed from.
     let ts = std::fs::read_to_string(killed.join("timeseries.csv")).unwrap();
-    let steps: Vec<u64> = ts
+    let rows: Vec<u64> = ts
         .lines()
         .skip(1)
         .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
         .collect();
-    let expected: Vec<u64> = (0..=30).flat_map(|k| [k * 100; 4]).collect();
-    assert_eq!(steps, expected);
+    let mut steps = rows.clone();
+    steps.dedup();
+    assert_eq!(steps, (0..=30).map(|k| k * 100).collect::<Vec<u64>>());
+    let cells_at = |s: u64| rows.iter().filter(|&&r| r == s).count();
+    let first_division = steps.iter().copied().find(|&s| cells_at(s) > 4).unwrap();
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(killed.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["ended"], "completed");
     assert_eq!(run["steps_done"], 3000);
+    let from = run["resumed_from"].as_str().unwrap();
+    let from_step: u64 = from
+        .rsplit("checkpoint-")
+        .next()
+        .and_then(|n| n.strip_suffix(".ckpt"))
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!(
-        run["resumed_from"]
-            .as_str()
-            .unwrap()
-            .contains("checkpoint-")
+        from_step < first_division && cells_at(3000) == 8,
+        "resumed at step {from_step}, divisions from step {first_division}: the resumed part divides"
     );
+    // run.json reports the same results as the uninterrupted run's; only timings, the thread
+    // count and where it resumed from may differ.
+    let straight_run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(straight.join("run.json")).unwrap()).unwrap();
+    for key in [
+        "cells",
+        "cells_initial",
+        "divisions",
+        "config",
+        "config_hash_fnv1a64",
+        "ended",
+        "outputs",
+        "seed",
+        "steps_done",
+        "steps_requested",
+        "time",
+    ] {
+        assert_eq!(run[key], straight_run[key], "run.json's {key}");
+    }
+    assert_eq!(run["divisions"], 4);
     assert_eq!(run["config_hash_fnv1a64"].as_str().unwrap().len(), 16);
     assert_eq!(run["seed"], 1);
     assert_eq!(run["cells_initial"], 4);
@@ -127,6 +178,70 @@ fn run_killed_with_sigkill_and_resumed_equals_an_uninterrupted_run() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to resume"));
+}
+
+#[test]
+fn an_output_that_cannot_be_written_stops_the_run_and_resume_finishes_it_byte_identical() {
+    // A file-size limit (RLIMIT_FSIZE, with SIGXFSZ ignored) makes writes past 120 kB fail as a
+    // full disk does, on any machine and without privileges: the trajectory, the largest
+    // appended output, reaches it first, near step 1300.
+    let dir = temp_dir("full");
+    let (cfg, straight) = dividing_run_straight(&dir);
+    let full = dir.join("full");
+    let o = Command::new("bash")
+        .arg("-c")
+        .arg("trap '' XFSZ; ulimit -f 120; exec \"$0\" \"$@\"")
+        .arg(cellsim().get_program())
+        .arg("run")
+        .arg(&cfg)
+        .args(RUN_ARGS)
+        .arg("--out")
+        .arg(&full)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "an output error exits with 1: {e}"
+    );
+    assert!(
+        e.contains("trajectory.cellsim3d.bin.partial") && e.contains("cellsim resume"),
+        "{e}"
+    );
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(full.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["ended"], "error");
+    for f in ["timeseries.csv", "colony.xyz", "trajectory.cellsim3d.bin"] {
+        assert!(
+            !full.join(f).exists() && full.join(format!("{f}.partial")).exists(),
+            "{f} is not presented as complete"
+        );
+    }
+    assert!(!full.join("snapshot.csv").exists());
+    let leftovers: Vec<String> = std::fs::read_dir(full.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".partial"))
+        .collect();
+    assert!(
+        leftovers.is_empty(),
+        "failed writes are removed: {leftovers:?}"
+    );
+    // Room again: resume continues from the last good checkpoint to the same bytes.
+    let e = run_ok(cellsim().arg("resume").arg(&full).arg("-q"));
+    assert!(e.contains("finished step 3000"), "{e}");
+    for f in [
+        "timeseries.csv",
+        "colony.xyz",
+        "trajectory.cellsim3d.bin",
+        "snapshot.csv",
+        "colony.png",
+        "colony.pvd",
+        "frames/frame_0000003000.vtp",
+    ] {
+        same_file(&straight.join(f), &full.join(f));
+    }
 }
 
 /// Starts `cellsim run CFG RUN_ARGS --seed SEED --out OUT [extra]` and kills it with SIGKILL once
@@ -351,16 +466,14 @@ fn blow_up_stops_with_step_and_cell_and_writes_a_diagnostic_snapshot() {
     assert!(run["message"].as_str().unwrap().contains("step 1"));
 }
 
-#[test]
-fn convert_trajectory_to_every_format_and_back_byte_for_byte() {
-    let dir = temp_dir("convert");
+/// Runs the built-in single cell for `steps` with a trajectory frame every 100 steps into
+/// `dir/out`; returns the trajectory's path.
+fn one_cell_trajectory(dir: &Path, steps: u64) -> PathBuf {
     let out = dir.join("out");
     run_ok(
         cellsim()
+            .args(["run", "--steps", &steps.to_string()])
             .args([
-                "run",
-                "--steps",
-                "200",
                 "--output-every",
                 "100",
                 "--traj-every",
@@ -370,7 +483,13 @@ fn convert_trajectory_to_every_format_and_back_byte_for_byte() {
             ])
             .arg(&out),
     );
-    let traj = out.join("trajectory.cellsim3d.bin");
+    out.join("trajectory.cellsim3d.bin")
+}
+
+#[test]
+fn convert_trajectory_to_every_format_and_back_byte_for_byte() {
+    let dir = temp_dir("convert");
+    let traj = one_cell_trajectory(&dir, 200);
     let b = std::fs::read(&traj).unwrap();
     // Header: final cell count 1, no types, CellSim3D's maxFrames (200 + 1) / 100 = 2.
     assert_eq!(&b[..12], &[1, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0]);
@@ -471,6 +590,68 @@ fn convert_trajectory_to_every_format_and_back_byte_for_byte() {
 }
 
 #[test]
+fn convert_warns_on_a_foreign_node_numbering_and_on_absurd_coordinates() {
+    let dir = temp_dir("convert-warn");
+    let traj = one_cell_trajectory(&dir, 100);
+    let b = std::fs::read(&traj).unwrap();
+    // One cell, two frames: a 12-byte header, then per frame 12 bytes and one cell record of an
+    // id and X, Y, Z of 192 float32 slots each.
+    let (frame, slots) = (12 + 4 + 3 * 768, 192 * 4);
+    assert_eq!(b.len(), 12 + 2 * frame);
+    let convert = |input: &Path, name: &str| {
+        let o = cellsim()
+            .arg("convert")
+            .arg(input)
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let e = convert(&traj, "plain.xyz");
+    assert!(!e.contains("warning"), "cellsim's own trajectory: {e}");
+    // The same nodes in another numbering (reversed), as a trajectory of another mesh has them.
+    let mut rev = b.clone();
+    for f in 0..2 {
+        for axis in 0..3 {
+            let start = 12 + f * frame + 16 + axis * slots;
+            let nodes: Vec<[u8; 4]> = (0..180)
+                .map(|i| b[start + 4 * i..start + 4 * i + 4].try_into().unwrap())
+                .collect();
+            for (i, n) in nodes.iter().rev().enumerate() {
+                rev[start + 4 * i..start + 4 * i + 4].copy_from_slice(n);
+            }
+        }
+    }
+    let rev_path = dir.join("reversed.bin");
+    std::fs::write(&rev_path, &rev).unwrap();
+    let e = convert(&rev_path, "reversed.xyz");
+    assert!(
+        e.contains("reversed.bin") && e.contains("does not fit cellsim's own mesh"),
+        "{e}"
+    );
+    assert!(e.contains("--cellsim3d-mesh DIR"), "{e}");
+    assert!(!e.contains("NaN"), "{e}");
+    // A NaN and a 1e38 in the second frame: named with their step and cell, still converted.
+    let mut bad = b.clone();
+    let x = 12 + frame + 16;
+    bad[x..x + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+    bad[x + 8..x + 12].copy_from_slice(&1e38f32.to_le_bytes());
+    let bad_path = dir.join("bad.bin");
+    std::fs::write(&bad_path, &bad).unwrap();
+    let e = convert(&bad_path, "bad.xyz");
+    assert!(
+        e.contains("1 node coordinate(s) are NaN or infinite and 1 beyond ±1e6")
+            && e.contains("step 100, cell 0"),
+        "{e}"
+    );
+    assert!(
+        !e.contains("does not fit"),
+        "one bad node is not a numbering: {e}"
+    );
+}
+
+#[test]
 fn import_cellsim3d_writes_a_config_that_runs_and_lists_unsupported_features() {
     let dir = temp_dir("import");
     let inp = dir.join("inp.json");
@@ -552,6 +733,32 @@ fn bad_input_gets_a_clear_message() {
             "{e}"
         );
     }
+    // Five million cells pass the layout's own limit but not this machine's memory: refused
+    // before any is built, with the estimate, and nothing written.
+    let p = dir.join("huge.toml");
+    std::fs::write(
+        &p,
+        "[layout]\nkind = \"line\"\ncount = 5000000\nspacing = 1.5\n",
+    )
+    .unwrap();
+    let out = dir.join("huge-out");
+    let o = cellsim()
+        .arg("run")
+        .arg(&p)
+        .arg("-q")
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = common::input_error(&o);
+    assert!(
+        e.contains(&format!(
+            "5000000 initial cells need about {:.1} GB",
+            5e6 * cellsim_sim::config::BYTES_PER_CELL as f64 / 1e9
+        )) && e.contains("available"),
+        "{e}"
+    );
+    assert!(!out.join("run.json").exists() && !out.join("timeseries.csv").exists());
     // Resume of a directory without checkpoints.
     let o = cellsim().arg("resume").arg(&dir).output().unwrap();
     let e = String::from_utf8_lossy(&o.stderr);

@@ -113,6 +113,16 @@ pub enum RoughnessError {
         /// The offending text.
         value: String,
     },
+    /// A field's magnitude is beyond [`crate::MAX_MAGNITUDE`].
+    #[error(
+        "{location}: '{value}' is beyond ±1e100; squares of such values overflow, so widths and correlations would be infinite: rescale the data (exponents do not depend on the unit)"
+    )]
+    TooLarge {
+        /// Where.
+        location: Location,
+        /// The offending text.
+        value: String,
+    },
     /// The data do not form a valid grid (ragged, non-uniform, duplicated, …).
     #[error("{location}: {message}")]
     Grid {

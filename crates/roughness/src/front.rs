@@ -51,6 +51,10 @@ pub struct FrontEnsemble {
 /// Smallest number of grid points per front accepted by [`FrontEnsemble::new`].
 pub const MIN_FRONT_POINTS: usize = 8;
 
+/// Largest height or radius magnitude accepted by [`FrontEnsemble::new`]: squares and their
+/// sums over a million points stay far inside `f64` (whose squares overflow near 1.3e154).
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
 impl FrontEnsemble {
     /// Builds and validates an ensemble.
     ///
@@ -127,6 +131,17 @@ impl FrontEnsemble {
                         format!(
                             "t = {}: run '{}' holds non-finite value {}",
                             s.t, runs[r], v
+                        ),
+                    ));
+                }
+                if let Some(v) = f.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+                    return Err(invalid(
+                        "ensemble",
+                        format!(
+                            "t = {}: run '{}' holds {v:e}, beyond ±{MAX_MAGNITUDE:e}: the squares \
+                             of such heights overflow, so widths and correlations would be \
+                             infinite; rescale the data (the exponents do not depend on the unit)",
+                            s.t, runs[r]
                         ),
                     ));
                 }

@@ -107,8 +107,8 @@ pub use fit::{
     BrokenLineFit, FitError, Goodness, LineFit, chi2_survival, fit_broken_line, fit_line, line_test,
 };
 pub use front::{
-    ExtractOptions, ExtractionReport, FrontEnsemble, Geometry, PointEnsemble, PointSnapshot,
-    Snapshot, extract_fronts,
+    ExtractOptions, ExtractionReport, FrontEnsemble, Geometry, MAX_MAGNITUDE, MIN_FRONT_POINTS,
+    PointEnsemble, PointSnapshot, Snapshot, extract_fronts,
 };
 pub use stats::{Detrend, Spectral};
 

@@ -415,3 +415,30 @@ fn dialect_errors_name_the_line() {
     assert!(cellsim_roughness::io::parse_delimiter("tab") == Ok(b'\t'));
     assert!(cellsim_roughness::io::parse_delimiter("ab").is_err());
 }
+
+#[test]
+fn heights_that_would_overflow_are_refused_with_their_place() {
+    // 1e300 squared is infinite: before the bound, the width was infinite and every exponent
+    // came out "zero (a flat front)".
+    let mut s = profile(&["a"], &[1.0, 2.0], 8);
+    s.push_str("a,3,0,1e300\n");
+    let e = err(&s);
+    assert!(
+        e.contains("in.csv:18:4 (column 'h')") && e.contains("1e300") && e.contains("rescale"),
+        "{e}"
+    );
+    // Large but safe heights are read.
+    let ok = profile(&["a"], &[1.0], 8).replace(",0\n", ",1e90\n");
+    read_csv(ok.as_bytes(), "in.csv", &CsvOptions::default()).unwrap();
+    // The library refuses them too, for fronts built without the CSV reader.
+    let snap = Snapshot {
+        t: 1.0,
+        origin: 0.0,
+        step: 1.0,
+        fronts: vec![vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, -2e100]],
+    };
+    let e = FrontEnsemble::new(Geometry::Linear, true, vec!["a".into()], vec![snap])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("-2e100") && e.contains("run 'a'"), "{e}");
+}

@@ -36,6 +36,33 @@ pub enum ConfigError {
     },
 }
 
+/// The error for `key` = `value` in `source_name`, with what would be valid.
+pub(crate) fn invalid(
+    source_name: &str,
+    key: &str,
+    value: String,
+    expected: String,
+) -> Result<(), ConfigError> {
+    Err(ConfigError::Invalid {
+        source_name: source_name.to_string(),
+        key: key.to_string(),
+        value,
+        expected,
+    })
+}
+
+/// Most initial cells a configuration may lay out.
+pub const MAX_INITIAL_CELLS: u64 = 10_000_000;
+
+/// Memory per cell of a running simulation, for estimates: 180 nodes with positions, velocities,
+/// forces and the contact search. `cellsim run` measured 30 kB per cell (peak resident memory of
+/// grids of 100, 1,600 and 10,000 cells apart); 40 kB leaves room for the contact lists of a
+/// packed colony.
+pub const BYTES_PER_CELL: u64 = 40_000;
+
+/// Smallest spacing of initial cells, in cell diameters at rest.
+pub const MIN_SPACING_DIAMETERS: f64 = 0.9;
+
 /// How long to run and how often to record.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -714,6 +741,7 @@ impl Config {
                 );
             }
         }
+        self.validate_layout(source_name)?;
         self.validate_disorder(source_name)?;
         // Stability of the explicit scheme.
         let dt = self.run.dt;
@@ -744,6 +772,102 @@ impl Config {
                     "too large for stable integration: sqrt(k_max / node_mass) * dt = {omega_dt:.3} must stay below 1 (k_max = {stiffest:.3e}), so dt < {max:.3e}"
                 ),
             );
+        }
+        Ok(())
+    }
+
+    /// Number of initial cells, computed without building them (a grid's `nx * ny` may be far
+    /// beyond what memory holds; saturating).
+    pub fn initial_cell_count(&self) -> u64 {
+        match self.layout.kind.as_str() {
+            "line" => self.layout.count as u64,
+            "grid" => (self.layout.nx as u64).saturating_mul(self.layout.ny as u64),
+            _ => 1,
+        }
+    }
+
+    /// The initial cells must fit in memory, lie inside the walls and not overlap one another:
+    /// checked before any cell is built, so that a layout of 1e12 cells or a cell outside the box
+    /// is an error naming the key instead of an abort or a blow-up at the first step.
+    fn validate_layout(&self, source_name: &str) -> Result<(), ConfigError> {
+        let bad =
+            |key: &str, value: String, expected: String| invalid(source_name, key, value, expected);
+        let l = &self.layout;
+        let n = self.initial_cell_count();
+        if n > MAX_INITIAL_CELLS {
+            return bad(
+                if l.kind == "grid" {
+                    "layout.nx"
+                } else {
+                    "layout.count"
+                },
+                format!("{n} initial cells"),
+                format!(
+                    "at most {MAX_INITIAL_CELLS} initial cells (about {} GB of cell state)",
+                    MAX_INITIAL_CELLS * BYTES_PER_CELL / 1_000_000_000
+                ),
+            );
+        }
+        let diameter = 2.0 * cellsim_mesh::REST_RADIUS * l.scale;
+        if n > 1 && l.spacing < MIN_SPACING_DIAMETERS * diameter {
+            return bad(
+                "layout.spacing",
+                l.spacing.to_string(),
+                format!(
+                    "at least {:.3} ({MIN_SPACING_DIAMETERS} cell diameters of {diameter:.3} at \
+                     layout.scale {}): closer cells overlap and their contact forces blow up",
+                    MIN_SPACING_DIAMETERS * diameter,
+                    l.scale
+                ),
+            );
+        }
+        // The extent of the layout along x and y: the first and last centre.
+        let (span_x, span_y) = match l.kind.as_str() {
+            "line" if l.axis == "x" => (l.count.saturating_sub(1) as f64 * l.spacing, 0.0),
+            "line" => (0.0, l.count.saturating_sub(1) as f64 * l.spacing),
+            "grid" => (
+                l.nx.saturating_sub(1) as f64 * l.spacing,
+                l.ny.saturating_sub(1) as f64 * l.spacing,
+            ),
+            _ => (0.0, 0.0),
+        };
+        let axes = [
+            ("x", &self.domain.x, span_x),
+            ("y", &self.domain.y, span_y),
+            ("z", &self.domain.z, 0.0),
+        ];
+        for (i, (name, a, span)) in axes.into_iter().enumerate() {
+            let (first, last) = (l.origin[i], l.origin[i] + span);
+            match a.boundary.as_str() {
+                "wall" if first <= a.lo || last >= a.hi => {
+                    return bad(
+                        "layout.origin",
+                        format!("{:?}", l.origin),
+                        format!(
+                            "initial cell centres inside the walls of {name}, ({}, {}); they span \
+                             {first} to {last} along {name}",
+                            a.lo, a.hi
+                        ),
+                    );
+                }
+                "periodic"
+                    if span > 0.0 && a.hi - a.lo - span < MIN_SPACING_DIAMETERS * diameter =>
+                {
+                    return bad(
+                        "layout.spacing",
+                        l.spacing.to_string(),
+                        format!(
+                            "a layout that fits in the period of {name} ({}): its cells span {span} \
+                             and the first and last would overlap across the boundary; at most \
+                             {} cells fit along {name} at this spacing",
+                            a.hi - a.lo,
+                            ((a.hi - a.lo - MIN_SPACING_DIAMETERS * diameter) / l.spacing).floor()
+                                + 1.0
+                        ),
+                    );
+                }
+                _ => {}
+            }
         }
         Ok(())
     }

@@ -134,12 +134,7 @@ impl Config {
 
     pub(crate) fn validate_disorder(&self, source_name: &str) -> Result<(), ConfigError> {
         let bad = |key: &str, value: String, expected: String| {
-            Err(ConfigError::Invalid {
-                source_name: source_name.to_string(),
-                key: key.to_string(),
-                value,
-                expected,
-            })
+            crate::config::invalid(source_name, key, value, expected)
         };
         let d = &self.disorder;
         if !matches!(d.placement.as_str(), "none" | "uniform" | "gradient") {

@@ -25,6 +25,12 @@ pub struct FrameBox {
     pub bounded: [bool; 3],
 }
 
+/// The id of pin `k` in every output format: `-1 - k`. Cells have ids from 0 up, so a pin's id is
+/// never a cell's and does not change as the colony grows.
+pub fn pin_id(k: usize) -> i64 {
+    -1 - k as i64
+}
+
 /// One frame: every cell's 180 nodes (structure of arrays, cell after cell) with per-cell and
 /// per-node data, and the centres of pinned cells.
 #[derive(Clone, Debug)]

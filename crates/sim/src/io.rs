@@ -1,8 +1,10 @@
 //! Output files: the cell time series (CSV), the final snapshot (CSV of every node) and a
 //! top-view picture (PNG).
 //!
-//! Files are written under a temporary name (`NAME.partial`) and renamed to their final name
-//! only when complete, so a file with its final name is never half-written.
+//! Files are written under a temporary name (`NAME.PID-N.partial`, unique to the writer) and
+//! renamed to their final name only when complete, so a file with its final name is never
+//! half-written, and processes writing the same file at once (the tasks of a job array sharing an
+//! ensemble's folder) never write into each other's temporary file.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -32,7 +34,7 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     }
 }
 
-/// A file written under `NAME.partial` and renamed to `NAME` by [`AtomicFile::finish`].
+/// A file written under `NAME.PID-N.partial` and renamed to `NAME` by [`AtomicFile::finish`].
 #[derive(Debug)]
 pub struct AtomicFile {
     path: PathBuf,
@@ -40,13 +42,17 @@ pub struct AtomicFile {
     out: BufWriter<File>,
 }
 
+/// Temporary files created by this process so far: the `N` of `NAME.PID-N.partial`.
+static PARTIALS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
 impl AtomicFile {
-    /// Creates `path.partial`.
+    /// Creates `path.PID-N.partial`, a name no other writer uses.
     pub fn create(path: &Path) -> Result<AtomicFile, OutputError> {
+        let n = PARTIALS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let mut partial = path.as_os_str().to_owned();
-        partial.push(".partial");
+        partial.push(format!(".{}-{n}.partial", std::process::id()));
         let partial = PathBuf::from(partial);
-        let f = File::create(&partial).map_err(io_err(&partial))?;
+        let f = File::create_new(&partial).map_err(io_err(&partial))?;
         Ok(AtomicFile {
             path: path.to_path_buf(),
             partial,
@@ -77,7 +83,53 @@ impl AtomicFile {
             .sync_all()
             .map_err(io_err(&self.partial))?;
         std::fs::rename(&self.partial, &self.path).map_err(io_err(&self.path))?;
-        Ok(self.path)
+        Ok(self.path.clone())
+    }
+
+    /// Like [`AtomicFile::finish`], but gives the file its final name only where no file has it
+    /// yet (another writer may have been first): `Ok(false)`, and the temporary file removed,
+    /// when one exists.
+    pub fn finish_new(mut self) -> Result<bool, OutputError> {
+        self.out.flush().map_err(io_err(&self.partial))?;
+        self.out
+            .get_ref()
+            .sync_all()
+            .map_err(io_err(&self.partial))?;
+        let linked = match std::fs::hard_link(&self.partial, &self.path) {
+            Ok(()) => true,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => false,
+            Err(e) => return Err(io_err(&self.path)(e)),
+        };
+        std::fs::remove_file(&self.partial).map_err(io_err(&self.partial))?;
+        Ok(linked)
+    }
+
+    /// Whether `name` is the temporary name of an [`AtomicFile`] for the file `base`
+    /// (`base.PID-N.partial`), or `base.partial`.
+    pub fn is_partial_of(name: &str, base: &str) -> bool {
+        name.strip_prefix(base)
+            .and_then(|rest| rest.strip_suffix(".partial"))
+            .is_some_and(|mid| {
+                mid.is_empty()
+                    || mid.strip_prefix('.').is_some_and(|m| {
+                        let mut parts = m.splitn(2, '-');
+                        let num = |p: Option<&str>| {
+                            p.is_some_and(|p| {
+                                !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit())
+                            })
+                        };
+                        num(parts.next()) && num(parts.next())
+                    })
+            })
+    }
+}
+
+/// A file dropped before [`AtomicFile::finish`] (its writing failed: a full disk, an error
+/// elsewhere) is removed, so that it neither takes the space nor looks like output.
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        // After finish the temporary name no longer exists, and no other writer uses it.
+        let _ = std::fs::remove_file(&self.partial);
     }
 }
 
@@ -314,4 +366,63 @@ pub fn save_top_view(sim: &Simulation, path: &Path, max_side: u32) -> Result<Pat
         source: std::io::Error::other(e),
     })?;
     f.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AtomicFile;
+
+    #[test]
+    fn writers_of_the_same_file_at_once_never_share_a_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("cellsim-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("ensemble.toml");
+        let _ = std::fs::remove_file(&path);
+        // Two writers open the same file before either finishes, as two tasks of a job array
+        // do: each writes its own temporary file, both renames succeed, the file is one whole.
+        let mut a = AtomicFile::create(&path).unwrap();
+        let mut b = AtomicFile::create(&path).unwrap();
+        a.write_all(b"first writer\n").unwrap();
+        b.write_all(b"second writer, longer\n").unwrap();
+        b.finish().unwrap();
+        a.finish().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"first writer\n");
+        // finish_new names the file only where none exists yet.
+        let mut c = AtomicFile::create(&path).unwrap();
+        c.write_all(b"third").unwrap();
+        assert!(!c.finish_new().unwrap());
+        assert_eq!(std::fs::read(&path).unwrap(), b"first writer\n");
+        std::fs::remove_file(&path).unwrap();
+        let mut d = AtomicFile::create(&path).unwrap();
+        d.write_all(b"fourth").unwrap();
+        assert!(d.finish_new().unwrap());
+        assert_eq!(std::fs::read(&path).unwrap(), b"fourth");
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(left, ["ensemble.toml"], "no temporary file is left behind");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn temporary_names_are_recognised_and_nothing_else() {
+        for name in [
+            "run.json.partial",
+            "run.json.123-0.partial",
+            "run.json.9-17.partial",
+        ] {
+            assert!(AtomicFile::is_partial_of(name, "run.json"), "{name}");
+        }
+        for name in [
+            "run.json",
+            "run.json.x-1.partial",
+            "run.json.1-.partial",
+            "run.json.1.partial",
+            "run.jsonx.partial",
+            "other.json.1-1.partial",
+        ] {
+            assert!(!AtomicFile::is_partial_of(name, "run.json"), "{name}");
+        }
+    }
 }

@@ -124,3 +124,38 @@ fn integers_that_toml_cannot_hold_are_refused_before_anything_is_written() {
         assert!(Config::from_toml(&c.to_toml(), "back").is_ok());
     }
 }
+
+#[test]
+fn layouts_that_cannot_run_are_refused_before_a_cell_is_built() {
+    // 1e12 cells: refused by count, not by an allocation that aborts.
+    let e = err("[layout]\nkind = \"grid\"\nnx = 1000000\nny = 1000000\n");
+    assert!(
+        e.contains("my.toml") && e.contains("layout.nx") && e.contains("at most 10000000"),
+        "{e}"
+    );
+    // Overlapping cells: the spacing is named with the smallest that works.
+    let e = err("[layout]\nkind = \"line\"\ncount = 3\nspacing = 0.5\n");
+    assert!(
+        e.contains("layout.spacing") && e.contains("at least 1.047") && e.contains("overlap"),
+        "{e}"
+    );
+    // A cell outside the slab's walls.
+    let e = err("[layout]\norigin = [0.0, 0.0, 5.0]\n");
+    assert!(
+        e.contains("layout.origin") && e.contains("inside the walls of z, (0, 1.8)"),
+        "{e}"
+    );
+    // A line along x that is longer than the period wraps onto itself.
+    let e = err(concat!(
+        "[domain.x]\nboundary = \"periodic\"\nlo = 0.0\nhi = 50.0\n",
+        "[layout]\nkind = \"line\"\naxis = \"x\"\ncount = 30\nspacing = 2.5\norigin = [1.25, 1.25, 0.9]\n"
+    ));
+    assert!(
+        e.contains("layout.spacing") && e.contains("at most 20 cells fit along x"),
+        "{e}"
+    );
+    // The presets' layouts are valid, the 20-cell line in a period of 50 included.
+    for p in cellsim_sim::presets::all() {
+        p.config.validate(&p.name).unwrap();
+    }
+}

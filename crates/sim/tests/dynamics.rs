@@ -67,29 +67,57 @@ fn without_noise_runs_are_deterministic() {
     assert_eq!(bits(&a), bits(&b));
 }
 
+/// The dividing grid across the seam of a periodic x axis (the grid spans x = 0 to 2 in a
+/// period of [-1.2, 3.2), so cells touch across it), between walls in y, with pins.
+fn dividing_grid_on_a_seam_with_pins() -> Config {
+    let mut c = dividing_grid();
+    c.domain.x = cellsim_sim::config::AxisSection {
+        boundary: "periodic".into(),
+        lo: -1.2,
+        hi: 3.2,
+    };
+    c.domain.y = cellsim_sim::config::AxisSection {
+        boundary: "wall".into(),
+        lo: -1.5,
+        hi: 6.5,
+    };
+    c.disorder.placement = "uniform".into();
+    c.disorder.count = 2;
+    c
+}
+
 #[test]
 fn with_noise_one_two_and_eight_threads_give_identical_bits() {
-    let run = |threads: usize| {
+    let run = |config: &Config, threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         pool.install(|| {
-            let mut s = Simulation::new(dividing_grid());
+            let mut s = Simulation::new(config.clone());
             for _ in 0..300 {
                 s.step();
             }
-            (bits(&s), s.cells(), s.ids().to_vec())
+            let pins = s.pins().map_or(0, |p| p.len());
+            (bits(&s), s.cells(), s.ids().to_vec(), pins)
         })
     };
-    let one = run(1);
-    assert_eq!(one.1, 8, "every cell divided");
-    for t in [2, 8] {
-        let other = run(t);
-        assert_eq!(other.1, one.1);
-        assert_eq!(other.2, one.2);
-        assert!(other.0 == one.0, "{t} threads differ from 1 thread");
+    for config in [dividing_grid(), dividing_grid_on_a_seam_with_pins()] {
+        let one = run(&config, 1);
+        assert_eq!(one.1, 8, "every cell divided");
+        let pinned = config.disorder.count;
+        assert_eq!(one.3, pinned, "the pins are placed");
+        for t in [2, 8] {
+            let other = run(&config, t);
+            assert_eq!(other.1, one.1);
+            assert_eq!(other.2, one.2);
+            assert!(
+                other.0 == one.0,
+                "{t} threads differ from 1 thread ({pinned} pins)"
+            );
+        }
     }
+    let one = run(&dividing_grid(), 1);
     // A different seed gives a different trajectory.
     let mut c = dividing_grid();
     c.run.seed = 2;

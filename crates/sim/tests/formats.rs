@@ -159,6 +159,10 @@ fn vtp_frame_reads_back_in_vtk_with_counts_connectivity_and_values() {
         }
     }
     assert!(kind[2 * 92..].iter().all(|&k| k == 1.0));
+    assert!(
+        id[2 * 92..].iter().all(|&i| i == -1.0),
+        "pin 0's id is -1, never a cell's"
+    );
     assert!((v["time"].as_f64().unwrap() - sim.time()).abs() < 1e-15);
 }
 
@@ -276,7 +280,11 @@ print(json.dumps({
         assert_eq!(fr["step"], *step);
         assert_eq!(fr["symbols"], serde_json::json!(["C", "C", "X"]));
         assert_eq!(fr["pbc"], serde_json::json!([true, false, false]));
-        assert_eq!(fr["id"], serde_json::json!([0, 1, 0]));
+        assert_eq!(
+            fr["id"],
+            serde_json::json!([0, 1, -1]),
+            "a pin's id is never a cell's"
+        );
         assert_eq!(fr["kind"], serde_json::json!([0, 0, 1]));
         let cell: Vec<f64> = serde_json::from_value(fr["cell"].clone()).unwrap();
         assert_eq!(cell[0], 10.0, "the periodic length along x");
@@ -296,6 +304,11 @@ print(json.dumps({
     }
     assert_eq!(v["nodes"], serde_json::json!([3 * NODES, 3 * NODES]));
     assert_eq!(v["node_cells"][NODES], 1);
+    assert_eq!(
+        v["node_cells"][2 * NODES],
+        -1,
+        "the pin's nodes carry its id"
+    );
     assert_eq!(v["node_pos"].as_array().unwrap().len(), 3);
 }
 

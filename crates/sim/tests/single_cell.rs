@@ -10,9 +10,12 @@ use std::sync::Arc;
 /// Relaxes a cell at fixed pressure with the dynamics (no noise, no growth) until the volume is
 /// stationary; returns the volume.
 fn relaxed_volume(pressure: f64) -> f64 {
+    relaxed_volume_with(pressure, ForceParams::default())
+}
+
+fn relaxed_volume_with(pressure: f64, force_params: ForceParams) -> f64 {
     let mesh = Arc::new(CellMesh::c180());
-    let mut field =
-        cellsim_forces::CellSim3dField::new(mesh.clone(), ForceParams::default(), Domain::open());
+    let mut field = cellsim_forces::CellSim3dField::new(mesh.clone(), force_params, Domain::open());
     let params = StepParams {
         noise: Noise::None,
         pressure_growth: 0.0,
@@ -36,16 +39,42 @@ fn relaxed_volume(pressure: f64) -> f64 {
     panic!("volume did not converge at P = {pressure}: {last}");
 }
 
+/// Relative tolerance of the static volumes: the generated mesh's rest bonds are 0.16 % longer
+/// than CellSim3D's, which moves the volumes by 0.11–0.13 %; 0.2 % leaves room for that (the
+/// relaxation is deterministic and converged to 1e-7), and is a third of the effect of the angle
+/// term (see below).
+const STATIC_TOLERANCE: f64 = 0.002;
+
 #[test]
-fn static_inflation_reproduces_reference_volumes_within_one_percent() {
+fn static_inflation_reproduces_reference_volumes_within_a_fifth_of_a_percent() {
     // Reference (CellSim3D geometry, bonds + regularised angles + radial pressure):
     // P = 50 -> V = 2.3095, P = 65 -> V = 2.9951. The generated mesh gives 2.3069 and 2.9911
     // (0.11 % and 0.13 % below; its rest bonds are 0.16 % longer than CellSim3D's).
     let v50 = relaxed_volume(50.0);
     let v65 = relaxed_volume(65.0);
     println!("relaxed volumes: P = 50 -> {v50:.4}, P = 65 -> {v65:.4}");
-    assert!((v50 - 2.3095).abs() / 2.3095 < 0.01, "V(50) = {v50}");
-    assert!((v65 - 2.9951).abs() / 2.9951 < 0.01, "V(65) = {v65}");
+    assert!(
+        (v50 - 2.3095).abs() / 2.3095 < STATIC_TOLERANCE,
+        "V(50) = {v50}"
+    );
+    assert!(
+        (v65 - 2.9951).abs() / 2.9951 < STATIC_TOLERANCE,
+        "V(65) = {v65}"
+    );
+    // The check sees the angle term: without it the same cell inflates to 3.0141, 0.63 % above
+    // the reference and three tolerances away, so a lost angle force fails the test above.
+    let no_angles = relaxed_volume_with(
+        65.0,
+        ForceParams {
+            angle_stiffness: 0.0,
+            ..ForceParams::default()
+        },
+    );
+    println!("without the angle term: P = 65 -> {no_angles:.4}");
+    assert!(
+        (no_angles - 2.9951).abs() / 2.9951 > 2.5 * STATIC_TOLERANCE,
+        "V(65) without angles = {no_angles}"
+    );
 }
 
 #[test]

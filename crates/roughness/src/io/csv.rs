@@ -159,6 +159,10 @@ fn parse_num(
         f
     };
     match text.parse::<f64>() {
+        Ok(v) if v.abs() > crate::MAX_MAGNITUDE && v.is_finite() => Err(RoughnessError::TooLarge {
+            location: loc(source, line, Some((col, name))),
+            value: short(f),
+        }),
         Ok(v) if v.is_finite() => Ok(v),
         Ok(_) => Err(RoughnessError::NotFinite {
             location: loc(source, line, Some((col, name))),
