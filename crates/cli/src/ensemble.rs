@@ -533,8 +533,24 @@ pub fn emit_slurm(
             "\"$CELLSIM\" study \"$CONFIG\" --runs {runs} --out \"$OUT\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\""
         )
     } else {
+        // The extraction `cellsim study` uses: columns of the initial line's spacing over the
+        // box for a linear colony (periodic or open as the box), the defaults for a radial one.
+        let extraction = match presets::Geometry::of(master) {
+            presets::Geometry::Linear => format!(
+                " --dx {} --x-range {}:{}{}",
+                master.layout.spacing.max(0.5),
+                master.domain.x.lo,
+                master.domain.x.hi,
+                if master.domain.x.boundary == "periodic" {
+                    ""
+                } else {
+                    " --open"
+                }
+            ),
+            presets::Geometry::Radial => String::new(),
+        };
         format!(
-            "\"$CELLSIM\" ensemble \"$CONFIG\" --runs {runs} --out \"$OUT\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\" && \"$CELLSIM\" analyze \"$OUT/{CENTRES}\" --geometry {} --out \"$OUT/analysis\"",
+            "\"$CELLSIM\" ensemble \"$CONFIG\" --runs {runs} --out \"$OUT\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\" && \"$CELLSIM\" analyze \"$OUT/{CENTRES}\" --geometry {}{extraction} --out \"$OUT/analysis\"",
             presets::Geometry::of(master).name()
         )
     };

@@ -270,6 +270,25 @@ fn only_run_and_the_slurm_script() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&bad.stderr).contains("expected 0..2"));
+    // The other two tasks, then the dependent analysis job as Slurm runs it: it must find
+    // the extraction settings of a linear colony by itself (it once stopped, asking for --dx).
+    let script_step = |what: &str, task: &str| {
+        let o = Command::new("bash")
+            .arg(&script)
+            .arg(what)
+            .env("SLURM_ARRAY_TASK_ID", task)
+            .env("SLURM_CPUS_PER_TASK", "1")
+            .env("CELLSIM", env!("CARGO_BIN_EXE_cellsim"))
+            .output()
+            .unwrap();
+        ok(&o)
+    };
+    script_step("task", "0");
+    script_step("task", "2");
+    script_step("analyse", "");
+    let exponents = std::fs::read_to_string(out.join("analysis/exponents.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&exponents).unwrap();
+    assert_eq!(v["n_runs"], 3, "the analysis covers the three replicates");
 }
 
 #[test]
