@@ -141,6 +141,37 @@ proptest! {
     }
 
     #[test]
+    fn contact_force_across_a_periodic_seam_is_minus_energy_gradient(c in strategies::touching_cells()) {
+        // The touching pair moved so that the seam x = 0 of a period of 20 runs between the
+        // two cells, and the cell left of it wrapped to the far end: every contact is seen
+        // through the minimum image.
+        const PERIOD: f64 = 20.0;
+        let mut c = c;
+        let centre = |c: &Cells, k: usize| c.x[k * NODES..(k + 1) * NODES].iter().sum::<f64>() / NODES as f64;
+        let (x0, x1) = (centre(&c, 0), centre(&c, 1));
+        prop_assume!((x1 - x0).abs() > 0.8, "the pair lies across x, so the seam can run between them");
+        let mid = 0.5 * (x0 + x1);
+        let left = if x0 < x1 { 0 } else { 1 };
+        for k in 0..2 {
+            for x in &mut c.x[k * NODES..(k + 1) * NODES] {
+                *x += if k == left { PERIOD - mid } else { -mid };
+            }
+        }
+        let domain = Domain { axes: [Axis::Periodic { lo: 0.0, hi: PERIOD }, Axis::Open, Axis::Open] };
+        let term = Contact {
+            attraction_stiffness: 2000.0,
+            attraction_range: 0.3,
+            repulsion_stiffness: 1e5,
+            repulsion_range: 0.2,
+        };
+        let mut field = CellSim3dField::new(mesh(), ForceParams::default(), domain);
+        let (f, _) = force_and_energy(&term, &mut field, &nodes_of(&c), 0.0);
+        prop_assert!(field.pairs()[0].iter().any(|p| p.other as usize / NODES == 1), "contacts across the seam");
+        prop_assert!(f.fx.iter().any(|v| *v != 0.0), "the contact force is not zero");
+        check_gradient(&term, domain, &c, 0.0);
+    }
+
+    #[test]
     fn wall_force_is_minus_energy_gradient(c in strategies::cell()) {
         // Put the lower wall through the cell so that some nodes are within the range.
         let zmin = c.z.iter().cloned().fold(f64::INFINITY, f64::min);
