@@ -126,6 +126,43 @@ fn the_demo_study_produces_every_output() {
     ] {
         assert!(json["measured"].get(k).is_some(), "{k}");
     }
+    // The values, not only the keys: the velocity is the mean of the replicates' own fits, its
+    // error their standard error (the jackknife of a mean), the replicates' table carries the
+    // same per-run numbers, and each replicate's cell count is its run.json's.
+    let v = &json["measured"]["velocity"];
+    let per_run: Vec<f64> = serde_json::from_value(v["per_run"].clone()).unwrap();
+    assert_eq!(per_run.len(), 2, "{v}");
+    let value = v["value"].as_f64().unwrap();
+    let error = v["error"].as_f64().unwrap();
+    let mean = per_run.iter().sum::<f64>() / 2.0;
+    let sem = (per_run[0] - per_run[1]).abs() / 2.0;
+    assert!(
+        (value - mean).abs() <= 1e-12 * mean.abs(),
+        "{value} vs {mean}"
+    );
+    assert!(
+        (error - sem).abs() <= 1e-9 * sem.max(1e-300),
+        "{error} vs {sem}"
+    );
+    // t = 0.2 is the cells' initial settling, so the sign is not asserted; the size is bounded.
+    assert!(value.abs() < 10.0, "{value}");
+    let reps = std::fs::read_to_string(out.join("replicates.csv")).unwrap();
+    let header: Vec<&str> = reps.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for (k, line) in reps.lines().skip(1).enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let velocity: f64 = f[col("velocity")].parse().unwrap();
+        assert_eq!(velocity.to_bits(), per_run[k].to_bits(), "replicate {k}");
+        let run: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("run-{k:03}/run.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            f[col("cells")].parse::<u64>().unwrap(),
+            run["cells"].as_u64().unwrap()
+        );
+    }
+    assert_eq!(reps.lines().count(), 3, "a header and two replicates");
     // The combined file: header and both replicates.
     let centres = std::fs::read_to_string(out.join("centres.csv")).unwrap();
     assert!(centres.starts_with("run,t,x,y\n"));
