@@ -172,6 +172,29 @@ proptest! {
     }
 
     #[test]
+    fn radial_pressure_is_three_p_along_the_unit_vector_from_the_centre_of_mass(c in strategies::strained_cell(), p in 40.0..70.0f64) {
+        // The model's pressure force, F_i = 3 P (r_i - r_cm) / |r_i - r_cm|, computed here from
+        // the node positions alone (equal masses: the centre of mass is their mean).
+        let mut field = CellSim3dField::new(mesh(), ForceParams::default(), Domain::open());
+        let nodes = nodes_of(&c);
+        let centres = nodes.centres();
+        field.prepare(&nodes, &centres);
+        let ctx = field.context(0, &nodes, &centres, p);
+        let mut f = ForceBuffer::zeros(NODES);
+        RadialPressure { factor: 3.0 }.add_forces(&ctx, &mut f.cell_mut(0));
+        let cm = [c.x.iter(), c.y.iter(), c.z.iter()].map(|a| a.sum::<f64>() / NODES as f64);
+        for i in 0..NODES {
+            let r = [c.x[i] - cm[0], c.y[i] - cm[1], c.z[i] - cm[2]];
+            let len = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+            let got = [f.fx[i], f.fy[i], f.fz[i]];
+            for k in 0..3 {
+                let want = 3.0 * p * r[k] / len;
+                prop_assert!((got[k] - want).abs() <= 1e-9 * 3.0 * p, "node {i} axis {k}: {} vs {want}", got[k]);
+            }
+        }
+    }
+
+    #[test]
     fn wall_force_is_minus_energy_gradient(c in strategies::cell()) {
         // Put the lower wall through the cell so that some nodes are within the range.
         let zmin = c.z.iter().cloned().fold(f64::INFINITY, f64::min);
