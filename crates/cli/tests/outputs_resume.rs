@@ -58,27 +58,28 @@ fn same_file(a: &Path, b: &Path) {
     assert!(x == y, "{} and {} differ", a.display(), b.display());
 }
 
-/// Writes the dividing four-cell configuration into `dir` and runs it uninterrupted into
-/// `dir/straight`: the reference of the interrupted runs.
-fn dividing_run_straight(dir: &Path) -> (PathBuf, PathBuf) {
+/// Writes `config` into `dir/four.toml` and runs it uninterrupted with RUN_ARGS and `extra`
+/// into `dir/NAME`: the reference the interrupted or reused runs are compared with.
+fn config_and_run(dir: &Path, config: &str, name: &str, extra: &[&str]) -> (PathBuf, PathBuf) {
     let cfg = dir.join("four.toml");
-    std::fs::write(&cfg, FOUR_CELLS_DIVIDING).unwrap();
-    let straight = dir.join("straight");
+    std::fs::write(&cfg, config).unwrap();
+    let out = dir.join(name);
     run_ok(
         cellsim()
             .arg("run")
             .arg(&cfg)
             .args(RUN_ARGS)
+            .args(extra)
             .arg("--out")
-            .arg(&straight),
+            .arg(&out),
     );
-    (cfg, straight)
+    (cfg, out)
 }
 
 #[test]
 fn run_killed_with_sigkill_and_resumed_equals_an_uninterrupted_run() {
     let dir = temp_dir("kill");
-    let (cfg, straight) = dividing_run_straight(&dir);
+    let (cfg, straight) = config_and_run(&dir, FOUR_CELLS_DIVIDING, "straight", &[]);
 
     let killed = dir.join("killed");
     let mut child = cellsim()
@@ -186,7 +187,7 @@ fn an_output_that_cannot_be_written_stops_the_run_and_resume_finishes_it_byte_id
     // full disk does, on any machine and without privileges: the trajectory, the largest
     // appended output, reaches it first, near step 1300.
     let dir = temp_dir("full");
-    let (cfg, straight) = dividing_run_straight(&dir);
+    let (cfg, straight) = config_and_run(&dir, FOUR_CELLS_DIVIDING, "straight", &[]);
     let full = dir.join("full");
     let o = Command::new("bash")
         .arg("-c")
@@ -265,17 +266,7 @@ fn start_and_kill(cfg: &Path, seed: &str, out: &Path, extra: &[&str], at: u64) {
 #[test]
 fn a_used_output_directory_is_refused_and_overwrite_removes_only_cellsims_files() {
     let dir = temp_dir("reuse");
-    let cfg = dir.join("four.toml");
-    std::fs::write(&cfg, FOUR_CELLS).unwrap();
-    let out = dir.join("out");
-    run_ok(
-        cellsim()
-            .arg("run")
-            .arg(&cfg)
-            .args(RUN_ARGS)
-            .arg("--out")
-            .arg(&out),
-    );
+    let (_, out) = config_and_run(&dir, FOUR_CELLS, "out", &[]);
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     std::fs::write(out.join("frames").join("mine.txt"), "mine too").unwrap();
     let before = std::fs::read(out.join("timeseries.csv")).unwrap();
@@ -324,17 +315,7 @@ fn the_splice_scenario_refuses_or_leaves_each_file_wholly_one_runs() {
     // directory, then `resume`: the fresh run is refused; with --overwrite the resume
     // continues the second run only, and equals an uninterrupted run of it byte for byte.
     let dir = temp_dir("splice");
-    let cfg = dir.join("four.toml");
-    std::fs::write(&cfg, FOUR_CELLS).unwrap();
-    let straight = dir.join("straight");
-    run_ok(
-        cellsim()
-            .arg("run")
-            .arg(&cfg)
-            .args(RUN_ARGS)
-            .args(["--seed", "2", "--out"])
-            .arg(&straight),
-    );
+    let (cfg, straight) = config_and_run(&dir, FOUR_CELLS, "straight", &["--seed", "2"]);
     let out = dir.join("out");
     start_and_kill(&cfg, "1", &out, &[], 2000);
     let o = cellsim()
