@@ -91,7 +91,7 @@ pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {
     };
     args.overrides.apply(&mut config);
     config.validate(&source).map_err(|e| e.to_string())?;
-    crate::run::check_memory(&config).map_err(|e| format!("{source}: {e}"))?;
+    crate::run::preflight(&config, &source)?;
     Ok((config, source))
 }
 
@@ -527,7 +527,9 @@ pub fn emit_slurm(
         std::env::current_exe().map_err(|e| format!("cannot find the cellsim executable: {e}"))?;
     let est =
         presets::estimate_node_steps(master, 1.8) / presets::NODE_STEPS_PER_CORE_SECOND / 3600.0;
-    let hours = ((est / 4.0) * 2.0 + 1.0).ceil() as u64; // 4 cores per task, 2x margin
+    // 4 cores per task; a 3x margin, since 4 threads on one replicate do less per core than the
+    // one-thread replicates the speed was measured with.
+    let hours = ((est / 4.0) * 3.0 + 1.0).ceil() as u64;
     let analysis = if study {
         format!(
             "\"$CELLSIM\" study \"$CONFIG\" --runs {runs} --out \"$OUT\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\""

@@ -202,9 +202,18 @@ fn available_memory() -> Option<u64> {
     Some(kib.saturating_mul(1024))
 }
 
-/// Refuses a configuration whose initial cells would not fit in the memory available, before
-/// any is built; warns when `run.max_cells` allows a colony that would not.
-pub fn check_memory(config: &Config) -> Result<(), String> {
+/// What is checked before a run starts, once its configuration is valid: prints the
+/// configuration's warnings (`Config::warnings`) naming `source`, refuses initial cells that
+/// would not fit in the memory available before any is built, and warns when `run.max_cells`
+/// allows a colony that would not.
+pub fn preflight(config: &Config, source: &str) -> Result<(), String> {
+    for w in config.warnings() {
+        eprintln!("warning: {source}: {w}");
+    }
+    check_memory(config).map_err(|e| format!("{source}: {e}"))
+}
+
+fn check_memory(config: &Config) -> Result<(), String> {
     use cellsim_sim::config::BYTES_PER_CELL;
     let Some(available) = available_memory() else {
         return Ok(());
@@ -284,7 +293,7 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Fai
         .as_ref()
         .map_or("the command line".to_string(), |p| p.display().to_string());
     config.validate(&source).map_err(|e| e.to_string())?;
-    check_memory(&config).map_err(|e| format!("{source}: {e}"))?;
+    preflight(&config, &source)?;
     prepare_out_dir(&args.out)?;
     claim_run_dir(&args.out, args.overwrite)?;
     let max_speed = args

@@ -528,6 +528,25 @@ impl Config {
         toml::to_string_pretty(self).expect("a config always serialises")
     }
 
+    /// Settings that are valid but cannot do what they seem to ask for, one sentence each: the
+    /// run goes ahead, and the command line prints them as warnings.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.division.enabled && self.growth.pressure_model == "surface" {
+            // Measured (crates/sim/tests/single_cell.rs): a lone cell at P = 65 settles at
+            // V = 0.80 with the surface form and at 2.99 with the radial form.
+            out.push(format!(
+                "growth.pressure_model = \"surface\" with division on: the surface form pushes each \
+                 node with P times the volume's gradient there, far less than the radial form's 3 P \
+                 (a lone cell at P = 65 settles at V = 0.80, against 2.99 with the radial form), so \
+                 cells stay far below division.volume_threshold = {} and none will divide (the \
+                 paper's model is \"radial\")",
+                self.division.volume_threshold
+            ));
+        }
+        out
+    }
+
     /// Checks every value's range and the stability of the time step.
     pub fn validate(&self, source_name: &str) -> Result<(), ConfigError> {
         let bad = |key: &str, value: String, expected: &str| {

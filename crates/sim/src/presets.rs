@@ -1,5 +1,7 @@
 //! Named configurations: the paper's six colonies on disordered substrates at full size, each
-//! reduced to about an hour per replicate on 2 cores, and a demo of a couple of minutes.
+//! also reduced (`NAME-reduced`, minutes per replicate on one core) and sized for one 16–64-core
+//! node overnight (`NAME-node`, a front three times as wide, hours per replicate), and a demo
+//! of a couple of minutes.
 //!
 //! Every preset has the paper's Table I parameters (weak adhesion k_A = 10, strong 2000) and its
 //! Table II disorder density (x 100 per unit area, as in the configuration key
@@ -14,9 +16,11 @@
 
 use crate::config::{AxisSection, Config};
 
-/// Measured engine speed used for cost estimates: node-steps per second on one core
-/// (1.1e6 measured on a line of 40 cells with one thread; 2 threads gave 1.4e6).
-pub const NODE_STEPS_PER_CORE_SECOND: f64 = 1.0e6;
+/// Measured engine speed used for cost estimates: node-steps per second on one core, for
+/// replicates run one per core. The fidelity campaign's 45 reduced replicates (one thread each,
+/// two at a time on the 2-core development machine, node snapshots on) ran at 2.7–8.8 M
+/// node-steps per core-second, 4.9 M at the median; the estimate takes the lower quartile.
+pub const NODE_STEPS_PER_CORE_SECOND: f64 = 4.0e6;
 
 /// Cells per unit area of a grown colony in the slab, assumed for cost estimates.
 pub const COLONY_DENSITY: f64 = 0.55;
@@ -283,15 +287,18 @@ impl PaperValues {
 pub const FULL_LINEAR_TIME: f64 = 100.0;
 /// Full-size radial duration (time units): the colony reaches a radius near 300 of the 400.
 pub const FULL_RADIAL_TIME: f64 = 140.0;
-/// Reduced linear: 50 wide, 60 deep, t = 12 (about an hour per replicate on 2 cores).
+/// Reduced linear: 50 wide, 60 deep, t = 12 (5–11 minutes per replicate on one core).
 pub const REDUCED_LINEAR: (f64, f64, f64) = (50.0, 60.0, 12.0);
-/// Reduced radial: 70 x 70, t = 11 (about an hour per replicate on 2 cores).
+/// Reduced radial: 70 x 70, t = 11 (up to 5 minutes per replicate on one core).
 pub const REDUCED_RADIAL: (f64, f64) = (70.0, 11.0);
+/// Node-sized linear: 150 wide, 120 deep, t = 30; three times the reduced front, ten
+/// replicates in a night on one 16–64-core node.
+pub const NODE_LINEAR: (f64, f64, f64) = (150.0, 120.0, 30.0);
+/// Node-sized radial: 150 x 150, t = 27 (a radius near 60 at the paper's velocity).
+pub const NODE_RADIAL: (f64, f64) = (150.0, 27.0);
 
 /// Every preset, in the order `cellsim presets` lists them.
 pub fn all() -> Vec<Preset> {
-    let (lw, ld, lt) = REDUCED_LINEAR;
-    let (rs, rt) = REDUCED_RADIAL;
     let lin = [
         (
             "linear-weak-low",
@@ -358,27 +365,36 @@ pub fn all() -> Vec<Preset> {
         });
     }
     let full = out.clone();
-    for p in full {
-        let reduced = format!("{}-reduced", p.name);
-        let what = format!("{} (reduced box and time)", p.reproduces);
-        let c = &p.config;
-        let config = match p.geometry {
-            Geometry::Linear => linear(
-                lw,
-                ld,
-                c.contact.attraction_stiffness,
-                c.disorder.density,
-                lt,
-            ),
-            Geometry::Radial => radial(rs, c.contact.attraction_stiffness, c.disorder.density, rt),
-        };
-        out.push(Preset {
-            name: reduced,
-            reproduces: what,
-            geometry: p.geometry,
-            config,
-            paper: p.paper,
-        });
+    let smaller = [
+        (
+            "reduced",
+            "reduced box and time",
+            REDUCED_LINEAR,
+            REDUCED_RADIAL,
+        ),
+        (
+            "node",
+            "box and time for one node overnight",
+            NODE_LINEAR,
+            NODE_RADIAL,
+        ),
+    ];
+    for (suffix, words, (lw, ld, lt), (rs, rt)) in smaller {
+        for p in &full {
+            let c = &p.config;
+            let (k, d) = (c.contact.attraction_stiffness, c.disorder.density);
+            let config = match p.geometry {
+                Geometry::Linear => linear(lw, ld, k, d, lt),
+                Geometry::Radial => radial(rs, k, d, rt),
+            };
+            out.push(Preset {
+                name: format!("{}-{suffix}", p.name),
+                reproduces: format!("{} ({words})", p.reproduces),
+                geometry: p.geometry,
+                config,
+                paper: p.paper,
+            });
+        }
     }
     out.push(Preset {
         name: "demo".into(),

@@ -118,3 +118,32 @@ fn isolated_growing_cell_divides_into_two_halves_with_reset_pressure() {
     assert_eq!(sim.parents, vec![0, 0]);
     assert_eq!(sim.ids(), &[1, 2]);
 }
+
+#[test]
+fn surface_pressure_cannot_grow_a_cell_to_division_and_the_configuration_says_so() {
+    // The numbers the warning quotes: at the largest pressure a lone cell settles near its
+    // initial volume (0.787) with the surface form, just above V_div = 2.9 with the radial form.
+    let surface = relaxed_volume_with(
+        65.0,
+        ForceParams {
+            pressure_model: cellsim_forces::PressureModel::Surface,
+            ..ForceParams::default()
+        },
+    );
+    let radial = relaxed_volume(65.0);
+    assert!((surface - 0.80).abs() < 0.01, "surface form: V = {surface}");
+    assert!((radial - 2.99).abs() < 0.01, "radial form: V = {radial}");
+
+    let mut c = Config::default();
+    assert!(c.warnings().is_empty(), "{:?}", c.warnings());
+    c.growth.pressure_model = "surface".into();
+    let w = c.warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("growth.pressure_model") && w[0].contains("none will divide"));
+    c.division.enabled = false;
+    assert!(
+        c.warnings().is_empty(),
+        "without division: {:?}",
+        c.warnings()
+    );
+}
