@@ -11,7 +11,7 @@ use cellsim_sim::{Config, Simulation};
 /// (bonds, angles, pressure, contacts, friction, drag, walls, noise) is on.
 pub fn monolayer(n: usize) -> Config {
     let mut c = Config::default();
-    c.layout.kind = "grid".into();
+    c.layout.kind = cellsim_sim::config::LayoutKind::Grid;
     c.layout.nx = n;
     c.layout.ny = n;
     c.layout.spacing = 1.8;

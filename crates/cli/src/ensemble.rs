@@ -543,7 +543,7 @@ pub fn emit_slurm(
                 master.layout.spacing.max(0.5),
                 master.domain.x.lo,
                 master.domain.x.hi,
-                if master.domain.x.boundary == "periodic" {
+                if master.domain.x.boundary == cellsim_sim::config::Boundary::Periodic {
                     ""
                 } else {
                     " --open"

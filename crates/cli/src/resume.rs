@@ -738,7 +738,7 @@ fn likely_cause(sim: &Simulation, c: usize) -> String {
         );
     }
     let z = &cfg.domain.z;
-    if z.boundary == "wall" && (here[2] < z.lo || here[2] > z.hi) {
+    if z.boundary == cellsim_sim::config::Boundary::Wall && (here[2] < z.lo || here[2] > z.hi) {
         return format!(
             "; likely cause: its centre z = {:.3} is outside the walls [{}, {}] (check \
              layout.origin)",

@@ -460,7 +460,7 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
         presets::Geometry::Linear => ExtractOptions {
             dx: Some(args.dx.unwrap_or(master.layout.spacing.max(0.5))),
             x_range: Some((master.domain.x.lo, master.domain.x.hi)),
-            periodic: master.domain.x.boundary == "periodic",
+            periodic: master.domain.x.boundary == cellsim_sim::config::Boundary::Periodic,
             max_empty_fraction: args.max_empty,
             ..ExtractOptions::default()
         },

@@ -11,6 +11,129 @@ use cellsim_division::{DivisionParams, PlaneMode};
 use cellsim_forces::{Axis, Domain, ForceParams, PressureModel};
 use cellsim_integrator::{Noise, StepParams};
 
+/// Defines a configuration value that TOML writes as one of a few strings: a serde enum whose
+/// unknown values are rejected with the list of valid ones (serde's "unknown variant `x`,
+/// expected one of ..." with the line and column of the value).
+macro_rules! choice {
+    ($(#[$doc:meta])* $name:ident { $($(#[$vdoc:meta])* $variant:ident = $text:literal),+ $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum $name {
+            $($(#[$vdoc])* #[serde(rename = $text)] $variant),+
+        }
+
+        impl $name {
+            /// Every value, in the order the documentation lists them.
+            pub const ALL: &'static [$name] = &[$($name::$variant),+];
+
+            /// The value as the configuration file writes it.
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $($name::$variant => $text),+
+                }
+            }
+        }
+
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+
+choice! {
+    /// `growth.pressure_model`: how the pressure pushes the nodes.
+    PressureForm {
+        /// CellSim3D's 3 P r_hat along the unit vector from the cell's centre of mass.
+        Radial = "radial",
+        /// P dV/dx, the paper's P S n_hat.
+        Surface = "surface",
+        /// 3 P r_hat less its mean over the cell: no net force on any shape.
+        RadialBalanced = "radial-balanced",
+    }
+}
+
+choice! {
+    /// `medium.noise`: the random force.
+    NoiseKind {
+        /// CellSim3D's sigma N(0, 1) per component.
+        Gaussian = "gaussian",
+        /// Langevin noise, sigma from the temperature and the drag.
+        Thermal = "thermal",
+        /// No random force.
+        None = "none",
+    }
+}
+
+choice! {
+    /// `division.plane`: the orientation of the division plane.
+    PlaneChoice {
+        /// The plane contains z (daughters side by side in the slab).
+        Epithelial = "epithelial",
+        /// A uniformly random plane.
+        Isotropic = "isotropic",
+        /// The plane contains `division.plane_vector`.
+        Containing = "containing",
+    }
+}
+
+choice! {
+    /// `domain.AXIS.boundary`: what bounds one axis of the box.
+    Boundary {
+        /// Unbounded.
+        Open = "open",
+        /// Walls at `lo` and `hi`.
+        Wall = "wall",
+        /// Periodic between `lo` and `hi`.
+        Periodic = "periodic",
+    }
+}
+
+choice! {
+    /// `layout.kind`: the initial cells.
+    LayoutKind {
+        /// One cell at `origin`.
+        Single = "single",
+        /// `count` cells from `origin` along `axis` at `spacing`.
+        Line = "line",
+        /// `nx` x `ny` cells from `origin` at `spacing`.
+        Grid = "grid",
+    }
+}
+
+choice! {
+    /// An axis in the plane of the slab (`layout.axis`, `disorder.axis`).
+    PlaneAxis {
+        /// The x axis.
+        X = "x",
+        /// The y axis.
+        Y = "y",
+    }
+}
+
+impl PlaneAxis {
+    /// The coordinate index: 0 for x, 1 for y.
+    pub fn index(self) -> usize {
+        match self {
+            PlaneAxis::X => 0,
+            PlaneAxis::Y => 1,
+        }
+    }
+}
+
+choice! {
+    /// `disorder.placement`: how pins are placed.
+    PinPlacement {
+        /// No pins.
+        None = "none",
+        /// Random with a hard core, as in the paper.
+        Uniform = "uniform",
+        /// Density varying linearly along `disorder.axis`.
+        Gradient = "gradient",
+    }
+}
+
 /// A configuration error: which key, what is wrong, what would be valid.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ConfigError {
@@ -135,7 +258,7 @@ impl Default for MechanicsSection {
 pub struct GrowthSection {
     /// "radial" (CellSim3D's 3 P r_hat), "surface" (P dV/dx, the paper's P S n_hat) or
     /// "radial-balanced" (3 P r_hat less its mean over the cell: no net force on any shape).
-    pub pressure_model: String,
+    pub pressure_model: PressureForm,
     /// Factor of the radial pressure force (dimensionless). CellSim3D: 3.
     pub pressure_factor: f64,
     /// Initial and post-division pressure (force / area). Paper: 50.
@@ -149,7 +272,7 @@ pub struct GrowthSection {
 impl Default for GrowthSection {
     fn default() -> Self {
         GrowthSection {
-            pressure_model: "radial".into(),
+            pressure_model: PressureForm::Radial,
             pressure_factor: 3.0,
             min_pressure: 50.0,
             max_pressure: 65.0,
@@ -194,7 +317,7 @@ pub struct MediumSection {
     pub drag: f64,
     /// "gaussian" (CellSim3D's sigma N(0,1) per component), "thermal" (Langevin, sigma from the
     /// temperature and the drag) or "none".
-    pub noise: String,
+    pub noise: NoiseKind,
     /// sigma of the gaussian noise (force sqrt(time)). The paper does not state it; CellSim3D's 0.001.
     pub noise_sigma: f64,
     /// k_B T of the thermal noise (energy).
@@ -205,7 +328,7 @@ impl Default for MediumSection {
     fn default() -> Self {
         MediumSection {
             drag: 0.4,
-            noise: "gaussian".into(),
+            noise: NoiseKind::Gaussian,
             noise_sigma: 1e-3,
             temperature: 0.0,
         }
@@ -225,7 +348,7 @@ pub struct DivisionSection {
     /// Half gap between the daughters' flat faces (length). CellSim3D: r_R / 2 = 0.1.
     pub half_gap: f64,
     /// "epithelial" (plane contains z), "isotropic", or "containing" (plane contains `plane_vector`).
-    pub plane: String,
+    pub plane: PlaneChoice,
     /// The vector the plane contains when `plane = "containing"`.
     pub plane_vector: [f64; 3],
 }
@@ -237,7 +360,7 @@ impl Default for DivisionSection {
             volume_threshold: 2.9,
             sphericity_tolerance: 0.05,
             half_gap: 0.1,
-            plane: "epithelial".into(),
+            plane: PlaneChoice::Epithelial,
             plane_vector: [0.0, 0.0, 1.0],
         }
     }
@@ -248,7 +371,7 @@ impl Default for DivisionSection {
 #[serde(deny_unknown_fields)]
 pub struct AxisSection {
     /// "open", "wall" or "periodic".
-    pub boundary: String,
+    pub boundary: Boundary,
     /// Lower bound (wall position or start of the period).
     #[serde(default)]
     pub lo: f64,
@@ -260,7 +383,7 @@ pub struct AxisSection {
 impl AxisSection {
     fn open() -> AxisSection {
         AxisSection {
-            boundary: "open".into(),
+            boundary: Boundary::Open,
             lo: 0.0,
             hi: 0.0,
         }
@@ -289,7 +412,7 @@ impl Default for DomainSection {
             x: AxisSection::open(),
             y: AxisSection::open(),
             z: AxisSection {
-                boundary: "wall".into(),
+                boundary: Boundary::Wall,
                 lo: 0.0,
                 hi: 1.8,
             },
@@ -305,13 +428,13 @@ impl Default for DomainSection {
 pub struct LayoutSection {
     /// "single" (one cell at `origin`), "line" (`count` cells from `origin` along `axis` at `spacing`)
     /// or "grid" (`nx` x `ny` cells from `origin` at `spacing`).
-    pub kind: String,
+    pub kind: LayoutKind,
     /// Centre of the first cell.
     pub origin: [f64; 3],
     /// Number of cells of a line.
     pub count: usize,
     /// Axis of a line: "x" or "y".
-    pub axis: String,
+    pub axis: PlaneAxis,
     /// Distance between neighbouring cell centres (length). CellSim3D's line: 2.5.
     pub spacing: f64,
     /// Cells along x of a grid.
@@ -325,10 +448,10 @@ pub struct LayoutSection {
 impl Default for LayoutSection {
     fn default() -> Self {
         LayoutSection {
-            kind: "single".into(),
+            kind: LayoutKind::Single,
             origin: [0.0, 0.0, 0.9],
             count: 1,
-            axis: "y".into(),
+            axis: PlaneAxis::Y,
             spacing: 2.5,
             nx: 1,
             ny: 1,
@@ -343,7 +466,7 @@ impl Default for LayoutSection {
 pub struct DisorderSection {
     /// "none", "uniform" (random with a hard core, as in the paper) or "gradient" (density
     /// varying linearly along `axis` from `density` to `density_end`).
-    pub placement: String,
+    pub placement: PinPlacement,
     /// Number of pins (used when `density` is 0).
     pub count: usize,
     /// Pins per unit area of the box's x–y extent (Table II x 100: e.g. 0.10 gives 60,000 pins in
@@ -352,7 +475,7 @@ pub struct DisorderSection {
     /// "gradient": density at the upper end of `axis`.
     pub density_end: f64,
     /// "gradient": axis of the gradient, "x" or "y".
-    pub axis: String,
+    pub axis: PlaneAxis,
     /// Smallest distance between pin centres and from initial cells (length). CellSim3D: 1.145.
     pub min_distance: f64,
     /// Smallest distance of a pin centre from a wall (length). CellSim3D: 0.5725 + 0.1.
@@ -366,11 +489,11 @@ pub struct DisorderSection {
 impl Default for DisorderSection {
     fn default() -> Self {
         DisorderSection {
-            placement: "none".into(),
+            placement: PinPlacement::None,
             count: 0,
             density: 0.0,
             density_end: 0.0,
-            axis: "y".into(),
+            axis: PlaneAxis::Y,
             min_distance: cellsim_disorder::HARD_CORE_DISTANCE,
             wall_margin: cellsim_disorder::WALL_MARGIN,
             flat: true,
@@ -512,12 +635,40 @@ fn with_suggestion(message: String) -> String {
     }
 }
 
+/// Names the dotted key of a value the parser rejected (an unknown choice, a wrong type):
+/// the section header above the value's line and the key before its `=`.
+fn with_key(message: String, text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    let Some(span) = span else {
+        return message;
+    };
+    if message.contains("unknown field") || span.start > text.len() {
+        return message;
+    }
+    let before = &text[..span.start];
+    let line = before.rsplit('\n').next().unwrap_or("");
+    let Some((key, _)) = line.split_once('=') else {
+        return message;
+    };
+    let key = key.trim().trim_matches('"');
+    let section = before
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('[') && !l.starts_with("[["))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let dotted = match section {
+        Some(s) if !s.is_empty() => format!("{s}.{key}"),
+        _ => key.to_string(),
+    };
+    format!("{}\n  (key `{dotted}`)", message.trim_end())
+}
+
 impl Config {
     /// Parses a TOML text. `source_name` names the file in error messages.
     pub fn from_toml(text: &str, source_name: &str) -> Result<Config, ConfigError> {
         let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
             source_name: source_name.to_string(),
-            message: with_suggestion(e.to_string()),
+            message: with_key(with_suggestion(e.to_string()), text, e.span()),
         })?;
         config.validate(source_name)?;
         Ok(config)
@@ -532,7 +683,7 @@ impl Config {
     /// run goes ahead, and the command line prints them as warnings.
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
-        if self.division.enabled && self.growth.pressure_model == "surface" {
+        if self.division.enabled && self.growth.pressure_model == PressureForm::Surface {
             // Measured (crates/sim/tests/single_cell.rs): a lone cell at P = 65 settles at
             // V = 0.80 with the surface form and at 2.99 with the radial form.
             out.push(format!(
@@ -659,34 +810,7 @@ impl Config {
                 ),
             );
         }
-        if !matches!(
-            self.growth.pressure_model.as_str(),
-            "radial" | "surface" | "radial-balanced"
-        ) {
-            return bad(
-                "growth.pressure_model",
-                format!("{:?}", self.growth.pressure_model),
-                "must be \"radial\", \"surface\" or \"radial-balanced\"",
-            );
-        }
-        if !matches!(self.medium.noise.as_str(), "gaussian" | "thermal" | "none") {
-            return bad(
-                "medium.noise",
-                format!("{:?}", self.medium.noise),
-                "must be \"gaussian\", \"thermal\" or \"none\"",
-            );
-        }
-        if !matches!(
-            self.division.plane.as_str(),
-            "epithelial" | "isotropic" | "containing"
-        ) {
-            return bad(
-                "division.plane",
-                format!("{:?}", self.division.plane),
-                "must be \"epithelial\", \"isotropic\" or \"containing\"",
-            );
-        }
-        if self.division.plane == "containing" {
+        if self.division.plane == PlaneChoice::Containing {
             let v = self.division.plane_vector;
             if !(v.iter().all(|c| c.is_finite()) && v.iter().any(|&c| c != 0.0)) {
                 return bad(
@@ -701,49 +825,33 @@ impl Config {
             ("domain.y", &self.domain.y),
             ("domain.z", &self.domain.z),
         ] {
-            match a.boundary.as_str() {
-                "open" => {}
-                "wall" | "periodic" => {
-                    if !(a.lo.is_finite() && a.hi.is_finite() && a.hi > a.lo) {
-                        return bad(
-                            &format!("{name}.hi"),
-                            a.hi.to_string(),
-                            &format!("must be finite and greater than {name}.lo = {}", a.lo),
-                        );
-                    }
-                    if a.boundary == "periodic" && a.hi - a.lo < 3.0 * self.contact.attraction_range
-                    {
-                        return bad(
-                            &format!("{name}.hi"),
-                            a.hi.to_string(),
-                            "a periodic axis must be at least 3 attraction ranges long",
-                        );
-                    }
-                }
-                other => {
-                    return bad(
-                        &format!("{name}.boundary"),
-                        format!("{other:?}"),
-                        "must be \"open\", \"wall\" or \"periodic\"",
-                    );
-                }
+            if a.boundary == Boundary::Open {
+                continue;
+            }
+            if !(a.lo.is_finite() && a.hi.is_finite() && a.hi > a.lo) {
+                return bad(
+                    &format!("{name}.hi"),
+                    a.hi.to_string(),
+                    &format!("must be finite and greater than {name}.lo = {}", a.lo),
+                );
+            }
+            if a.boundary == Boundary::Periodic && a.hi - a.lo < 3.0 * self.contact.attraction_range
+            {
+                return bad(
+                    &format!("{name}.hi"),
+                    a.hi.to_string(),
+                    "a periodic axis must be at least 3 attraction ranges long",
+                );
             }
         }
-        match self.layout.kind.as_str() {
-            "single" => {}
-            "line" => {
+        match self.layout.kind {
+            LayoutKind::Single => {}
+            LayoutKind::Line => {
                 if self.layout.count == 0 {
                     return bad("layout.count", "0".into(), "a line needs at least 1 cell");
                 }
-                if !matches!(self.layout.axis.as_str(), "x" | "y") {
-                    return bad(
-                        "layout.axis",
-                        format!("{:?}", self.layout.axis),
-                        "must be \"x\" or \"y\"",
-                    );
-                }
             }
-            "grid" => {
+            LayoutKind::Grid => {
                 if self.layout.nx == 0 || self.layout.ny == 0 {
                     return bad(
                         "layout.nx",
@@ -751,13 +859,6 @@ impl Config {
                         "a grid needs nx >= 1 and ny >= 1",
                     );
                 }
-            }
-            other => {
-                return bad(
-                    "layout.kind",
-                    format!("{other:?}"),
-                    "must be \"single\", \"line\" or \"grid\"",
-                );
             }
         }
         self.validate_layout(source_name)?;
@@ -798,10 +899,10 @@ impl Config {
     /// Number of initial cells, computed without building them (a grid's `nx * ny` may be far
     /// beyond what memory holds; saturating).
     pub fn initial_cell_count(&self) -> u64 {
-        match self.layout.kind.as_str() {
-            "line" => self.layout.count as u64,
-            "grid" => (self.layout.nx as u64).saturating_mul(self.layout.ny as u64),
-            _ => 1,
+        match self.layout.kind {
+            LayoutKind::Line => self.layout.count as u64,
+            LayoutKind::Grid => (self.layout.nx as u64).saturating_mul(self.layout.ny as u64),
+            LayoutKind::Single => 1,
         }
     }
 
@@ -815,7 +916,7 @@ impl Config {
         let n = self.initial_cell_count();
         if n > MAX_INITIAL_CELLS {
             return bad(
-                if l.kind == "grid" {
+                if l.kind == LayoutKind::Grid {
                     "layout.nx"
                 } else {
                     "layout.count"
@@ -841,14 +942,16 @@ impl Config {
             );
         }
         // The extent of the layout along x and y: the first and last centre.
-        let (span_x, span_y) = match l.kind.as_str() {
-            "line" if l.axis == "x" => (l.count.saturating_sub(1) as f64 * l.spacing, 0.0),
-            "line" => (0.0, l.count.saturating_sub(1) as f64 * l.spacing),
-            "grid" => (
+        let (span_x, span_y) = match l.kind {
+            LayoutKind::Line if l.axis == PlaneAxis::X => {
+                (l.count.saturating_sub(1) as f64 * l.spacing, 0.0)
+            }
+            LayoutKind::Line => (0.0, l.count.saturating_sub(1) as f64 * l.spacing),
+            LayoutKind::Grid => (
                 l.nx.saturating_sub(1) as f64 * l.spacing,
                 l.ny.saturating_sub(1) as f64 * l.spacing,
             ),
-            _ => (0.0, 0.0),
+            LayoutKind::Single => (0.0, 0.0),
         };
         let axes = [
             ("x", &self.domain.x, span_x),
@@ -857,8 +960,8 @@ impl Config {
         ];
         for (i, (name, a, span)) in axes.into_iter().enumerate() {
             let (first, last) = (l.origin[i], l.origin[i] + span);
-            match a.boundary.as_str() {
-                "wall" if first <= a.lo || last >= a.hi => {
+            match a.boundary {
+                Boundary::Wall if first <= a.lo || last >= a.hi => {
                     return bad(
                         "layout.origin",
                         format!("{:?}", l.origin),
@@ -869,7 +972,7 @@ impl Config {
                         ),
                     );
                 }
-                "periodic"
+                Boundary::Periodic
                     if span > 0.0 && a.hi - a.lo - span < MIN_SPACING_DIAMETERS * diameter =>
                 {
                     return bad(
@@ -915,10 +1018,10 @@ impl Config {
             angle_stiffness: self.mechanics.angle_stiffness,
             angle_epsilon: self.mechanics.angle_epsilon,
             angle_clamp: self.mechanics.angle_clamp,
-            pressure_model: match self.growth.pressure_model.as_str() {
-                "surface" => PressureModel::Surface,
-                "radial-balanced" => PressureModel::RadialBalanced,
-                _ => PressureModel::Radial,
+            pressure_model: match self.growth.pressure_model {
+                PressureForm::Surface => PressureModel::Surface,
+                PressureForm::RadialBalanced => PressureModel::RadialBalanced,
+                PressureForm::Radial => PressureModel::Radial,
             },
             pressure_factor: self.growth.pressure_factor,
             attraction_stiffness: self.contact.attraction_stiffness,
@@ -935,10 +1038,10 @@ impl Config {
 
     /// The domain.
     pub fn domain(&self) -> Domain {
-        let axis = |a: &AxisSection| match a.boundary.as_str() {
-            "wall" => Axis::Wall { lo: a.lo, hi: a.hi },
-            "periodic" => Axis::Periodic { lo: a.lo, hi: a.hi },
-            _ => Axis::Open,
+        let axis = |a: &AxisSection| match a.boundary {
+            Boundary::Wall => Axis::Wall { lo: a.lo, hi: a.hi },
+            Boundary::Periodic => Axis::Periodic { lo: a.lo, hi: a.hi },
+            Boundary::Open => Axis::Open,
         };
         Domain {
             axes: [
@@ -956,13 +1059,13 @@ impl Config {
             mass: self.mechanics.node_mass,
             pressure_growth: self.growth.pressure_growth,
             pressure_max: self.growth.max_pressure,
-            noise: match self.medium.noise.as_str() {
-                "none" => Noise::None,
-                "thermal" => Noise::Thermal {
+            noise: match self.medium.noise {
+                NoiseKind::None => Noise::None,
+                NoiseKind::Thermal => Noise::Thermal {
                     temperature: self.medium.temperature,
                     drag: self.medium.drag,
                 },
-                _ => Noise::Gaussian {
+                NoiseKind::Gaussian => Noise::Gaussian {
                     sigma: self.medium.noise_sigma,
                 },
             },
@@ -977,10 +1080,10 @@ impl Config {
             sphericity_tolerance: (self.division.sphericity_tolerance >= 0.0)
                 .then_some(self.division.sphericity_tolerance),
             half_gap: self.division.half_gap,
-            plane: match self.division.plane.as_str() {
-                "isotropic" => PlaneMode::Isotropic,
-                "containing" => PlaneMode::Containing(self.division.plane_vector),
-                _ => PlaneMode::Containing([0.0, 0.0, 1.0]),
+            plane: match self.division.plane {
+                PlaneChoice::Isotropic => PlaneMode::Isotropic,
+                PlaneChoice::Containing => PlaneMode::Containing(self.division.plane_vector),
+                PlaneChoice::Epithelial => PlaneMode::Containing([0.0, 0.0, 1.0]),
             },
         }
     }
@@ -988,16 +1091,15 @@ impl Config {
     /// Centres of the initial cells.
     pub fn initial_centres(&self) -> Vec<[f64; 3]> {
         let l = &self.layout;
-        match l.kind.as_str() {
-            "line" => (0..l.count)
+        match l.kind {
+            LayoutKind::Line => (0..l.count)
                 .map(|k| {
                     let mut c = l.origin;
-                    let a = if l.axis == "x" { 0 } else { 1 };
-                    c[a] += k as f64 * l.spacing;
+                    c[l.axis.index()] += k as f64 * l.spacing;
                     c
                 })
                 .collect(),
-            "grid" => (0..l.ny)
+            LayoutKind::Grid => (0..l.ny)
                 .flat_map(|j| {
                     (0..l.nx).map(move |i| {
                         [
@@ -1008,7 +1110,7 @@ impl Config {
                     })
                 })
                 .collect(),
-            _ => vec![l.origin],
+            LayoutKind::Single => vec![l.origin],
         }
     }
 }

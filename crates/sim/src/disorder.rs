@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use cellsim_disorder::{Gradient, PinSet, Placement, Region, UniformHardCore};
 
-use crate::config::{Config, ConfigError};
+use crate::config::{Boundary, Config, ConfigError, PinPlacement};
 
 /// Area fraction of hard-core disks above which random sequential addition is refused (its
 /// jamming limit is 0.547).
@@ -14,13 +14,13 @@ pub const MAX_AREA_FRACTION: f64 = 0.5;
 impl Config {
     /// Whether the configuration has pinned cells.
     pub fn has_disorder(&self) -> bool {
-        self.disorder.placement != "none"
+        self.disorder.placement != PinPlacement::None
     }
 
     /// Area of the box's x–y extent that densities refer to (0 when an axis is open).
     pub fn disorder_area(&self) -> f64 {
         let ext = |a: &crate::config::AxisSection| {
-            if a.boundary == "open" {
+            if a.boundary == Boundary::Open {
                 0.0
             } else {
                 a.hi - a.lo
@@ -35,8 +35,8 @@ impl Config {
         if !self.has_disorder() {
             return 0;
         }
-        if d.density > 0.0 || (d.placement == "gradient" && d.density_end > 0.0) {
-            let mean = if d.placement == "gradient" {
+        if d.density > 0.0 || (d.placement == PinPlacement::Gradient && d.density_end > 0.0) {
+            let mean = if d.placement == PinPlacement::Gradient {
                 0.5 * (d.density + d.density_end)
             } else {
                 d.density
@@ -58,14 +58,14 @@ impl Config {
             .into_iter()
             .enumerate()
         {
-            match a.boundary.as_str() {
-                "periodic" => {
+            match a.boundary {
+                Boundary::Periodic => {
                     lo[k] = a.lo;
                     hi[k] = a.hi;
                     periodic[k] = true;
                 }
                 _ if k == 2 && self.disorder.flat => {
-                    let mid = if a.boundary == "wall" {
+                    let mid = if a.boundary == Boundary::Wall {
                         0.5 * (a.lo + a.hi)
                     } else {
                         self.layout.origin[2]
@@ -86,19 +86,19 @@ impl Config {
     pub fn pin_placement(&self) -> Option<Box<dyn Placement>> {
         let d = &self.disorder;
         let count = self.pin_count();
-        match d.placement.as_str() {
-            "uniform" => Some(Box::new(UniformHardCore {
+        match d.placement {
+            PinPlacement::Uniform => Some(Box::new(UniformHardCore {
                 count,
                 min_distance: d.min_distance,
             })),
-            "gradient" => Some(Box::new(Gradient {
+            PinPlacement::Gradient => Some(Box::new(Gradient {
                 count,
                 min_distance: d.min_distance,
-                axis: if d.axis == "x" { 0 } else { 1 },
+                axis: d.axis.index(),
                 start_weight: d.density,
                 end_weight: d.density_end,
             })),
-            _ => None,
+            PinPlacement::None => None,
         }
     }
 
@@ -137,13 +137,6 @@ impl Config {
             crate::config::invalid(source_name, key, value, expected)
         };
         let d = &self.disorder;
-        if !matches!(d.placement.as_str(), "none" | "uniform" | "gradient") {
-            return bad(
-                "disorder.placement",
-                format!("{:?}", d.placement),
-                "must be \"none\", \"uniform\" or \"gradient\"".into(),
-            );
-        }
         for (k, v) in [
             ("disorder.density", d.density),
             ("disorder.density_end", d.density_end),
@@ -161,14 +154,7 @@ impl Config {
         if !self.has_disorder() {
             return Ok(());
         }
-        if d.placement == "gradient" && !matches!(d.axis.as_str(), "x" | "y") {
-            return bad(
-                "disorder.axis",
-                format!("{:?}", d.axis),
-                "must be \"x\" or \"y\"".into(),
-            );
-        }
-        if d.placement == "gradient" && d.density + d.density_end <= 0.0 {
+        if d.placement == PinPlacement::Gradient && d.density + d.density_end <= 0.0 {
             return bad(
                 "disorder.density_end",
                 d.density_end.to_string(),
@@ -176,7 +162,7 @@ impl Config {
             );
         }
         for (name, a) in [("domain.x", &self.domain.x), ("domain.y", &self.domain.y)] {
-            if a.boundary == "open" {
+            if a.boundary == Boundary::Open {
                 return bad(
                     &format!("{name}.boundary"),
                     "\"open\"".into(),
@@ -184,7 +170,7 @@ impl Config {
                 );
             }
         }
-        if self.domain.z.boundary == "open" && !d.flat {
+        if self.domain.z.boundary == Boundary::Open && !d.flat {
             return bad(
                 "disorder.flat",
                 "false".into(),

@@ -11,7 +11,9 @@
 
 use serde_json::{Map, Value};
 
-use crate::config::Config;
+use crate::config::{
+    Boundary, Config, LayoutKind, NoiseKind, PinPlacement, PlaneAxis, PlaneChoice,
+};
 
 /// An import error naming the file, the key or line, and what would be valid.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -420,13 +422,13 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
             r.num("divParams", "divPlaneBasisZ")?,
         ];
         if v[0] == 0.0 && v[1] == 0.0 && v[2] != 0.0 {
-            c.division.plane = "epithelial".into();
+            c.division.plane = PlaneChoice::Epithelial;
         } else {
-            c.division.plane = "containing".into();
+            c.division.plane = PlaneChoice::Containing;
             c.division.plane_vector = v;
         }
     } else {
-        c.division.plane = "isotropic".into();
+        c.division.plane = PlaneChoice::Isotropic;
     }
     if r.opt("divParams", "asymDivision").is_some_and(|v| v != 0.0) {
         unsupported.push("asymmetric division (divParams.asymDivision)".into());
@@ -462,11 +464,11 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
     {
         let (lo, hi) = if pbc { (0.0, len[a]) } else { (min[a], len[a]) };
         if pbc && !rigid_axis[a] {
-            axis.boundary = "periodic".into();
+            axis.boundary = Boundary::Periodic;
         } else if rigid || (pbc && rigid_axis[a]) {
-            axis.boundary = "wall".into();
+            axis.boundary = Boundary::Wall;
         } else {
-            axis.boundary = "open".into();
+            axis.boundary = Boundary::Open;
         }
         axis.lo = lo;
         axis.hi = hi;
@@ -493,8 +495,8 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
     ];
     c.layout.origin = centre;
     if r.opt("boxParams", "line").is_some_and(|v| v != 0.0) {
-        c.layout.kind = "line".into();
-        c.layout.axis = "y".into();
+        c.layout.kind = LayoutKind::Line;
+        c.layout.axis = PlaneAxis::Y;
         c.layout.spacing = 2.5;
         c.layout.origin = [centre[0], 1.25 + min[1], centre[2]];
         c.layout.count = ((len[1] - min[1]) / 2.5).floor().max(1.0) as usize;
@@ -503,7 +505,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
             c.layout.count
         ));
     } else {
-        c.layout.kind = "single".into();
+        c.layout.kind = LayoutKind::Single;
         for k in ["rand_pos", "plane", "LineCenter"] {
             if r.opt("boxParams", k).is_some_and(|v| v != 0.0) {
                 unsupported.push(format!(
@@ -522,7 +524,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
                 expected: "must be a whole number of at least 0".into(),
             });
         }
-        c.disorder.placement = "uniform".into();
+        c.disorder.placement = PinPlacement::Uniform;
         c.disorder.count = n as usize;
         notes.push(format!(
             "boxParams.impurity: {n} pinned cells placed uniformly at random without overlap (disorder.count)"
@@ -531,10 +533,10 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
 
     // Noise.
     if r.flag("rand_params", "add_rands")? {
-        c.medium.noise = "gaussian".into();
+        c.medium.noise = NoiseKind::Gaussian;
         c.medium.noise_sigma = r.num("rand_params", "rand_scale_factor")?;
     } else {
-        c.medium.noise = "none".into();
+        c.medium.noise = NoiseKind::None;
     }
     let seed = r.num("rand_params", "rand_seed")?;
     if seed >= 0.0 && seed.fract() == 0.0 {

@@ -14,7 +14,7 @@
 //! [`COLONY_DENSITY`] cells per unit area, at [`NODE_STEPS_PER_CORE_SECOND`] (measured with
 //! `cellsim run` on one core of the development machine).
 
-use crate::config::{AxisSection, Config};
+use crate::config::{AxisSection, Boundary, Config, LayoutKind, PinPlacement, PlaneAxis};
 
 /// Measured engine speed used for cost estimates: node-steps per second on one core, for
 /// replicates run one per core. The fidelity campaign's 45 reduced replicates (one thread each,
@@ -45,7 +45,7 @@ impl Geometry {
 
     /// The geometry of a configuration: linear for a line layout, radial otherwise.
     pub fn of(config: &Config) -> Geometry {
-        if config.layout.kind == "line" {
+        if config.layout.kind == LayoutKind::Line {
             Geometry::Linear
         } else {
             Geometry::Radial
@@ -150,12 +150,8 @@ pub fn estimate_node_steps(config: &Config, velocity: f64) -> f64 {
     180.0 * cell_time / config.run.dt
 }
 
-fn axis(boundary: &str, lo: f64, hi: f64) -> AxisSection {
-    AxisSection {
-        boundary: boundary.into(),
-        lo,
-        hi,
-    }
+fn axis(boundary: Boundary, lo: f64, hi: f64) -> AxisSection {
+    AxisSection { boundary, lo, hi }
 }
 
 /// A linear colony: `width / 2.5` cells along x at y = 1.25 in a box `width` (periodic) by
@@ -163,14 +159,18 @@ fn axis(boundary: &str, lo: f64, hi: f64) -> AxisSection {
 pub fn linear(width: f64, depth: f64, k_a: f64, density: f64, time: f64) -> Config {
     let mut c = Config::default();
     c.contact.attraction_stiffness = k_a;
-    c.domain.x = axis("periodic", 0.0, width);
-    c.domain.y = axis("wall", 0.0, depth);
-    c.layout.kind = "line".into();
-    c.layout.axis = "x".into();
+    c.domain.x = axis(Boundary::Periodic, 0.0, width);
+    c.domain.y = axis(Boundary::Wall, 0.0, depth);
+    c.layout.kind = LayoutKind::Line;
+    c.layout.axis = PlaneAxis::X;
     c.layout.spacing = 2.5;
     c.layout.count = (width / 2.5).floor() as usize;
     c.layout.origin = [1.25, 1.25, 0.9];
-    c.disorder.placement = if density > 0.0 { "uniform" } else { "none" }.into();
+    c.disorder.placement = if density > 0.0 {
+        PinPlacement::Uniform
+    } else {
+        PinPlacement::None
+    };
     c.disorder.density = density;
     set_time(&mut c, time);
     c
@@ -181,11 +181,15 @@ pub fn linear(width: f64, depth: f64, k_a: f64, density: f64, time: f64) -> Conf
 pub fn radial(side: f64, k_a: f64, density: f64, time: f64) -> Config {
     let mut c = Config::default();
     c.contact.attraction_stiffness = k_a;
-    c.domain.x = axis("wall", 0.0, side);
-    c.domain.y = axis("wall", 0.0, side);
-    c.layout.kind = "single".into();
+    c.domain.x = axis(Boundary::Wall, 0.0, side);
+    c.domain.y = axis(Boundary::Wall, 0.0, side);
+    c.layout.kind = LayoutKind::Single;
     c.layout.origin = [0.5 * side, 0.5 * side, 0.9];
-    c.disorder.placement = if density > 0.0 { "uniform" } else { "none" }.into();
+    c.disorder.placement = if density > 0.0 {
+        PinPlacement::Uniform
+    } else {
+        PinPlacement::None
+    };
     c.disorder.density = density;
     set_time(&mut c, time);
     c

@@ -2,6 +2,7 @@
 //! of CellSim3D input files.
 
 use cellsim_sim::checkpoint::{self, Checkpoint};
+use cellsim_sim::config::{Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneChoice};
 use cellsim_sim::import::{ImportError, import_cellsim3d};
 use cellsim_sim::{Config, Simulation};
 
@@ -172,18 +173,18 @@ fn cellsim3d_input_maps_every_supported_key_and_names_unsupported_features() {
     assert_eq!(c.run.steps, 50_000);
     assert_eq!(c.run.output_every, 1000);
     assert_eq!(c.run.seed, 17);
-    assert_eq!(c.division.plane, "epithelial");
-    assert_eq!(c.domain.x.boundary, "periodic");
+    assert_eq!(c.division.plane, PlaneChoice::Epithelial);
+    assert_eq!(c.domain.x.boundary, Boundary::Periodic);
     assert_eq!((c.domain.x.lo, c.domain.x.hi), (0.0, 600.0));
-    assert_eq!(c.domain.z.boundary, "wall");
+    assert_eq!(c.domain.z.boundary, Boundary::Wall);
     assert_eq!(c.domain.z.hi, 1.8);
     assert_eq!(c.domain.wall_stiffness, 1e5);
-    assert_eq!(c.layout.kind, "line");
-    assert_eq!(c.medium.noise, "gaussian");
+    assert_eq!(c.layout.kind, LayoutKind::Line);
+    assert_eq!(c.medium.noise, NoiseKind::Gaussian);
     let all = imp.unsupported.join("\n");
     assert_eq!(
-        (c.disorder.placement.as_str(), c.disorder.count),
-        ("uniform", 300)
+        (c.disorder.placement, c.disorder.count),
+        (PinPlacement::Uniform, 300)
     );
     for feature in ["Lees–Edwards", "ECM", "colloid", "recentring"] {
         assert!(all.contains(feature), "{feature} not named in:\n{all}");
@@ -284,13 +285,13 @@ fn cellsim3d_input_errors_name_the_file_the_line_or_the_key() {
 #[test]
 fn resumed_simulation_with_pins_is_bit_identical_and_frames_carry_the_pins() {
     let mut c = Config::default();
-    c.domain.x.boundary = "wall".into();
+    c.domain.x.boundary = Boundary::Wall;
     c.domain.x.lo = -6.0;
     c.domain.x.hi = 6.0;
-    c.domain.y.boundary = "wall".into();
+    c.domain.y.boundary = Boundary::Wall;
     c.domain.y.lo = -6.0;
     c.domain.y.hi = 6.0;
-    c.disorder.placement = "uniform".into();
+    c.disorder.placement = PinPlacement::Uniform;
     c.disorder.count = 5;
     let mut straight = Simulation::new(c.clone());
     let pins = straight.pins().map_or(0, |p| p.len());

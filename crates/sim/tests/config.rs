@@ -73,7 +73,9 @@ fn too_large_time_step_is_rejected_with_the_limit() {
 fn bad_choices_list_the_valid_ones() {
     let e = err("[domain.x]\nboundary = \"bouncy\"\n");
     assert!(
-        e.contains("domain.x.boundary") && e.contains("\"open\", \"wall\" or \"periodic\""),
+        e.contains("domain.x.boundary")
+            && e.contains("line 2")
+            && e.contains("expected one of `open`, `wall`, `periodic`"),
         "{e}"
     );
     let e = err("[domain.y]\nboundary = \"periodic\"\nlo = 0.0\nhi = -1.0\n");
@@ -83,8 +85,8 @@ fn bad_choices_list_the_valid_ones() {
     );
     let e = err("[growth]\npressure_model = \"magic\"\n");
     assert!(
-        e.contains("growth.pressure_model")
-            && e.contains("\"radial\", \"surface\" or \"radial-balanced\""),
+        e.contains("`growth.pressure_model`")
+            && e.contains("expected one of `radial`, `surface`, `radial-balanced`"),
         "{e}"
     );
     let e = err("[layout]\nkind = \"line\"\ncount = 0\n");

@@ -2,6 +2,7 @@
 //! its seam, replicates are reproducible from the master seed, and bad `[disorder]` input is an
 //! error naming the key.
 
+use cellsim_sim::config::Boundary;
 use cellsim_sim::ensemble::{replicate_config, replicate_seed};
 use cellsim_sim::{Config, Simulation, presets};
 
@@ -153,11 +154,13 @@ fn replicates_are_reproducible_from_the_master_seed() {
 
 #[test]
 fn bad_disorder_input_names_the_key() {
-    let mut c = small_linear();
-    c.disorder.placement = "clumpy".into();
-    let e = c.validate("f.toml").unwrap_err().to_string();
+    let e = Config::from_toml("[disorder]\nplacement = \"clumpy\"\n", "f.toml")
+        .unwrap_err()
+        .to_string();
     assert!(
-        e.contains("disorder.placement") && e.contains("uniform"),
+        e.starts_with("f.toml")
+            && e.contains("`disorder.placement`")
+            && e.contains("expected one of `none`, `uniform`, `gradient`"),
         "{e}"
     );
     let mut c = small_linear();
@@ -165,7 +168,7 @@ fn bad_disorder_input_names_the_key() {
     let e = c.validate("f.toml").unwrap_err().to_string();
     assert!(e.contains("disorder.density") && e.contains("cover"), "{e}");
     let mut c = small_linear();
-    c.domain.y.boundary = "open".into();
+    c.domain.y.boundary = Boundary::Open;
     let e = c.validate("f.toml").unwrap_err().to_string();
     assert!(e.contains("domain.y.boundary"), "{e}");
     let e = Config::from_toml("[disorder]\ndensty = 0.1\n", "f.toml")

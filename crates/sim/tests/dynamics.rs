@@ -1,5 +1,6 @@
 //! Dynamics: rest, determinism, thread-count independence, confinement, epithelial division.
 
+use cellsim_sim::config::{Boundary, LayoutKind, NoiseKind, PinPlacement};
 use cellsim_sim::{Config, Simulation};
 
 fn bits(sim: &Simulation) -> Vec<u64> {
@@ -17,10 +18,10 @@ fn bits(sim: &Simulation) -> Vec<u64> {
 #[test]
 fn cell_at_rest_stays_at_rest_without_noise() {
     let mut c = Config::default();
-    c.medium.noise = "none".into();
+    c.medium.noise = NoiseKind::None;
     c.growth.min_pressure = 0.0;
     c.growth.max_pressure = 0.0;
-    c.domain.z.boundary = "open".into();
+    c.domain.z.boundary = Boundary::Open;
     c.layout.origin = [3.0, -2.0, 1.0];
     let mut sim = Simulation::new(c);
     let start = sim.dynamics.nodes.clone();
@@ -42,7 +43,7 @@ fn cell_at_rest_stays_at_rest_without_noise() {
 /// Four inflated cells in the slab that divide at once, then grow with noise.
 fn dividing_grid() -> Config {
     let mut c = Config::default();
-    c.layout.kind = "grid".into();
+    c.layout.kind = LayoutKind::Grid;
     c.layout.nx = 2;
     c.layout.ny = 2;
     c.layout.spacing = 2.0;
@@ -54,7 +55,7 @@ fn dividing_grid() -> Config {
 #[test]
 fn without_noise_runs_are_deterministic() {
     let mut c = dividing_grid();
-    c.medium.noise = "none".into();
+    c.medium.noise = NoiseKind::None;
     let run = || {
         let mut s = Simulation::new(c.clone());
         for _ in 0..200 {
@@ -72,16 +73,16 @@ fn without_noise_runs_are_deterministic() {
 fn dividing_grid_on_a_seam_with_pins() -> Config {
     let mut c = dividing_grid();
     c.domain.x = cellsim_sim::config::AxisSection {
-        boundary: "periodic".into(),
+        boundary: Boundary::Periodic,
         lo: -1.2,
         hi: 3.2,
     };
     c.domain.y = cellsim_sim::config::AxisSection {
-        boundary: "wall".into(),
+        boundary: Boundary::Wall,
         lo: -1.5,
         hi: 6.5,
     };
-    c.disorder.placement = "uniform".into();
+    c.disorder.placement = PinPlacement::Uniform;
     c.disorder.count = 2;
     c
 }

@@ -6,6 +6,7 @@
 
 mod readers;
 
+use cellsim_sim::config::{Boundary, LayoutKind, PlaneAxis};
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -51,12 +52,12 @@ fn python(
 /// Two cells, a few steps, in a periodic-in-x slab.
 fn small_sim() -> Simulation {
     let mut c = Config::default();
-    c.layout.kind = "line".into();
+    c.layout.kind = LayoutKind::Line;
     c.layout.count = 2;
-    c.layout.axis = "x".into();
+    c.layout.axis = PlaneAxis::X;
     c.layout.spacing = 1.3;
     c.layout.origin = [1.0, 2.0, 0.9];
-    c.domain.x.boundary = "periodic".into();
+    c.domain.x.boundary = Boundary::Periodic;
     c.domain.x.lo = 0.0;
     c.domain.x.hi = 10.0;
     let mut sim = Simulation::new(c);

@@ -4,6 +4,7 @@ use cellsim_forces::{Domain, ForceParams};
 use cellsim_integrator::{Dynamics, Noise, StepParams};
 use cellsim_mesh::CellMesh;
 use cellsim_mesh::geometry::shape;
+use cellsim_sim::config::{Boundary, NoiseKind, PressureForm};
 use cellsim_sim::{Config, Simulation};
 use std::sync::Arc;
 
@@ -80,8 +81,8 @@ fn static_inflation_reproduces_reference_volumes_within_a_fifth_of_a_percent() {
 #[test]
 fn isolated_growing_cell_divides_into_two_halves_with_reset_pressure() {
     let mut config = Config::default();
-    config.domain.z.boundary = "open".into();
-    config.medium.noise = "none".into();
+    config.domain.z.boundary = Boundary::Open;
+    config.medium.noise = NoiseKind::None;
     let mut sim = Simulation::new(config);
     let mut before = None;
     for _ in 0..12_000 {
@@ -136,7 +137,7 @@ fn surface_pressure_cannot_grow_a_cell_to_division_and_the_configuration_says_so
 
     let mut c = Config::default();
     assert!(c.warnings().is_empty(), "{:?}", c.warnings());
-    c.growth.pressure_model = "surface".into();
+    c.growth.pressure_model = PressureForm::Surface;
     let w = c.warnings();
     assert_eq!(w.len(), 1, "{w:?}");
     assert!(w[0].contains("growth.pressure_model") && w[0].contains("none will divide"));
