@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use cellsim_sim::checkpoint;
-use cellsim_sim::{Config, Simulation};
+use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
 
 /// Wall time between checkpoints unless `--every` says otherwise.
 const CHECKPOINT_EVERY_S: f64 = 600.0;
@@ -115,53 +115,38 @@ fn main() {
     }
     let mut sim = sim.unwrap_or_else(|| Simulation::new(config));
     let threads = rayon::current_num_threads();
-    let segment_start_step = sim.step_count();
-    let started = Instant::now();
-    let mut last = Instant::now();
-    let mut last_checkpoint = Instant::now();
     eprintln!("growing one cell to {target} cells on {threads} threads");
-    let save = |sim: &Simulation, wall: f64, node_steps: u64, segments: &[String]| {
-        let Some(d) = &dir else { return };
-        let mut ckpt = sim.checkpoint();
-        ckpt.set_meta("growth_wall_seconds", format!("{wall}"));
-        ckpt.set_meta("growth_node_steps", node_steps.to_string());
-        ckpt.set_meta("growth_segments", segments.join(";"));
-        if let Err(e) = checkpoint::save(d, &ckpt, 2) {
-            eprintln!("checkpoint not saved: {e}");
-        }
+    let started = Instant::now();
+    let mut hooks = Growth {
+        target,
+        dir: dir.clone(),
+        every,
+        earlier_wall,
+        segments: segments.clone(),
+        segment_start_step: sim.step_count(),
+        threads,
+        started,
+        last: Instant::now(),
+        last_checkpoint: Instant::now(),
     };
-    let segment = |sim: &Simulation, seconds: f64| {
-        format!(
-            "steps {}-{} on {threads} threads in {seconds:.0} s",
-            segment_start_step,
-            sim.step_count()
-        )
+    let runner = Runner {
+        until_step: u64::MAX,
+        prior_node_steps: node_steps,
+        ..Runner::until_step(u64::MAX)
     };
-    while sim.cells() < target {
-        node_steps += sim.dynamics.nodes.len() as u64;
-        sim.step();
-        let wall = earlier_wall + started.elapsed().as_secs_f64();
-        if last.elapsed().as_secs_f64() >= 30.0 {
-            last = Instant::now();
-            eprintln!(
-                "step {:>7}  t = {:6.2}  {:>6} cells  {:>7.0} s  {:.2} M node-steps/s",
-                sim.step_count(),
-                sim.time(),
-                sim.cells(),
-                wall,
-                node_steps as f64 / wall / 1e6
-            );
-        }
-        if dir.is_some() && last_checkpoint.elapsed().as_secs_f64() >= every {
-            last_checkpoint = Instant::now();
-            let mut all = segments.clone();
-            all.push(segment(&sim, started.elapsed().as_secs_f64()));
-            save(&sim, wall, node_steps, &all);
-        }
+    let outcome = runner.run(&mut sim, &mut hooks);
+    if outcome.ended != Ended::Completed {
+        eprintln!(
+            "the growth stopped at step {}: {:?}",
+            sim.step_count(),
+            outcome.ended
+        );
+        std::process::exit(1);
     }
+    let node_steps = outcome.node_steps;
     let wall = earlier_wall + started.elapsed().as_secs_f64();
-    segments.push(segment(&sim, started.elapsed().as_secs_f64()));
-    save(&sim, wall, node_steps, &segments);
+    segments.push(hooks.segment(&sim));
+    hooks.save(&sim, wall, node_steps, &segments);
     if segments.len() > 1 {
         for s in &segments {
             println!("segment: {s}");
@@ -181,4 +166,69 @@ fn main() {
         sim.field().list_updates(),
         sim.field().list_motion_updates()
     );
+}
+
+/// Progress lines every 30 s, checkpoints every `every` seconds of wall time, and the end at
+/// `target` cells.
+struct Growth {
+    target: usize,
+    dir: Option<PathBuf>,
+    every: f64,
+    earlier_wall: f64,
+    segments: Vec<String>,
+    segment_start_step: u64,
+    threads: usize,
+    started: Instant,
+    last: Instant,
+    last_checkpoint: Instant,
+}
+
+impl Growth {
+    fn segment(&self, sim: &Simulation) -> String {
+        format!(
+            "steps {}-{} on {} threads in {:.0} s",
+            self.segment_start_step,
+            sim.step_count(),
+            self.threads,
+            self.started.elapsed().as_secs_f64()
+        )
+    }
+
+    fn save(&self, sim: &Simulation, wall: f64, node_steps: u64, segments: &[String]) {
+        let Some(d) = &self.dir else { return };
+        let mut ckpt = sim.checkpoint();
+        ckpt.set_meta("growth_wall_seconds", format!("{wall}"));
+        ckpt.set_meta("growth_node_steps", node_steps.to_string());
+        ckpt.set_meta("growth_segments", segments.join(";"));
+        if let Err(e) = checkpoint::save(d, &ckpt, 2) {
+            eprintln!("checkpoint not saved: {e}");
+        }
+    }
+}
+
+impl Hooks for Growth {
+    fn progress(&mut self, sim: &Simulation, node_steps: u64) {
+        let wall = self.earlier_wall + self.started.elapsed().as_secs_f64();
+        if self.last.elapsed().as_secs_f64() >= 30.0 {
+            self.last = Instant::now();
+            eprintln!(
+                "step {:>7}  t = {:6.2}  {:>6} cells  {:>7.0} s  {:.2} M node-steps/s",
+                sim.step_count(),
+                sim.time(),
+                sim.cells(),
+                wall,
+                node_steps as f64 / wall / 1e6
+            );
+        }
+        if self.dir.is_some() && self.last_checkpoint.elapsed().as_secs_f64() >= self.every {
+            self.last_checkpoint = Instant::now();
+            let mut all = self.segments.clone();
+            all.push(self.segment(sim));
+            self.save(sim, wall, node_steps, &all);
+        }
+    }
+
+    fn done(&self, sim: &Simulation) -> bool {
+        sim.cells() >= self.target
+    }
 }

@@ -17,7 +17,7 @@ use cellsim_sim::io::{
     AtomicFile, Outline, TIMESERIES_HEADER, convex_hull, render_top_view, write_png,
     write_timeseries_rows,
 };
-use cellsim_sim::{Config, Simulation, presets};
+use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation, presets};
 
 /// Arguments shared by `cellsim ensemble` and `cellsim study`.
 #[derive(clap::Args, Debug, Clone)]
@@ -299,6 +299,48 @@ fn resumable(dir: &Path, config: &Config) -> Result<(Checkpoint, u64), Option<St
     Ok((ck, len))
 }
 
+/// What a replicate writes at the points of the run loop: time-series rows, pictures and node
+/// snapshots at their fractions of the run, checkpoints.
+struct ReplicateHooks<'a> {
+    k: u64,
+    dir: &'a Path,
+    ts: &'a mut PartialFile,
+    tpath: &'a Path,
+    every: u64,
+    steps: u64,
+    pictures: &'a [u64],
+    node_snapshots: bool,
+    ckdir: &'a Path,
+    prior_wall: f64,
+    started: Instant,
+}
+
+impl Hooks for ReplicateHooks<'_> {
+    fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
+        let s = sim.step_count();
+        if s % self.every == 0 || s == self.steps {
+            write_timeseries_rows(&mut *self.ts, self.k, sim).map_err(ioerr(self.tpath))?;
+        }
+        if self.pictures.contains(&s) {
+            save_picture(sim, &self.dir.join(picture_name(s)))?;
+            if self.node_snapshots {
+                save_node_snapshot(sim, self.k, &self.dir.join(node_snapshot_name(s)))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn checkpoint(&mut self, sim: &Simulation, _node_steps: u64) -> Result<(), String> {
+        let mut ck = sim.checkpoint();
+        ck.set_meta("len.timeseries", self.ts.sync()?.to_string());
+        let wall = self.prior_wall + self.started.elapsed().as_secs_f64();
+        ck.set_meta("wall_seconds", format!("{wall:?}"));
+        checkpoint::save(self.ckdir, &ck, 2)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+}
+
 /// Runs replicate `k` of `master` into its directory. A replicate interrupted earlier continues
 /// from its newest checkpoint (saved about 20 times per run; the result is bit-identical to an
 /// uninterrupted run); otherwise it starts from the beginning, replacing partial files. Returns
@@ -359,30 +401,45 @@ pub fn run_replicate(
         .iter()
         .map(|(a, b)| steps * a / b)
         .collect();
-    while sim.step_count() < steps {
-        sim.step();
-        let s = sim.step_count();
-        if s % every == 0 || s == steps {
-            write_timeseries_rows(&mut ts, k, &sim).map_err(ioerr(&tpath))?;
-        }
-        if pictures.contains(&s) {
-            save_picture(&sim, &dir.join(picture_name(s)))?;
-            if node_snapshots {
-                save_node_snapshot(&sim, k, &dir.join(node_snapshot_name(s)))?;
-            }
-        }
-        if s % ck_every == 0 && s < steps {
-            let mut ck = sim.checkpoint();
-            ck.set_meta("len.timeseries", ts.sync()?.to_string());
-            let wall = prior_wall + started.elapsed().as_secs_f64();
-            ck.set_meta("wall_seconds", format!("{wall:?}"));
-            checkpoint::save(&ckdir, &ck, 2).map_err(|e| e.to_string())?;
-        }
-        if stop.load(Ordering::Relaxed) {
+    let mut hooks = ReplicateHooks {
+        k,
+        dir: &dir,
+        ts: &mut ts,
+        tpath: &tpath,
+        every,
+        steps,
+        pictures: &pictures,
+        node_snapshots,
+        ckdir: &ckdir,
+        prior_wall,
+        started,
+    };
+    let runner = Runner {
+        until_step: steps,
+        max_speed: crate::resume::default_max_speed(sim.config()),
+        check_blow_up: true,
+        checkpoint_every: ck_every,
+        checkpoint_at_end: false,
+        stop: Some(stop),
+        prior_node_steps: 0,
+    };
+    match runner.run(&mut sim, &mut hooks).ended {
+        Ended::Completed => {}
+        Ended::Stopped => {
             return Err(format!(
-                "interrupted at step {s} of replicate {k}; run the same command again to continue it from its last checkpoint"
+                "interrupted at step {} of replicate {k}; run the same command again to continue it from its last checkpoint",
+                sim.step_count()
             ));
         }
+        Ended::BlowUp { cell, node, what } => {
+            return Err(format!(
+                "replicate {k}: numerical blow-up at step {}: cell {} (index {cell}), node {node}: {what}; the last good checkpoint is kept in {}",
+                sim.step_count(),
+                sim.ids()[cell],
+                ckdir.display()
+            ));
+        }
+        Ended::Failed(e) => return Err(e),
     }
     ts.finish()?;
     save_divisions(&sim, &dir.join(DIVISIONS))?;

@@ -10,7 +10,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use cellsim_sim::cellsim3d_traj::{TrajHeader, TrajWriter, cellsim3d_max_frames};
@@ -21,7 +21,7 @@ use cellsim_sim::io::{
 };
 use cellsim_sim::vtk::{PvdEntry, VtpOptions, frame_file_name, read_pvd, write_pvd, write_vtp};
 use cellsim_sim::xyz::{XyzContent, write_xyz_frame};
-use cellsim_sim::{Config, Simulation};
+use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::exit::{Exit, Failure};
@@ -510,7 +510,7 @@ pub fn execute(
 
     // Without a terminal (a batch job's log) a plain line every PROGRESS_LINE_SECONDS instead.
     let lines = !quiet && !std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let mut last_line = Instant::now();
+    let last_line = Instant::now();
     let bar = if quiet || lines {
         ProgressBar::hidden()
     } else {
@@ -525,21 +525,47 @@ pub fn execute(
         b
     };
     let started = Instant::now();
-    let start_step = sim.step_count();
-    let mut node_steps: u64 = prior_node_steps;
-    let mut last = (Instant::now(), node_steps);
+    let mut hooks = CliHooks {
+        outputs: &mut outputs,
+        plan: &plan,
+        identity: &identity,
+        checkpoints: out.join(CHECKPOINTS),
+        prior_wall,
+        prior_node_steps,
+        started,
+        start_step: sim.step_count(),
+        bar: &bar,
+        lines,
+        last_line,
+        last: (Instant::now(), prior_node_steps),
+    };
+    let runner = Runner {
+        until_step: plan.steps,
+        max_speed: plan.max_speed,
+        check_blow_up: true,
+        checkpoint_every: plan.checkpoint_every,
+        checkpoint_at_end: true,
+        stop: Some(&stop),
+        prior_node_steps,
+    };
+    let outcome = runner.run(&mut sim, &mut hooks);
+    drop(hooks);
+    let node_steps = outcome.node_steps;
     let mut ended = "completed";
     let mut message = String::new();
-    let steps = plan.steps;
     let mut failure: Option<Failure> = None;
-    while sim.step_count() < steps {
-        sim.step();
-        node_steps += sim.dynamics.nodes.len() as u64;
-        let s = sim.step_count();
-        if let Some((c, node, what)) = sim.find_blow_up(plan.max_speed) {
+    match outcome.ended {
+        Ended::Completed => {}
+        Ended::Stopped => ended = "interrupted",
+        Ended::BlowUp {
+            cell: c,
+            node,
+            what,
+        } => {
             let id = sim.dynamics.ids[c];
             message = format!(
-                "numerical blow-up at step {s}: cell {id} (index {c}), node {node}: {what}{}",
+                "numerical blow-up at step {}: cell {id} (index {c}), node {node}: {what}{}",
+                sim.step_count(),
                 likely_cause(&sim, c)
             );
             ended = "blow-up";
@@ -556,63 +582,11 @@ pub fn execute(
                 ));
             }
             failure = Some(Failure::new(Exit::BlowUp, message.clone()));
-            break;
         }
-        if let Err(e) = outputs.record(&sim, &plan, false) {
+        Ended::Failed(e) => {
             ended = "error";
             message = e.clone();
             failure = Some(Failure::new(Exit::Failed, e));
-            break;
-        }
-        if plan.checkpoint_every > 0 && s % plan.checkpoint_every == 0 {
-            let mut ck = sim.checkpoint();
-            plan.to_meta(&mut ck);
-            ck.set_meta(IDENTITY, identity.clone());
-            let wall = prior_wall + started.elapsed().as_secs_f64();
-            ck.set_meta("wall_seconds", format!("{wall:?}"));
-            ck.set_meta("node_steps", node_steps.to_string());
-            let r = outputs.bookmark(&mut ck).and_then(|()| {
-                checkpoint::save(&out.join(CHECKPOINTS), &ck, 2).map_err(|e| e.to_string())
-            });
-            if let Err(e) = r {
-                ended = "error";
-                message = e.clone();
-                failure = Some(Failure::new(Exit::Failed, e));
-                break;
-            }
-        }
-        if s % 50 == 0 || s == steps {
-            let now = Instant::now();
-            let dt = now.duration_since(last.0).as_secs_f64();
-            if dt > 0.5 || s == steps {
-                let rate = (node_steps - last.1) as f64 / dt.max(1e-9);
-                bar.set_message(format!(
-                    "{} cells, {:.2}M node-steps/s",
-                    sim.cells(),
-                    rate / 1e6
-                ));
-                last = (now, node_steps);
-            }
-            bar.set_position(s);
-            if lines && (last_line.elapsed().as_secs_f64() >= PROGRESS_LINE_SECONDS || s == steps) {
-                let done = (s - start_step) as f64;
-                let left = started.elapsed().as_secs_f64() / done.max(1.0) * (steps - s) as f64;
-                eprintln!(
-                    "step {s}/{steps} ({:.1}%), t = {:.3}, {} cells, {:.2}M node-steps/s, {} left",
-                    100.0 * s as f64 / steps.max(1) as f64,
-                    sim.time(),
-                    sim.cells(),
-                    (node_steps - prior_node_steps) as f64
-                        / started.elapsed().as_secs_f64().max(1e-9)
-                        / 1e6,
-                    clock(left)
-                );
-                last_line = Instant::now();
-            }
-        }
-        if stop.load(Ordering::Relaxed) {
-            ended = "interrupted";
-            break;
         }
     }
     bar.finish_and_clear();
@@ -759,6 +733,78 @@ pub struct ResumeArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// What `run` and `resume` do at the points of the run loop: the outputs after every step, the
+/// checkpoints with the run's identity and timing, the progress bar or lines.
+struct CliHooks<'a> {
+    outputs: &'a mut Outputs,
+    plan: &'a Plan,
+    identity: &'a str,
+    checkpoints: PathBuf,
+    prior_wall: f64,
+    prior_node_steps: u64,
+    started: Instant,
+    start_step: u64,
+    bar: &'a ProgressBar,
+    lines: bool,
+    last_line: Instant,
+    last: (Instant, u64),
+}
+
+impl Hooks for CliHooks<'_> {
+    fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
+        self.outputs.record(sim, self.plan, false)
+    }
+
+    fn checkpoint(&mut self, sim: &Simulation, node_steps: u64) -> Result<(), String> {
+        let mut ck = sim.checkpoint();
+        self.plan.to_meta(&mut ck);
+        ck.set_meta(IDENTITY, self.identity.to_string());
+        let wall = self.prior_wall + self.started.elapsed().as_secs_f64();
+        ck.set_meta("wall_seconds", format!("{wall:?}"));
+        ck.set_meta("node_steps", node_steps.to_string());
+        self.outputs.bookmark(&mut ck).and_then(|()| {
+            checkpoint::save(&self.checkpoints, &ck, 2)
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        })
+    }
+
+    fn progress(&mut self, sim: &Simulation, node_steps: u64) {
+        let (s, steps) = (sim.step_count(), self.plan.steps);
+        if s % 50 != 0 && s != steps {
+            return;
+        }
+        let now = Instant::now();
+        let dt = now.duration_since(self.last.0).as_secs_f64();
+        if dt > 0.5 || s == steps {
+            let rate = (node_steps - self.last.1) as f64 / dt.max(1e-9);
+            self.bar.set_message(format!(
+                "{} cells, {:.2}M node-steps/s",
+                sim.cells(),
+                rate / 1e6
+            ));
+            self.last = (now, node_steps);
+        }
+        self.bar.set_position(s);
+        if self.lines
+            && (self.last_line.elapsed().as_secs_f64() >= PROGRESS_LINE_SECONDS || s == steps)
+        {
+            let elapsed = self.started.elapsed().as_secs_f64();
+            let done = (s - self.start_step) as f64;
+            let left = elapsed / done.max(1.0) * (steps - s) as f64;
+            eprintln!(
+                "step {s}/{steps} ({:.1}%), t = {:.3}, {} cells, {:.2}M node-steps/s, {} left",
+                100.0 * s as f64 / steps.max(1) as f64,
+                sim.time(),
+                sim.cells(),
+                (node_steps - self.prior_node_steps) as f64 / elapsed.max(1e-9) / 1e6,
+                clock(left)
+            );
+            self.last_line = Instant::now();
+        }
+    }
 }
 
 /// Runs `cellsim resume`.

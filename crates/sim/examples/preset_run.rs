@@ -3,21 +3,30 @@
 //!
 //! `cargo run --release -p cellsim-sim --example preset_run`
 
-use cellsim_sim::{Simulation, presets};
+use cellsim_sim::{Hooks, Runner, Simulation, presets};
+
+/// Prints the colony every 1,000 steps.
+struct Report;
+
+impl Hooks for Report {
+    fn after_step(&mut self, s: &Simulation) -> Result<(), String> {
+        if s.step_count() % 1_000 == 0 {
+            let shapes = s.shapes();
+            let mean = shapes.iter().map(|c| c.volume).sum::<f64>() / shapes.len() as f64;
+            println!(
+                "t = {:.2}: {} cells, mean volume {mean:.3}",
+                s.time(),
+                s.cells()
+            );
+        }
+        Ok(())
+    }
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut config = presets::find("demo").ok_or("no preset named demo")?.config;
-    config.run.steps = 5_000;
+    let config = presets::find("demo").ok_or("no preset named demo")?.config;
     let mut sim = Simulation::try_new(config)?;
-    sim.run_with(5_000, 1_000, |s| {
-        let shapes = s.shapes();
-        let mean = shapes.iter().map(|c| c.volume).sum::<f64>() / shapes.len() as f64;
-        println!(
-            "t = {:.2}: {} cells, mean volume {mean:.3}",
-            s.time(),
-            s.cells()
-        );
-        true
-    });
+    let run = Runner::until_step(5_000).run(&mut sim, &mut Report);
+    println!("{:?} after {} node-steps", run.ended, run.node_steps);
     Ok(())
 }

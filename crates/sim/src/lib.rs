@@ -2,19 +2,19 @@
 //!
 //! A [`Simulation`] is built from a typed [`Config`] (TOML, every parameter named and documented
 //! with its unit and the paper's value): the generated C180 mesh, the CellSim3D force field, the
-//! integrator, division, boundaries per axis and an initial layout. [`Simulation::run_with`] calls
-//! an observer every N steps; the [`io`] module writes the time series, snapshots and pictures.
+//! integrator, division, boundaries per axis and an initial layout. A [`Runner`] steps it with
+//! the blow-up check, the caller's [`Hooks`] (outputs, checkpoints, progress) and a stop flag;
+//! the [`io`] module writes the time series, snapshots and pictures.
 //!
 //! ```
-//! use cellsim_sim::{Config, Simulation};
+//! use cellsim_sim::{Config, Ended, Runner, Simulation};
 //!
 //! let mut config = Config::default();
 //! config.run.steps = 20;
 //! let mut sim = Simulation::new(config);
-//! let mut seen = 0;
-//! sim.run_with(20, 10, |s| { seen += 1; s.cells() == 1 });
-//! assert_eq!(seen, 2);
-//! assert_eq!(sim.step_count(), 20);
+//! let run = Runner::until_step(20).run(&mut sim, &mut ());
+//! assert_eq!(run.ended, Ended::Completed);
+//! assert_eq!((sim.step_count(), sim.cells()), (20, 1));
 //! ```
 
 pub mod cellsim3d_traj;
@@ -26,9 +26,11 @@ pub mod frame;
 pub mod import;
 pub mod io;
 pub mod presets;
+pub mod runner;
 pub mod simulation;
 pub mod vtk;
 pub mod xyz;
 
 pub use config::{Config, ConfigError};
+pub use runner::{Ended, Hooks, RunOutcome, Runner};
 pub use simulation::{DivisionEvent, NO_PARENT, Simulation};

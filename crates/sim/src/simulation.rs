@@ -275,20 +275,9 @@ impl Simulation {
         }
     }
 
-    /// Runs `steps` steps, calling `observer` after every `every` steps (and never more than
-    /// once per step), and stopping early when `observer` returns `false`.
-    pub fn run_with(
-        &mut self,
-        steps: u64,
-        every: u64,
-        mut observer: impl FnMut(&Simulation) -> bool,
-    ) {
-        for _ in 0..steps {
-            self.step();
-            if self.dynamics.step % every == 0 && !observer(self) {
-                return;
-            }
-        }
+    /// Nodes of the moving cells (180 per cell).
+    pub fn node_count(&self) -> usize {
+        self.dynamics.nodes.len()
     }
 
     /// The stable ids.

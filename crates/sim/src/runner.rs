@@ -1,0 +1,154 @@
+//! The run loop every driver shares: `cellsim run` and `resume`, the ensemble's replicates, the
+//! growth benchmark and the Python module step a [`Simulation`] through a [`Runner`], which owns
+//! the order of what happens after each step: the blow-up check, the caller's outputs, the
+//! checkpoints, the progress report and the stop flag.
+//!
+//! ```
+//! use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
+//!
+//! struct Count(u64);
+//! impl Hooks for Count {
+//!     fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
+//!         if sim.step_count() % 10 == 0 {
+//!             self.0 += 1;
+//!         }
+//!         Ok(())
+//!     }
+//! }
+//!
+//! let mut sim = Simulation::new(Config::default());
+//! let mut hooks = Count(0);
+//! let run = Runner::until_step(20).run(&mut sim, &mut hooks);
+//! assert_eq!(run.ended, Ended::Completed);
+//! assert_eq!((hooks.0, sim.step_count(), run.node_steps), (2, 20, 20 * 180));
+//! ```
+
+use crate::Simulation;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What the caller does at the points of the loop. Every method has a default that does
+/// nothing, so a caller implements only what it needs.
+pub trait Hooks {
+    /// After every step that did not blow up: the caller's outputs. An error ends the run
+    /// with [`Ended::Failed`].
+    fn after_step(&mut self, _sim: &Simulation) -> Result<(), String> {
+        Ok(())
+    }
+    /// At every step that is a multiple of [`Runner::checkpoint_every`], after
+    /// [`Hooks::after_step`]; `node_steps` counts those done so far. An error ends the run with
+    /// [`Ended::Failed`].
+    fn checkpoint(&mut self, _sim: &Simulation, _node_steps: u64) -> Result<(), String> {
+        Ok(())
+    }
+    /// After the outputs and the checkpoint of every step: a progress report (the hook
+    /// decides how often it prints).
+    fn progress(&mut self, _sim: &Simulation, _node_steps: u64) {}
+    /// Whether the run has reached its goal before its last step (the growth benchmark's
+    /// target colony); asked before every step.
+    fn done(&self, _sim: &Simulation) -> bool {
+        false
+    }
+}
+
+/// The hooks of a run that only steps.
+impl Hooks for () {}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ended {
+    /// The last step was reached, or [`Hooks::done`] said so.
+    Completed,
+    /// The stop flag was raised; the last step is complete.
+    Stopped,
+    /// A node's position or velocity stopped being finite, or its speed exceeded
+    /// [`Runner::max_speed`], in the last step.
+    BlowUp {
+        /// Cell index.
+        cell: usize,
+        /// Node index within the cell.
+        node: usize,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// A hook returned an error.
+    Failed(String),
+}
+
+/// The result of [`Runner::run`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOutcome {
+    /// How the run ended.
+    pub ended: Ended,
+    /// Node-steps done, counting the `prior_node_steps` the runner started from.
+    pub node_steps: u64,
+}
+
+/// Steps a simulation to a step count, with the checks and hooks of every driver.
+#[derive(Clone, Copy, Debug)]
+pub struct Runner<'a> {
+    /// The step count at which the run ends.
+    pub until_step: u64,
+    /// Speed above which a node counts as blown up; infinite for no bound (non-finite
+    /// positions and velocities are caught either way, unless `check_blow_up` is off).
+    pub max_speed: f64,
+    /// Whether to look for a blow-up after every step.
+    pub check_blow_up: bool,
+    /// Steps between checkpoints (0: none).
+    pub checkpoint_every: u64,
+    /// Whether the last step (`until_step`) also gets a checkpoint.
+    pub checkpoint_at_end: bool,
+    /// Raised (from a signal handler, another thread) to stop after the current step.
+    pub stop: Option<&'a AtomicBool>,
+    /// Node-steps done before this run (a resumed run's earlier segments).
+    pub prior_node_steps: u64,
+}
+
+impl<'a> Runner<'a> {
+    /// A runner to step `until_step`, with the blow-up check on (no speed bound), no
+    /// checkpoints and no stop flag.
+    pub fn until_step(until_step: u64) -> Runner<'a> {
+        Runner {
+            until_step,
+            max_speed: f64::INFINITY,
+            check_blow_up: true,
+            checkpoint_every: 0,
+            checkpoint_at_end: false,
+            stop: None,
+            prior_node_steps: 0,
+        }
+    }
+
+    /// Runs the loop: for each step, [`Simulation::step`], the blow-up check, then
+    /// [`Hooks::after_step`], [`Hooks::checkpoint`] where due, [`Hooks::progress`], and the
+    /// stop flag.
+    pub fn run(&self, sim: &mut Simulation, hooks: &mut impl Hooks) -> RunOutcome {
+        let mut node_steps = self.prior_node_steps;
+        let end = |ended, node_steps| RunOutcome { ended, node_steps };
+        while sim.step_count() < self.until_step && !hooks.done(sim) {
+            sim.step();
+            node_steps += sim.node_count() as u64;
+            if self.check_blow_up {
+                if let Some((cell, node, what)) = sim.find_blow_up(self.max_speed) {
+                    return end(Ended::BlowUp { cell, node, what }, node_steps);
+                }
+            }
+            if let Err(e) = hooks.after_step(sim) {
+                return end(Ended::Failed(e), node_steps);
+            }
+            let s = sim.step_count();
+            if self.checkpoint_every > 0
+                && s % self.checkpoint_every == 0
+                && (s < self.until_step || self.checkpoint_at_end)
+            {
+                if let Err(e) = hooks.checkpoint(sim, node_steps) {
+                    return end(Ended::Failed(e), node_steps);
+                }
+            }
+            hooks.progress(sim, node_steps);
+            if self.stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                return end(Ended::Stopped, node_steps);
+            }
+        }
+        end(Ended::Completed, node_steps)
+    }
+}
