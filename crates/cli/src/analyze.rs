@@ -3,7 +3,7 @@
 use cellsim_roughness::io::{self, CsvInput, CsvOptions, Layout};
 use cellsim_roughness::{
     AnalysisOptions, ClassifyOptions, CurveTimes, Detrend, ExtractOptions, FitWindows, Geometry,
-    analyze, extract_fronts,
+    analyze,
 };
 use std::path::PathBuf;
 
@@ -154,9 +154,6 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
             args.max_empty
         ));
     }
-    if args.per_decade == 0 {
-        return Err("--per-decade must be at least 1".into());
-    }
     let input = io::read_csv_path(
         &args.input,
         &CsvOptions {
@@ -167,49 +164,19 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
         },
     )
     .map_err(|e| e.to_string())?;
-    let (fronts, points) = match input {
-        CsvInput::Fronts(f) => {
-            let want = match f.geometry() {
-                Geometry::Linear => GeometryArg::Linear,
-                Geometry::Radial => GeometryArg::Radial,
-            };
-            if let Some(g) = args.geometry {
-                if g != want {
-                    return Err(format!(
-                        "{}: --geometry {:?} does not match the file's layout ({} fronts); use --geometry {} or a point-set file 'run,t,x,y'",
-                        args.input.display(),
-                        g,
-                        f.geometry(),
-                        f.geometry()
-                    )
-                    .to_lowercase());
-                }
-            }
-            (f, None)
-        }
-        CsvInput::Points(p) => {
-            let geometry = match args.geometry {
-                Some(GeometryArg::Linear) => Geometry::Linear,
-                Some(GeometryArg::Radial) => Geometry::Radial,
-                None => {
-                    return Err(format!(
-                        "{}: point-set input ('run,t,x,y') needs --geometry linear (with --dx) or --geometry radial to extract the front",
-                        args.input.display()
-                    ));
-                }
-            };
-            let opts = ExtractOptions {
-                dx: args.dx,
-                x_range: args.x_range,
-                periodic: !args.open,
-                bins: args.bins,
-                max_empty_fraction: args.max_empty,
-            };
-            let f = extract_fronts(&p, geometry, &opts)
-                .map_err(|e| format!("{}: {e}", args.input.display()))?;
-            (f, Some(p))
-        }
+    let extract = ExtractOptions {
+        dx: args.dx,
+        x_range: args.x_range,
+        periodic: !args.open,
+        bins: args.bins,
+        max_empty_fraction: args.max_empty,
     };
+    let geometry = args.geometry.map(|g| match g {
+        GeometryArg::Linear => Geometry::Linear,
+        GeometryArg::Radial => Geometry::Radial,
+    });
+    let (fronts, points) = io::fronts_to_analyze(input, geometry, &extract)
+        .map_err(|e| format!("{}: {e}", args.input.display()))?;
     let opts = AnalysisOptions {
         windows: FitWindows {
             velocity: args.velocity_window,

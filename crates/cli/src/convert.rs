@@ -162,7 +162,9 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
             "--to {format}: unknown format; valid: pvd, vtp, xyz, csv, cellsim3d"
         ));
     }
-    let mesh = Arc::new(mesh_for_convert(args.cellsim3d_mesh.as_deref())?);
+    let mesh = Arc::new(cellsim_sim::build::read_cellsim3d_mesh(
+        args.cellsim3d_mesh.as_deref(),
+    )?);
     let input = read_input(&args.input, args.dt)?;
     for w in input_warnings(&input, &mesh, args) {
         eprintln!("warning: {}: {w}", args.input.display());
@@ -399,26 +401,4 @@ fn input_warnings(input: &Input, mesh: &CellMesh, args: &ConvertArgs) -> Vec<Str
 
 fn cellsim_mesh_nodes() -> usize {
     NODES
-}
-
-/// cellsim's mesh, or CellSim3D's from the files in `dir`.
-pub fn mesh_for_convert(dir: Option<&Path>) -> Result<CellMesh, String> {
-    let Some(dir) = dir else {
-        return Ok(CellMesh::c180());
-    };
-    let read = |name: &str| {
-        let p = dir.join(name);
-        std::fs::read_to_string(&p)
-            .map(|t| (p.display().to_string(), t))
-            .map_err(|e| format!("cannot read the CellSim3D mesh file {}: {e}", p.display()))
-    };
-    let (pn, pt) = read("C180")?;
-    let (nn, nt) = read("C180NN")?;
-    let (fname, ft) = read("C180_pentahexa")?;
-    cellsim_mesh::cellsim3d::parse(cellsim_mesh::cellsim3d::Cellsim3dFiles {
-        positions: (&pn, &pt),
-        neighbours: (&nn, &nt),
-        faces: (&fname, &ft),
-    })
-    .map_err(|e| e.to_string())
 }

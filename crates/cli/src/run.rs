@@ -184,15 +184,7 @@ impl RunOverrides {
     }
 }
 
-/// The mesh a configuration asks for: CellSim3D's files from the directory
-/// `mechanics.cellsim3d_mesh` names, or the generated C180 mesh.
-pub fn mesh_for(config: &Config) -> Result<Arc<cellsim_mesh::CellMesh>, String> {
-    let dir = &config.mechanics.cellsim3d_mesh;
-    let dir = (!dir.is_empty()).then(|| Path::new(dir.as_str()));
-    crate::convert::mesh_for_convert(dir)
-        .map(Arc::new)
-        .map_err(|e| format!("mechanics.cellsim3d_mesh: {e}"))
-}
+pub use cellsim_sim::build::{mesh_for, new_simulation, simulation_from_checkpoint};
 
 /// Memory this machine has available (Linux's MemAvailable), in bytes; `None` where unknown.
 fn available_memory() -> Option<u64> {
@@ -232,21 +224,6 @@ pub fn check_memory(config: &Config) -> Result<(), String> {
         );
     }
     Ok(())
-}
-
-/// A simulation of `config`, with the mesh it asks for.
-pub fn new_simulation(config: Config) -> Result<cellsim_sim::Simulation, String> {
-    let mesh = mesh_for(&config)?;
-    cellsim_sim::Simulation::try_with_mesh(config, mesh).map_err(|e| e.to_string())
-}
-
-/// A simulation continued from a checkpoint, with the mesh its configuration asks for.
-pub fn simulation_from_checkpoint(
-    ck: &cellsim_sim::checkpoint::Checkpoint,
-) -> Result<cellsim_sim::Simulation, String> {
-    let config = Config::from_toml(&ck.config_toml, "checkpoint").map_err(|e| e.to_string())?;
-    let mesh = mesh_for(&config)?;
-    cellsim_sim::Simulation::from_checkpoint_with_mesh(ck, mesh).map_err(|e| e.to_string())
 }
 
 /// Reads and validates a configuration, or returns the built-in one.

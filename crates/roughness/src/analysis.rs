@@ -246,6 +246,12 @@ pub fn analyze(
     opts: &AnalysisOptions,
 ) -> Result<Analysis> {
     check_windows(&opts.windows)?;
+    if opts.per_decade == 0 {
+        return Err(invalid(
+            "per_decade",
+            "0 points per decade; need at least 1",
+        ));
+    }
     let snaps = ens.snapshots();
     let nr = ens.runs().len();
     let ctx = Ctx { multi: nr >= 2 };

@@ -17,6 +17,7 @@
 //! assert_eq!(sim.step_count(), 20);
 //! ```
 
+pub mod build;
 pub mod cellsim3d_traj;
 pub mod checkpoint;
 pub mod config;

@@ -396,7 +396,7 @@ impl Simulation {
     /// placed.
     ///
     /// A configuration that names a CellSim3D mesh (`mechanics.cellsim3d_mesh`) is refused here:
-    /// this crate reads no files, so the caller loads that mesh and calls
+    /// [`crate::build::new_simulation`] reads that mesh, or the caller loads it and calls
     /// [`Simulation::try_with_mesh`].
     pub fn try_new(config: Config) -> Result<Simulation, crate::ConfigError> {
         config.refuse_named_mesh("configuration")?;

@@ -381,6 +381,21 @@ pub fn read_csv(mut reader: impl Read, source: &str, opts: &CsvOptions) -> Resul
             line: ln,
         });
     }
+    assemble(layout, runs, rows, source, idx, !opts.open)
+}
+
+/// Groups the rows of a table by time and run and builds the fronts (checked to form one uniform
+/// grid per time) or the point sets. `idx` holds the 0-based positions of the layout's columns,
+/// for the locations of messages.
+fn assemble(
+    layout: Layout,
+    runs: Vec<String>,
+    rows: Vec<Row>,
+    source: &str,
+    idx: [usize; 4],
+    periodic: bool,
+) -> Result<CsvInput> {
+    let cols = layout.columns();
     if rows.is_empty() {
         return Err(RoughnessError::NoData {
             source_name: source.to_string(),
@@ -533,8 +548,93 @@ pub fn read_csv(mut reader: impl Read, source: &str, opts: &CsvOptions) -> Resul
                 });
             }
             Ok(CsvInput::Fronts(FrontEnsemble::new(
-                geometry, !opts.open, runs, snaps,
+                geometry, periodic, runs, snaps,
             )?))
         }
     }
+}
+
+/// A table in one of the layouts held column by column, as a data frame holds it: per row, the
+/// run (an index into `runs`), the time and the layout's two values (`x,h`, `theta,r` or `x,y`).
+#[derive(Debug, Clone, Copy)]
+pub struct Table<'a> {
+    /// Run labels, in the order runs first appear.
+    pub runs: &'a [String],
+    /// Per row, the index of its run in `runs`.
+    pub run: &'a [usize],
+    /// Per row, the time.
+    pub t: &'a [f64],
+    /// Per row, the layout's third column (`x` or `theta`).
+    pub a: &'a [f64],
+    /// Per row, the layout's fourth column (`h`, `r` or `y`).
+    pub b: &'a [f64],
+}
+
+/// Reads a table held in memory (see [`Table`]) exactly as [`read_csv`] reads the same rows
+/// from a file: the same checks, the same grouping by time and run, the same fronts or point
+/// sets. Messages name row `i + 1` (1-based) where a file names its line, and the layout's
+/// columns by their position 1 to 4.
+pub fn from_table(layout: Layout, table: Table<'_>, source: &str, open: bool) -> Result<CsvInput> {
+    let n = table.run.len();
+    let cols = layout.columns();
+    for (name, len) in [
+        (cols[1], table.t.len()),
+        (cols[2], table.a.len()),
+        (cols[3], table.b.len()),
+    ] {
+        if len != n {
+            return Err(RoughnessError::InvalidArgument {
+                what: format!("{source} column '{name}'"),
+                message: format!(
+                    "{len} value(s) but the 'run' column has {n}; every column needs one value per row"
+                ),
+            });
+        }
+    }
+    let mut rows = Vec::with_capacity(n);
+    for i in 0..n {
+        let line = i + 1;
+        let r = table.run[i];
+        if r >= table.runs.len() {
+            return Err(RoughnessError::InvalidArgument {
+                what: format!("{source} row {line}"),
+                message: format!(
+                    "run index {r} but there are {} run label(s)",
+                    table.runs.len()
+                ),
+            });
+        }
+        let mut v = [table.t[i], table.a[i], table.b[i]];
+        for (k, x) in v.iter_mut().enumerate() {
+            let location = loc(source, line, Some((k + 2, cols[k + 1])));
+            if !x.is_finite() {
+                return Err(RoughnessError::NotFinite {
+                    location,
+                    value: x.to_string(),
+                });
+            }
+            if x.abs() > crate::MAX_MAGNITUDE {
+                return Err(RoughnessError::TooLarge {
+                    location,
+                    value: x.to_string(),
+                });
+            }
+        }
+        v[0] += 0.0;
+        rows.push(Row {
+            run: r,
+            t: v[0],
+            a: v[1],
+            b: v[2],
+            line,
+        });
+    }
+    assemble(
+        layout,
+        table.runs.to_vec(),
+        rows,
+        source,
+        [0, 1, 2, 3],
+        !open,
+    )
 }

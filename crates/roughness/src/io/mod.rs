@@ -10,7 +10,45 @@ pub mod output;
 pub mod plot;
 
 pub use csv::{
-    CsvInput, CsvOptions, Layout, detect_layout, parse_delimiter, read_csv, read_csv_path,
+    CsvInput, CsvOptions, Layout, Table, detect_layout, from_table, parse_delimiter, read_csv,
+    read_csv_path,
 };
-pub use output::{write_all, write_curves, write_exponents_json};
+pub use output::{CurveTable, curve_tables, write_all, write_curves, write_exponents_json};
 pub use plot::write_plots;
+
+use crate::error::{Result, RoughnessError};
+use crate::front::{ExtractOptions, FrontEnsemble, Geometry, PointEnsemble, extract_fronts};
+
+/// The fronts to analyse from what a reader returned, as `cellsim analyze` and the Python module
+/// take them: fronts as they are (a `geometry` given must be theirs), point sets with the front
+/// extracted in the `geometry` given (required for them) with `extract`; the point sets are
+/// returned too, for the colony's box counting. Callers prefix the input's name to messages.
+pub fn fronts_to_analyze(
+    input: CsvInput,
+    geometry: Option<Geometry>,
+    extract: &ExtractOptions,
+) -> Result<(FrontEnsemble, Option<PointEnsemble>)> {
+    match input {
+        CsvInput::Fronts(f) => match geometry {
+            Some(g) if g != f.geometry() => Err(RoughnessError::InvalidArgument {
+                what: "geometry".into(),
+                message: format!(
+                    "geometry {g} does not match the input's layout ({} fronts); use geometry {} or a point set 'run,t,x,y'",
+                    f.geometry(),
+                    f.geometry()
+                ),
+            }),
+            _ => Ok((f, None)),
+        },
+        CsvInput::Points(p) => {
+            let Some(g) = geometry else {
+                return Err(RoughnessError::InvalidArgument {
+                    what: "geometry".into(),
+                    message: "point-set input ('run,t,x,y') needs geometry linear (with dx) or geometry radial to extract the front".into(),
+                });
+            };
+            let f = extract_fronts(&p, g, extract)?;
+            Ok((f, Some(p)))
+        }
+    }
+}

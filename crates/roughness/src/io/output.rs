@@ -13,125 +13,206 @@ fn io_err(p: &Path) -> impl Fn(std::io::Error) -> RoughnessError + '_ {
     }
 }
 
-fn se_at(c: &Curve, i: usize) -> String {
-    c.se.as_ref().map_or(String::new(), |s| format!("{}", s[i]))
-}
-
 fn write_file(path: &Path, body: &str) -> Result<()> {
     let mut f = std::fs::File::create(path).map_err(io_err(path))?;
     f.write_all(body.as_bytes()).map_err(io_err(path))
 }
 
-/// Writes the curve CSVs into `dir` and returns their paths:
-/// `timeseries.csv` (t, mean height, W, C(1) with standard errors, L,
-/// points), `local_width.csv`, `correlation.csv`, `structure_factor.csv`,
-/// `structure_factor_binned.csv` (long format: one block per curve time) and
-/// `box_counts_front.csv` / `box_counts_colony.csv` when computed, `fluctuations.csv`
-/// (skewness and excess kurtosis of h − ⟨h⟩ over time) and `covariance.csv` (its normalised
-/// covariance at the curve times, with the correlation length and the variance). A
-/// standard-error field is empty for a single run.
-pub fn write_curves(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+/// One curve table of an analysis, column by column: what [`write_curves`] writes as the CSV
+/// file `name` and what the Python module returns as arrays. A missing value (a standard
+/// error of a single run, an undefined correlation length) is `None`, an empty CSV field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurveTable {
+    /// File name (`timeseries.csv`, `local_width.csv`, …).
+    pub name: &'static str,
+    /// Column names, in order.
+    pub columns: Vec<&'static str>,
+    /// The columns' values, one vector per column, all of the same length.
+    pub values: Vec<Vec<Option<f64>>>,
+}
+
+impl CurveTable {
+    fn new(name: &'static str, columns: &[&'static str]) -> Self {
+        Self {
+            name,
+            columns: columns.to_vec(),
+            values: vec![Vec::new(); columns.len()],
+        }
+    }
+
+    fn push(&mut self, row: &[Option<f64>]) {
+        for (c, v) in self.values.iter_mut().zip(row) {
+            c.push(*v);
+        }
+    }
+
+    /// The table as CSV text with a header line.
+    pub fn to_csv(&self) -> String {
+        let mut b = self.columns.join(",");
+        b.push('\n');
+        let rows = self.values.first().map_or(0, Vec::len);
+        for i in 0..rows {
+            for (k, c) in self.values.iter().enumerate() {
+                if k > 0 {
+                    b.push(',');
+                }
+                if let Some(v) = c[i] {
+                    b.push_str(&v.to_string());
+                }
+            }
+            b.push('\n');
+        }
+        b
+    }
+}
+
+fn se_at(c: &Curve, i: usize) -> Option<f64> {
+    c.se.as_ref().map(|s| s[i])
+}
+
+/// The curve tables of an analysis, in the order [`write_curves`] writes them:
+/// `timeseries.csv` (t, mean height, W, C(1) with standard errors, L, points),
+/// `local_width.csv`, `correlation.csv`, `structure_factor.csv`, `structure_factor_binned.csv`
+/// (long format: one block per curve time), `fluctuations.csv` (skewness and excess kurtosis
+/// of h − ⟨h⟩ over time) and `covariance.csv` (its normalised covariance at the curve times,
+/// with the correlation length and the variance) when computed, and `box_counts_front.csv` /
+/// `box_counts_colony.csv` when computed.
+pub fn curve_tables(a: &Analysis) -> Vec<CurveTable> {
     let mut out = Vec::new();
     let s = &a.series;
-    let mut b = String::from(
-        "t,mean_height,mean_height_se,width,width_se,step_height,step_height_se,system_size,points\n",
+    let mut t = CurveTable::new(
+        "timeseries.csv",
+        &[
+            "t",
+            "mean_height",
+            "mean_height_se",
+            "width",
+            "width_se",
+            "step_height",
+            "step_height_se",
+            "system_size",
+            "points",
+        ],
     );
     for i in 0..s.width.x.len() {
-        b.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
-            s.width.x[i],
-            s.mean_height.y[i],
+        t.push(&[
+            Some(s.width.x[i]),
+            Some(s.mean_height.y[i]),
             se_at(&s.mean_height, i),
-            s.width.y[i],
+            Some(s.width.y[i]),
             se_at(&s.width, i),
-            s.step_height.y[i],
+            Some(s.step_height.y[i]),
             se_at(&s.step_height, i),
-            s.system_size[i],
-            s.points[i]
-        ));
+            Some(s.system_size[i]),
+            Some(s.points[i] as f64),
+        ]);
     }
-    let p = dir.join("timeseries.csv");
-    write_file(&p, &b)?;
-    out.push(p);
+    out.push(t);
     type Pick = fn(&crate::analysis::TimeCurves) -> &Curve;
-    let sets: [(&str, &str, Pick); 4] = [
-        ("local_width.csv", "t,l,w,w_se\n", |c| &c.local_width),
-        ("correlation.csv", "t,l,C,C_se\n", |c| &c.correlation),
-        ("structure_factor.csv", "t,k,S,S_se\n", |c| &c.structure),
-        ("structure_factor_binned.csv", "t,k,S,S_se\n", |c| {
-            &c.structure_binned
+    let sets: [(&'static str, [&'static str; 4], Pick); 4] = [
+        ("local_width.csv", ["t", "l", "w", "w_se"], |c| {
+            &c.local_width
         }),
+        ("correlation.csv", ["t", "l", "C", "C_se"], |c| {
+            &c.correlation
+        }),
+        ("structure_factor.csv", ["t", "k", "S", "S_se"], |c| {
+            &c.structure
+        }),
+        (
+            "structure_factor_binned.csv",
+            ["t", "k", "S", "S_se"],
+            |c| &c.structure_binned,
+        ),
     ];
     for (name, head, pick) in sets {
-        let mut b = String::from(head);
+        let mut t = CurveTable::new(name, &head);
         for tc in &a.curves {
             let c = pick(tc);
             for i in 0..c.x.len() {
-                b.push_str(&format!("{},{},{},{}\n", tc.t, c.x[i], c.y[i], se_at(c, i)));
+                t.push(&[Some(tc.t), Some(c.x[i]), Some(c.y[i]), se_at(c, i)]);
             }
         }
-        let p = dir.join(name);
-        write_file(&p, &b)?;
-        out.push(p);
+        out.push(t);
     }
     let f = &a.fluctuations;
     if !f.skewness.x.is_empty() {
-        let mut b = String::from("t,skewness,skewness_se,excess_kurtosis,excess_kurtosis_se\n");
+        let mut t = CurveTable::new(
+            "fluctuations.csv",
+            &[
+                "t",
+                "skewness",
+                "skewness_se",
+                "excess_kurtosis",
+                "excess_kurtosis_se",
+            ],
+        );
         for i in 0..f.skewness.x.len() {
-            b.push_str(&format!(
-                "{},{},{},{},{}\n",
-                f.skewness.x[i],
-                f.skewness.y[i],
+            t.push(&[
+                Some(f.skewness.x[i]),
+                Some(f.skewness.y[i]),
                 se_at(&f.skewness, i),
-                f.excess_kurtosis.y[i],
-                se_at(&f.excess_kurtosis, i)
-            ));
+                Some(f.excess_kurtosis.y[i]),
+                se_at(&f.excess_kurtosis, i),
+            ]);
         }
-        let p = dir.join("fluctuations.csv");
-        write_file(&p, &b)?;
-        out.push(p);
+        out.push(t);
     }
     if !f.covariance.is_empty() {
-        let mut b = String::from("t,l,covariance,covariance_se,correlation_length,variance\n");
+        let mut t = CurveTable::new(
+            "covariance.csv",
+            &[
+                "t",
+                "l",
+                "covariance",
+                "covariance_se",
+                "correlation_length",
+                "variance",
+            ],
+        );
         for c in &f.covariance {
-            let xi = c
-                .correlation_length
-                .map_or(String::new(), |v| v.to_string());
             for i in 0..c.normalised.x.len() {
-                b.push_str(&format!(
-                    "{},{},{},{},{xi},{}\n",
-                    c.t,
-                    c.normalised.x[i],
-                    c.normalised.y[i],
+                t.push(&[
+                    Some(c.t),
+                    Some(c.normalised.x[i]),
+                    Some(c.normalised.y[i]),
                     se_at(&c.normalised, i),
-                    c.variance
-                ));
+                    c.correlation_length,
+                    Some(c.variance),
+                ]);
             }
         }
-        let p = dir.join("covariance.csv");
-        write_file(&p, &b)?;
-        out.push(p);
+        out.push(t);
     }
     for (name, bc) in [
         ("box_counts_front.csv", &a.box_counts_front),
         ("box_counts_colony.csv", &a.box_counts_colony),
     ] {
         if let Some(bc) = bc {
-            let mut b = String::from("t,eps,N,N_se\n");
+            let mut t = CurveTable::new(name, &["t", "eps", "N", "N_se"]);
             for i in 0..bc.counts.x.len() {
-                b.push_str(&format!(
-                    "{},{},{},{}\n",
-                    bc.t,
-                    bc.counts.x[i],
-                    bc.counts.y[i],
-                    se_at(&bc.counts, i)
-                ));
+                t.push(&[
+                    Some(bc.t),
+                    Some(bc.counts.x[i]),
+                    Some(bc.counts.y[i]),
+                    se_at(&bc.counts, i),
+                ]);
             }
-            let p = dir.join(name);
-            write_file(&p, &b)?;
-            out.push(p);
+            out.push(t);
         }
+    }
+    out
+}
+
+/// Writes the curve CSVs of [`curve_tables`] into `dir` and returns their paths. A
+/// standard-error field is empty for a single run.
+pub fn write_curves(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let mut out = Vec::new();
+    for t in curve_tables(a) {
+        let p = dir.join(t.name);
+        write_file(&p, &t.to_csv())?;
+        out.push(p);
     }
     Ok(out)
 }

@@ -1,0 +1,96 @@
+//! `cellsim.read_trajectory` and `cellsim.read_checkpoint`: recorded frames as numpy arrays.
+//! (The extended XYZ output is written for ASE and OVITO, which read it; cellsim has no reader
+//! of its own for it.)
+
+use std::path::PathBuf;
+
+use cellsim_sim::Config;
+use cellsim_sim::NO_PARENT;
+use cellsim_sim::cellsim3d_traj::TrajReader;
+use numpy::PyArray1;
+use pyo3::exceptions::PyOSError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::arrays::xyz_array;
+use crate::error;
+
+/// Reads a CellSim3D binary trajectory (`cellsim run --traj-every`, or CellSim3D's own):
+/// a dict with the header (`cells`, `type_flag`, `max_frames`) and `frames`, a list of dicts
+/// with `step`, `frame`, `ids` (int32), `types` (int32 or None) and `positions`
+/// (cells, 180, 3) float32 as stored.
+#[pyfunction]
+pub fn read_trajectory<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let shown = path.display().to_string();
+    let file =
+        std::fs::File::open(&path).map_err(|e| PyOSError::new_err(format!("{shown}: {e}")))?;
+    let (header, frames) = py
+        .allow_threads(|| {
+            let mut r = TrajReader::new(std::io::BufReader::new(file))?;
+            let frames = r.read_all()?;
+            Ok::<_, cellsim_sim::cellsim3d_traj::TrajError>((r.header(), frames))
+        })
+        .map_err(|e| error(format!("{shown}: {e}")))?;
+    let out = PyDict::new(py);
+    out.set_item("cells", header.cells)?;
+    out.set_item("type_flag", header.type_flag)?;
+    out.set_item("max_frames", header.max_frames)?;
+    let list = PyList::empty(py);
+    for f in frames {
+        let d = PyDict::new(py);
+        d.set_item("step", f.step)?;
+        d.set_item("frame", f.frame)?;
+        d.set_item(
+            "positions",
+            xyz_array(py, &f.x, &f.y, &f.z, cellsim_mesh::NODES)?,
+        )?;
+        d.set_item("ids", PyArray1::from_vec(py, f.ids))?;
+        d.set_item("types", f.types.map(|t| PyArray1::from_vec(py, t)))?;
+        list.append(d)?;
+    }
+    out.set_item("frames", list)?;
+    Ok(out)
+}
+
+/// Reads a cellsim checkpoint: a dict with `step`, `time`, `next_id`, `config` (TOML),
+/// `ids`, `parents` (-1 for initial cells), `positions` and `velocities` (cells, 180, 3),
+/// `centres` (cells, 3), `pressures` and `meta` (the run's bookkeeping).
+#[pyfunction]
+pub fn read_checkpoint<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let shown = path.display().to_string();
+    let bytes = std::fs::read(&path).map_err(|e| PyOSError::new_err(format!("{shown}: {e}")))?;
+    let ck = cellsim_sim::checkpoint::Checkpoint::decode(&bytes, &shown)
+        .map_err(|e| error(e.to_string()))?;
+    let config = Config::from_toml(&ck.config_toml, &shown).map_err(|e| error(e.to_string()))?;
+    let n = &ck.nodes;
+    let out = PyDict::new(py);
+    out.set_item("step", ck.step)?;
+    out.set_item("time", ck.step as f64 * config.run.dt)?;
+    out.set_item("next_id", ck.next_id)?;
+    out.set_item("config", &ck.config_toml)?;
+    let ids: Vec<i64> = ck.ids.iter().map(|&i| i as i64).collect();
+    let parents: Vec<i64> = ck
+        .parents
+        .iter()
+        .map(|&p| if p == NO_PARENT { -1 } else { p as i64 })
+        .collect();
+    out.set_item("ids", PyArray1::from_vec(py, ids))?;
+    out.set_item("parents", PyArray1::from_vec(py, parents))?;
+    out.set_item(
+        "positions",
+        xyz_array(py, &n.x, &n.y, &n.z, cellsim_mesh::NODES)?,
+    )?;
+    out.set_item(
+        "velocities",
+        xyz_array(py, &n.vx, &n.vy, &n.vz, cellsim_mesh::NODES)?,
+    )?;
+    let [cx, cy, cz]: [Vec<f64>; 3] = [0, 1, 2].map(|a| ck.centres.iter().map(|c| c[a]).collect());
+    out.set_item("centres", xyz_array(py, &cx, &cy, &cz, 1)?)?;
+    out.set_item("pressures", PyArray1::from_vec(py, ck.pressures.clone()))?;
+    let meta = PyDict::new(py);
+    for (k, v) in &ck.meta {
+        meta.set_item(k, v)?;
+    }
+    out.set_item("meta", meta)?;
+    Ok(out)
+}
