@@ -40,6 +40,9 @@ fn every_library_readme_shows_its_crate_docs_example() {
             manifest.contains("readme = \"README.md\"") && dir.join("README.md").is_file(),
             "crates/{name} has no README.md named in its Cargo.toml"
         );
+        if manifest.contains("publish = false") {
+            continue; // not on crates.io (the Python module): its README documents the Python use
+        }
         let Ok(lib) = std::fs::read_to_string(dir.join("src/lib.rs")) else {
             continue; // a binary crate: its README documents the commands
         };
