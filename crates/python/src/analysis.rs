@@ -10,7 +10,7 @@ use cellsim_roughness::{
 };
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyDictMethods, PyListMethods};
+use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::arrays::{f64_array, first_non_finite};
 use crate::error;
@@ -296,14 +296,15 @@ pub fn analyze_heights<'py>(
     run(py, fronts, None, &opts_a, &name)
 }
 
-/// Analyses a table held column by column: `columns` maps the column names (any case) to
-/// float64 arrays; `runs` are the run labels and `run` each row's index into them. The layout
+/// Analyses a table held column by column: `names` are all its column names, `columns` maps
+/// the lower-case names of the layouts' numeric columns to float64 arrays; `runs` are the run labels and `run` each row's index into them. The layout
 /// is `layout` ("profiles", "radial" or "points") or detected from the names as the CSV reader
 /// detects it. Returns what [`analyze_heights`] returns.
 #[pyfunction]
-#[pyo3(signature = (columns, runs, run, name="<table>".to_string(), **options))]
+#[pyo3(signature = (names, columns, runs, run, name="<table>".to_string(), **options))]
 pub fn analyze_table<'py>(
     py: Python<'py>,
+    names: Vec<String>,
     columns: &Bound<'py, PyDict>,
     runs: Vec<String>,
     run: &Bound<'py, PyAny>,
@@ -311,10 +312,10 @@ pub fn analyze_table<'py>(
     options: Option<Bound<'py, PyDict>>,
 ) -> PyResult<Returned<'py>> {
     let opts = Options::new(options)?;
-    let mut names = Vec::new();
-    for k in columns.keys() {
-        names.push(k.extract::<String>()?.trim().to_ascii_lowercase());
-    }
+    let names: Vec<String> = names
+        .iter()
+        .map(|n| n.trim().to_ascii_lowercase())
+        .collect();
     let layout = match opts
         .get::<String>("layout", "'profiles', 'radial' or 'points'")?
         .as_deref()
@@ -339,13 +340,15 @@ pub fn analyze_table<'py>(
     let cols = layout.columns();
     let mut data = Vec::new();
     for c in &cols[1..] {
-        let Some(i) = names.iter().position(|n| n == c) else {
+        let Some(v) = columns
+            .get_item(*c)?
+            .filter(|_| names.iter().any(|n| n == c))
+        else {
             return Err(error(format!(
                 "{name}: missing column '{c}' (layout {layout}); the columns are [{}]",
                 names.join(",")
             )));
         };
-        let v = columns.values().get_item(i)?;
         let a = f64_array::<numpy::Ix1>(&v, &format!("column '{c}'"), "(rows,)")?;
         data.push(a.to_vec()?);
     }

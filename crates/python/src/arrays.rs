@@ -22,8 +22,8 @@ pub fn f64_array<'py, D: numpy::ndarray::Dimension>(
     let ndim = D::NDIM.unwrap_or(0);
     if a.ndim() != ndim {
         return Err(error(format!(
-            "{what} has shape {:?} ({} dimension(s)); expected {ndim} dimensions: {shape}",
-            a.shape(),
+            "{what} has shape {} ({} dimension(s)); expected {ndim} dimensions: {shape}",
+            shape_text(a.shape()),
             a.ndim()
         )));
     }
@@ -35,6 +35,20 @@ pub fn f64_array<'py, D: numpy::ndarray::Dimension>(
         )));
     }
     Ok(a.downcast::<numpy::PyArray<f64, D>>()?.clone())
+}
+
+/// A shape as Python writes it: `(4, 64)`, `(3,)`.
+pub fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        s => format!(
+            "({})",
+            s.iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
 }
 
 /// The first value that is not finite, with its flat index.

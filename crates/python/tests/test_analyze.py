@@ -207,5 +207,9 @@ def test_table_errors_name_the_row():
     table = {"run": [0] * 8, "t": [1.0] * 8, "x": list(range(8)), "h": [0.0] * 7 + [math.nan]}
     with pytest.raises(cellsim.Error, match=r"<table>:8:4 \(column 'h'\).*not finite"):
         cellsim.analyze(table)
-    with pytest.raises(cellsim.Error, match="missing column"):
+    with pytest.raises(cellsim.Error, match=r"the columns \[run,t,q\] are none of the layouts 'run,t,x,h'"):
         cellsim.analyze({"run": [0], "t": [1.0], "q": [1.0]})
+    with pytest.raises(cellsim.Error, match=r"missing column 'y' \(layout run,t,x,y\)"):
+        cellsim.analyze({"run": [0], "t": [1.0], "x": [1.0]}, layout="points")
+    with pytest.raises(cellsim.Error, match="missing column.*run"):
+        cellsim.analyze({"t": [1.0], "x": [1.0], "h": [1.0]})

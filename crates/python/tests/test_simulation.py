@@ -126,7 +126,7 @@ def test_read_trajectory(demo_run):
 def test_errors_name_what_is_wrong(tmp_path):
     with pytest.raises(cellsim.Error, match="neither a preset .*demo"):
         cellsim.Simulation("no-such-preset")
-    with pytest.raises(cellsim.Error, match="run"):
+    with pytest.raises(cellsim.Error, match=r"(?s)the configuration text: .*steps = -1"):
         cellsim.Simulation("[run]\nsteps = -1\n")
     with pytest.raises(cellsim.Error, match="unknown"):
         cellsim.Simulation({"run": {"stepz": 10}})

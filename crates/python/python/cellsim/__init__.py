@@ -107,7 +107,7 @@ def _table(data: Any, name: str, options: Dict[str, Any]) -> Analysis:
     runs = [str(uniq[i]) for i in order]
     return _wrap(
         _cellsim.analyze_table(
-            columns, runs, rank[index.reshape(-1)].astype(np.int64), name=name, **options
+            [str(n) for n in names], columns, runs, rank[index.reshape(-1)].astype(np.int64), name=name, **options
         )
     )
 
