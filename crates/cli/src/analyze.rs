@@ -1,6 +1,6 @@
 //! `cellsim analyze`: kinetic-roughening analysis of front or point-set CSV files.
 
-use cellsim_roughness::io::{self, CsvInput, CsvOptions, Layout};
+use cellsim_roughness::io::{self, CsvOptions, Layout};
 use cellsim_roughness::{
     AnalysisOptions, ClassifyOptions, CurveTimes, Detrend, ExtractOptions, FitWindows, Geometry,
     analyze,

@@ -90,8 +90,8 @@ fn read_input(path: &Path, dt: f64) -> Result<Input, String> {
     let shown = path.display().to_string();
     if bytes.len() >= 16 && &bytes[..16] == MAGIC {
         let ck = Checkpoint::decode(&bytes, &shown).map_err(|e| e.to_string())?;
-        let sim =
-            crate::run::simulation_from_checkpoint(&ck).map_err(|e| format!("{shown}: {e}"))?;
+        let sim = cellsim_sim::build::simulation_from_checkpoint(&ck)
+            .map_err(|e| format!("{shown}: {e}"))?;
         let n = &sim.dynamics.nodes;
         let frame = OwnedFrame {
             step: sim.step_count(),

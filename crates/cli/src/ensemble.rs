@@ -321,7 +321,7 @@ pub fn run_replicate(
     let tpath = dir.join("timeseries.csv");
     let (mut sim, mut ts, prior_wall) = match resumable(&dir, &config) {
         Ok((ck, len)) => {
-            let sim = crate::run::simulation_from_checkpoint(&ck)?;
+            let sim = cellsim_sim::build::simulation_from_checkpoint(&ck)?;
             let ts = PartialFile::reopen(&tpath, len)?;
             let wall = ck.meta("wall_seconds").and_then(|v| v.parse().ok());
             (sim, ts, wall.unwrap_or(0.0))
@@ -335,7 +335,7 @@ pub fn run_replicate(
             let mut cf = AtomicFile::create(&cpath).map_err(err)?;
             cf.write_all(config.to_toml().as_bytes()).map_err(err)?;
             cf.finish().map_err(err)?;
-            let sim = crate::run::new_simulation(config)?;
+            let sim = cellsim_sim::build::new_simulation(config)?;
             let ppath = dir.join("pins.csv");
             let mut pf = AtomicFile::create(&ppath).map_err(err)?;
             writeln!(pf.writer(), "pin,x,y,z").map_err(ioerr(&ppath))?;

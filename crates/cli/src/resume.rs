@@ -359,7 +359,7 @@ pub fn execute(
                     .map_err(|e| e.to_string())?;
                 cf.finish().map_err(|e| e.to_string())?;
                 let max_cells = config.run.max_cells;
-                let sim = crate::run::new_simulation(*config)?;
+                let sim = cellsim_sim::build::new_simulation(*config)?;
                 let mut ts = PartialFile::create(&out.join(TIMESERIES))?;
                 writeln!(ts, "{TIMESERIES_HEADER}").map_err(|e| describe_io(&ts.partial, &e))?;
                 let xyz = if plan.xyz_every > 0 {
@@ -401,7 +401,7 @@ pub fn execute(
             Start::Resume(ck, path) => {
                 let plan = Plan::from_meta(&ck, &path)?;
                 let identity = ck.meta(IDENTITY).unwrap_or_default().to_owned();
-                let sim = crate::run::simulation_from_checkpoint(&ck)
+                let sim = cellsim_sim::build::simulation_from_checkpoint(&ck)
                     .map_err(|e| format!("{}: {e}", path.display()))?;
                 let len = |k: &str| -> Result<u64, String> {
                     ck.meta(k)

@@ -184,8 +184,6 @@ impl RunOverrides {
     }
 }
 
-pub use cellsim_sim::build::{mesh_for, new_simulation, simulation_from_checkpoint};
-
 /// Memory this machine has available (Linux's MemAvailable), in bytes; `None` where unknown.
 fn available_memory() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
