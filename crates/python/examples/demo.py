@@ -56,7 +56,7 @@ except ImportError:
 fig, (top, w) = plt.subplots(1, 2, figsize=(10, 4))
 pos = sim.positions()
 for cell in pos:
-    top.fill(cell[:, 0], cell[:, 1], alpha=0.5)
+    top.scatter(cell[:, 0], cell[:, 1], s=1)
 top.set_xlim(0, width)
 top.set_aspect("equal")
 top.set_title(f"t = {sim.time:.2f}: {sim.cell_count} cells")
@@ -67,7 +67,7 @@ w.errorbar(ts["t"], ts["width"], yerr=ts["width_se"], marker="o")
 w.set_xlabel("t")
 w.set_ylabel("front width W")
 beta = result.exponents["beta"]
-w.set_title(f"beta = {beta.get('value', 'undefined')}")
+w.set_title(f"beta = {beta['value']:.3f} ± {beta['error']:.3f}" if "value" in beta else "beta undefined")
 fig.tight_layout()
 fig.savefig(args.out, dpi=120)
 print(f"wrote {args.out}")
