@@ -17,6 +17,7 @@
 //! assert_eq!((sim.step_count(), sim.cells()), (20, 1));
 //! ```
 
+pub mod build;
 pub mod cellsim3d_traj;
 pub mod checkpoint;
 pub mod config;
