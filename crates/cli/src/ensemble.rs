@@ -416,7 +416,7 @@ pub fn run_replicate(
     };
     let runner = Runner {
         until_step: steps,
-        max_speed: crate::resume::default_max_speed(sim.config()),
+        max_speed: cellsim_sim::runner::max_speed_for(sim.config()),
         check_blow_up: true,
         checkpoint_every: ck_every,
         checkpoint_at_end: false,

@@ -101,11 +101,6 @@ impl Plan {
     }
 }
 
-/// The default blow-up bound: a node may not move half the repulsion range in one step.
-pub fn default_max_speed(config: &Config) -> f64 {
-    0.5 * config.contact.repulsion_range / config.run.dt
-}
-
 /// A file appended under `NAME.partial` and renamed to `NAME` by [`PartialFile::finish`].
 pub(crate) struct PartialFile {
     path: PathBuf,

@@ -273,7 +273,7 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Fai
     claim_run_dir(&args.out, args.overwrite)?;
     let max_speed = args
         .max_speed
-        .unwrap_or_else(|| crate::resume::default_max_speed(&config));
+        .unwrap_or_else(|| cellsim_sim::runner::max_speed_for(&config));
     if !(max_speed.is_finite() && max_speed > 0.0) {
         return Err(format!("--max-speed {max_speed}: must be a number greater than 0").into());
     }

@@ -1,6 +1,6 @@
-//! `cellsim.read_trajectory` and `cellsim.read_checkpoint`: recorded frames as numpy arrays.
-//! (The extended XYZ output is written for ASE and OVITO, which read it; cellsim has no reader
-//! of its own for it.)
+//! `cellsim.read_trajectory` and `cellsim.read_checkpoint`: recorded frames as numpy arrays,
+//! from CellSim3D binary trajectories, extended XYZ files (cellsim's own, ASE's, OVITO's) and
+//! cellsim checkpoints.
 
 use std::path::PathBuf;
 
@@ -15,13 +15,23 @@ use pyo3::types::{PyDict, PyList};
 use crate::arrays::xyz_array;
 use crate::error;
 
-/// Reads a CellSim3D binary trajectory (`cellsim run --traj-every`, or CellSim3D's own):
-/// a dict with the header (`cells`, `type_flag`, `max_frames`) and `frames`, a list of dicts
-/// with `step`, `frame`, `ids` (int32), `types` (int32 or None) and `positions`
-/// (cells, 180, 3) float32 as stored.
+/// Reads a trajectory: an extended XYZ file (name ending in `.xyz` or `.extxyz`;
+/// `cellsim run --xyz-every`, ASE, OVITO) or a CellSim3D binary trajectory (any other name;
+/// `cellsim run --traj-every`, or CellSim3D's own).
+///
+/// Extended XYZ: a dict with `format` = "extxyz" and `frames`, a list of dicts with `count`,
+/// `info` (the comment line's keys and values as strings) and `columns` (each `Properties`
+/// entry as a numpy array of shape (count,) or (count, k), strings as lists), and `positions`
+/// (count, 3) for `pos`. CellSim3D binary: `format` = "cellsim3d", the header (`cells`,
+/// `type_flag`, `max_frames`) and `frames`, a list of dicts with `step`, `frame`, `ids`
+/// (int32), `types` (int32 or None) and `positions` (cells, 180, 3) float32 as stored.
 #[pyfunction]
 pub fn read_trajectory<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let shown = path.display().to_string();
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if ext.eq_ignore_ascii_case("xyz") || ext.eq_ignore_ascii_case("extxyz") {
+        return read_extxyz(py, &path, &shown);
+    }
     let file =
         std::fs::File::open(&path).map_err(|e| PyOSError::new_err(format!("{shown}: {e}")))?;
     let (header, frames) = py
@@ -32,6 +42,7 @@ pub fn read_trajectory<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'p
         })
         .map_err(|e| error(format!("{shown}: {e}")))?;
     let out = PyDict::new(py);
+    out.set_item("format", "cellsim3d")?;
     out.set_item("cells", header.cells)?;
     out.set_item("type_flag", header.type_flag)?;
     out.set_item("max_frames", header.max_frames)?;
@@ -92,5 +103,54 @@ pub fn read_checkpoint<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'p
         meta.set_item(k, v)?;
     }
     out.set_item("meta", meta)?;
+    Ok(out)
+}
+
+fn read_extxyz<'py>(
+    py: Python<'py>,
+    path: &std::path::Path,
+    shown: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    use cellsim_sim::xyz::{XyzColumn, read_xyz};
+    let text =
+        std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{shown}: {e}")))?;
+    let frames = py
+        .allow_threads(|| read_xyz(&text, shown))
+        .map_err(|e| error(e.to_string()))?;
+    let out = PyDict::new(py);
+    out.set_item("format", "extxyz")?;
+    let list = PyList::empty(py);
+    for f in frames {
+        let d = PyDict::new(py);
+        d.set_item("count", f.count)?;
+        let info = PyDict::new(py);
+        for (k, v) in &f.info {
+            info.set_item(k, v)?;
+        }
+        d.set_item("info", info)?;
+        let columns = PyDict::new(py);
+        for (name, k, col) in f.columns {
+            let shaped = |a: Bound<'py, PyAny>| -> PyResult<Bound<'py, PyAny>> {
+                if k == 1 {
+                    Ok(a)
+                } else {
+                    a.call_method1("reshape", ((f.count, k),))
+                }
+            };
+            let value = match col {
+                XyzColumn::Real(v) => shaped(PyArray1::from_vec(py, v).into_any())?,
+                XyzColumn::Int(v) => shaped(PyArray1::from_vec(py, v).into_any())?,
+                XyzColumn::Bool(v) => shaped(PyArray1::from_vec(py, v).into_any())?,
+                XyzColumn::Str(v) => PyList::new(py, v)?.into_any(),
+            };
+            if name == "pos" {
+                d.set_item("positions", &value)?;
+            }
+            columns.set_item(name, value)?;
+        }
+        d.set_item("columns", columns)?;
+        list.append(d)?;
+    }
+    out.set_item("frames", list)?;
     Ok(out)
 }

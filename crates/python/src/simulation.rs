@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use cellsim_sim::checkpoint::{self, Checkpoint, CheckpointError};
 use cellsim_sim::io::{AtomicFile, write_snapshot};
 use cellsim_sim::presets as sim_presets;
-use cellsim_sim::{Config, NO_PARENT};
+use cellsim_sim::{Config, Ended, Hooks, NO_PARENT, Runner};
 use numpy::PyArray1;
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
@@ -134,17 +134,45 @@ impl Simulation {
     fn advance(&mut self, py: Python<'_>, target: u64) -> PyResult<()> {
         let sim = &mut self.sim;
         py.allow_threads(|| {
-            let mut since = (Instant::now(), 0u64);
-            while sim.step_count() < target {
-                sim.step();
-                since.1 += 1;
-                if since.1 >= CHECK_EVERY_STEPS || since.0.elapsed() >= CHECK_EVERY {
-                    Python::with_gil(|py| py.check_signals())?;
-                    since = (Instant::now(), 0);
-                }
+            let mut hooks = Signals {
+                since: (Instant::now(), 0),
+                error: None,
+            };
+            let runner = Runner {
+                max_speed: cellsim_sim::runner::max_speed_for(sim.config()),
+                ..Runner::until_step(target)
+            };
+            match runner.run(sim, &mut hooks).ended {
+                Ended::Completed | Ended::Stopped => Ok(()),
+                Ended::Failed(_) => Err(hooks.error.take().expect("the error a hook returned")),
+                Ended::BlowUp { cell, node, what } => Err(crate::error(format!(
+                    "numerical blow-up at step {}: cell {} (index {cell}), node {node}: {what}",
+                    sim.step_count(),
+                    sim.ids()[cell]
+                ))),
             }
-            Ok(())
         })
+    }
+}
+
+/// Checks for signals (KeyboardInterrupt) every `CHECK_EVERY_STEPS` steps or `CHECK_EVERY`,
+/// between whole steps; the Python error it finds ends the run.
+struct Signals {
+    since: (Instant, u64),
+    error: Option<PyErr>,
+}
+
+impl Hooks for Signals {
+    fn after_step(&mut self, _sim: &cellsim_sim::Simulation) -> Result<(), String> {
+        self.since.1 += 1;
+        if self.since.1 >= CHECK_EVERY_STEPS || self.since.0.elapsed() >= CHECK_EVERY {
+            self.since = (Instant::now(), 0);
+            if let Err(e) = Python::with_gil(|py| py.check_signals()) {
+                self.error = Some(e);
+                return Err("interrupted".into());
+            }
+        }
+        Ok(())
     }
 }
 

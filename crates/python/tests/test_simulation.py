@@ -30,7 +30,10 @@ def demo_run(tmp_path_factory, cellsim_cli):
     cfg = d / "demo.toml"
     cfg.write_text(cellsim_cli("presets", "show", "demo").stdout)
     out = d / "out"
-    cellsim_cli("run", cfg, "--steps", STEPS, "--seed", SEED, "--quiet", "--out", out, "--traj-every", 100)
+    cellsim_cli(
+        "run", cfg, "--steps", STEPS, "--seed", SEED, "--quiet", "--out", out, "--traj-every", 100,
+        "--xyz-every", 100, "--xyz-nodes",
+    )
     return cfg, out
 
 
@@ -138,3 +141,22 @@ def test_errors_name_what_is_wrong(tmp_path):
         cellsim.read_checkpoint(bad)
     with pytest.raises(cellsim.Error, match="until"):
         cellsim.Simulation("demo").run(until=float("nan"))
+
+
+def test_read_extended_xyz(demo_run):
+    """The XYZ frames of the CLI's run: the last one is the final state, bit for bit."""
+    _, out = demo_run
+    traj = cellsim.read_trajectory(out / "colony.xyz")
+    assert traj["format"] == "extxyz"
+    frames = traj["frames"]
+    assert [int(f["info"]["Step"]) for f in frames] == [0, 100, 200, 300]
+    last = frames[-1]
+    ids, _, values = snapshot_columns(out / "snapshot.csv")
+    cells = last["columns"]["kind"] == 0
+    np.testing.assert_array_equal(last["positions"][cells], values[:, :3])
+    np.testing.assert_array_equal(last["columns"]["cell"][cells], ids)
+    assert last["positions"].shape == (last["count"], 3)
+    with pytest.raises(cellsim.Error, match=r"bad.xyz:2: "):
+        bad = out / "bad.xyz"
+        bad.write_text("1\nProperties=pos:Q:3\n0 0 0\n")
+        cellsim.read_trajectory(bad)

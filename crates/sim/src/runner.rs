@@ -23,8 +23,13 @@
 //! assert_eq!((hooks.0, sim.step_count(), run.node_steps), (2, 20, 20 * 180));
 //! ```
 
-use crate::Simulation;
+use crate::{Config, Simulation};
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The default blow-up bound of a run: a node may not move half the repulsion range in one step.
+pub fn max_speed_for(config: &Config) -> f64 {
+    0.5 * config.contact.repulsion_range / config.run.dt
+}
 
 /// What the caller does at the points of the loop. Every method has a default that does
 /// nothing, so a caller implements only what it needs.

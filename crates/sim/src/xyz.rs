@@ -141,3 +141,214 @@ pub fn write_xyz_frame(
     }
     Ok(())
 }
+
+/// A column of an extended XYZ frame, by the type its `Properties` entry gives (`R`, `I`, `S`
+/// or `L`), row-major for columns of several components.
+#[derive(Clone, Debug, PartialEq)]
+pub enum XyzColumn {
+    /// Real numbers (`R`).
+    Real(Vec<f64>),
+    /// Integers (`I`).
+    Int(Vec<i64>),
+    /// Strings (`S`).
+    Str(Vec<String>),
+    /// Logicals (`L`: `T`/`F`, `True`/`False`).
+    Bool(Vec<bool>),
+}
+
+/// One frame of an extended XYZ file: its comment line's `key=value` pairs and its columns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct XyzFrame {
+    /// Number of particles.
+    pub count: usize,
+    /// The comment line's keys and values (quotes removed), `Properties` included.
+    pub info: Vec<(String, String)>,
+    /// The columns in the order of `Properties`: name, components per particle, values.
+    pub columns: Vec<(String, usize, XyzColumn)>,
+}
+
+impl XyzFrame {
+    /// The value of a comment-line key.
+    pub fn info(&self, key: &str) -> Option<&str> {
+        self.info
+            .iter()
+            .find(|(k, _)| k.eq_ignore_ascii_case(key))
+            .map(|(_, v)| v.as_str())
+    }
+
+    /// A column by name.
+    pub fn column(&self, name: &str) -> Option<(usize, &XyzColumn)> {
+        self.columns
+            .iter()
+            .find(|(n, _, _)| n == name)
+            .map(|(_, k, c)| (*k, c))
+    }
+}
+
+/// An extended XYZ file that cannot be read: where, and what would be valid.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{source_name}:{line}: {message}")]
+pub struct XyzError {
+    /// The file's name.
+    pub source_name: String,
+    /// The 1-based line.
+    pub line: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Splits a comment line into `key=value` pairs; values may be quoted with `"`.
+fn comment_pairs(line: &str) -> Result<Vec<(String, String)>, String> {
+    let mut out = Vec::new();
+    let mut rest = line.trim();
+    while !rest.is_empty() {
+        let Some(eq) = rest.find('=') else {
+            // A bare word: a flag, as ASE writes some.
+            let (word, tail) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
+            out.push((word.to_string(), "T".to_string()));
+            rest = tail.trim_start();
+            continue;
+        };
+        let key = rest[..eq].trim();
+        if key.is_empty() || key.contains(char::is_whitespace) {
+            return Err(format!("`{}` is not a key=value pair", &rest[..eq]));
+        }
+        let after = &rest[eq + 1..];
+        let (value, tail) = if let Some(quoted) = after.strip_prefix('"') {
+            let end = quoted
+                .find('"')
+                .ok_or_else(|| format!("the value of `{key}` has no closing quote"))?;
+            (&quoted[..end], &quoted[end + 1..])
+        } else {
+            after.split_once(char::is_whitespace).unwrap_or((after, ""))
+        };
+        out.push((key.to_string(), value.to_string()));
+        rest = tail.trim_start();
+    }
+    Ok(out)
+}
+
+/// Parses `Properties=name:type:count:...`.
+fn properties(spec: &str) -> Result<Vec<(String, char, usize)>, String> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    if parts.len() % 3 != 0 || parts.is_empty() {
+        return Err(format!(
+            "Properties=\"{spec}\" is not a list of name:type:count triples"
+        ));
+    }
+    parts
+        .chunks(3)
+        .map(|t| {
+            let kind = match t[1] {
+                "R" | "I" | "S" | "L" => t[1].chars().next().unwrap_or('R'),
+                other => {
+                    return Err(format!(
+                        "property `{}` has the type `{other}`; valid types are R, I, S and L",
+                        t[0]
+                    ));
+                }
+            };
+            let n: usize = t[2]
+                .parse()
+                .ok()
+                .filter(|&n| n > 0)
+                .ok_or_else(|| format!("property `{}` has the count `{}`", t[0], t[2]))?;
+            Ok((t[0].to_string(), kind, n))
+        })
+        .collect()
+}
+
+/// Reads every frame of an extended XYZ text (cellsim's, ASE's, OVITO's); `source_name`
+/// names it in errors. Without `Properties` a frame has the classic columns
+/// `species:S:1:pos:R:3`.
+pub fn read_xyz(text: &str, source_name: &str) -> Result<Vec<XyzFrame>, XyzError> {
+    let err = |line: usize, message: String| XyzError {
+        source_name: source_name.to_string(),
+        line,
+        message,
+    };
+    let lines: Vec<&str> = text.lines().collect();
+    let mut frames = Vec::new();
+    let mut i = 0;
+    while i < lines.len() {
+        if lines[i].trim().is_empty() {
+            i += 1;
+            continue;
+        }
+        let count: usize = lines[i].trim().parse().map_err(|_| {
+            err(
+                i + 1,
+                format!(
+                    "`{}` is not a particle count (each frame starts with one)",
+                    lines[i].trim()
+                ),
+            )
+        })?;
+        let Some(comment) = lines.get(i + 1) else {
+            return Err(err(i + 2, "the frame ends before its comment line".into()));
+        };
+        let info = comment_pairs(comment).map_err(|m| err(i + 2, m))?;
+        let spec = info
+            .iter()
+            .find(|(k, _)| k.eq_ignore_ascii_case("Properties"))
+            .map_or("species:S:1:pos:R:3", |(_, v)| v.as_str());
+        let props = properties(spec).map_err(|m| err(i + 2, m))?;
+        let width: usize = props.iter().map(|p| p.2).sum();
+        let mut columns: Vec<(String, usize, XyzColumn)> = props
+            .iter()
+            .map(|(name, kind, n)| {
+                let cap = count.min(lines.len()) * n;
+                let col = match kind {
+                    'R' => XyzColumn::Real(Vec::with_capacity(cap)),
+                    'I' => XyzColumn::Int(Vec::with_capacity(cap)),
+                    'L' => XyzColumn::Bool(Vec::with_capacity(cap)),
+                    _ => XyzColumn::Str(Vec::with_capacity(cap)),
+                };
+                (name.clone(), *n, col)
+            })
+            .collect();
+        for p in 0..count {
+            let ln = i + 2 + p;
+            let Some(line) = lines.get(ln) else {
+                return Err(err(
+                    ln + 1,
+                    format!("the frame ends after {p} of its {count} particles"),
+                ));
+            };
+            let fields: Vec<&str> = line.split_whitespace().collect();
+            if fields.len() != width {
+                return Err(err(
+                    ln + 1,
+                    format!(
+                        "{} fields; Properties=\"{spec}\" gives {width}",
+                        fields.len()
+                    ),
+                ));
+            }
+            let mut f = fields.iter();
+            for (name, n, col) in &mut columns {
+                for _ in 0..*n {
+                    let v = f.next().copied().unwrap_or_default();
+                    let bad = |what: &str| err(ln + 1, format!("`{v}` in `{name}` is not {what}"));
+                    match col {
+                        XyzColumn::Real(c) => c.push(v.parse().map_err(|_| bad("a number"))?),
+                        XyzColumn::Int(c) => c.push(v.parse().map_err(|_| bad("an integer"))?),
+                        XyzColumn::Str(c) => c.push(v.to_string()),
+                        XyzColumn::Bool(c) => c.push(match v {
+                            "T" | "True" | "true" | "1" => true,
+                            "F" | "False" | "false" | "0" => false,
+                            _ => return Err(bad("T or F")),
+                        }),
+                    }
+                }
+            }
+        }
+        frames.push(XyzFrame {
+            count,
+            info,
+            columns,
+        });
+        i += 2 + count;
+    }
+    Ok(frames)
+}

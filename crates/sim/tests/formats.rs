@@ -434,3 +434,69 @@ fn truncated_trajectory_is_a_clear_error_at_every_cut() {
     let e = TrajReader::new(&[0xff, 0xff, 0xff, 0xff, 0, 0, 0, 0, 0, 0, 0, 0][..]).unwrap_err();
     assert!(e.to_string().contains("must not be negative"), "{e}");
 }
+
+#[test]
+fn extended_xyz_reads_back_with_the_crate_s_own_reader() {
+    use cellsim_sim::xyz::{XyzColumn, read_xyz};
+    let mut sim = small_sim();
+    let mesh = CellMesh::c180();
+    let (mut centres, mut nodes) = (Vec::new(), Vec::new());
+    for round in 0..2 {
+        if round == 1 {
+            for _ in 0..5 {
+                sim.step();
+            }
+        }
+        let mut frame = Frame::of(&sim);
+        frame.pins = Cow::Owned(vec![[4.0, 4.0, 0.9]]);
+        write_xyz_frame(&mut centres, &frame, &mesh, XyzContent::Centres).unwrap();
+        write_xyz_frame(&mut nodes, &frame, &mesh, XyzContent::Nodes).unwrap();
+    }
+    let frames = read_xyz(std::str::from_utf8(&centres).unwrap(), "colony.xyz").unwrap();
+    assert_eq!(frames.len(), 2);
+    let cells = sim.cells();
+    assert_eq!(frames[1].count, cells + 1);
+    assert_eq!(
+        frames[1].info("Step"),
+        Some(sim.step_count().to_string().as_str())
+    );
+    let (k, pos) = frames[1].column("pos").unwrap();
+    let XyzColumn::Real(pos) = pos else {
+        panic!("pos is not real: {pos:?}")
+    };
+    assert_eq!(k, 3);
+    assert_eq!(pos.len(), 3 * (cells + 1));
+    assert_eq!(&pos[3 * cells..], &[4.0, 4.0, 0.9]);
+    let mut ids: Vec<i64> = sim.ids().iter().map(|&i| i as i64).collect();
+    ids.push(-1);
+    assert_eq!(frames[1].column("id").unwrap().1, &XyzColumn::Int(ids));
+    // Node positions come back bit for bit (Rust prints the shortest exact form of an f64).
+    let node_frames = read_xyz(std::str::from_utf8(&nodes).unwrap(), "nodes.xyz").unwrap();
+    let XyzColumn::Real(x) = node_frames[1].column("pos").unwrap().1 else {
+        panic!("pos is not real")
+    };
+    let n = &sim.dynamics.nodes;
+    for k in 0..n.len() {
+        assert_eq!(
+            [x[3 * k], x[3 * k + 1], x[3 * k + 2]].map(f64::to_bits),
+            [n.x[k], n.y[k], n.z[k]].map(f64::to_bits),
+            "node {k}"
+        );
+    }
+    // Errors name the file and the line.
+    let text = std::str::from_utf8(&centres)
+        .unwrap()
+        .replacen("\nC ", "\nC x", 1);
+    let e = read_xyz(&text, "colony.xyz").unwrap_err().to_string();
+    assert!(
+        e.starts_with("colony.xyz:3: ") && e.contains("not a number"),
+        "{e}"
+    );
+    let e = read_xyz("2\nProperties=species:S:1:pos:R:3\nC 0 0 0\n", "t.xyz")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("t.xyz:4:") && e.contains("1 of its 2 particles"),
+        "{e}"
+    );
+}
