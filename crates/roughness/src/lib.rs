@@ -29,6 +29,10 @@
 //! crate shows the errors cover the known values of model ensembles at the
 //! nominal rates.
 //!
+//! Files are the [`io`] module's: the CSV readers (feature `csv`), `exponents.json`
+//! (feature `json`) and the plots (feature `plots`), all on by default; with
+//! `default-features = false` the crate is the statistics alone.
+//!
 //! # Conventions
 //!
 //! * **Width**: squares are averaged first, W = sqrt(< mean_x (h - mean_x h)^2 >_runs);

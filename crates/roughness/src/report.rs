@@ -3,6 +3,7 @@
 use crate::analysis::Analysis;
 use crate::classify::CLASSES;
 use crate::estimate::{ErrorMethod, Estimate, TwoRegime};
+#[cfg(feature = "json")]
 use serde_json::{Value, json};
 
 fn fmt_est(e: &Estimate) -> [String; 4] {
@@ -27,6 +28,7 @@ fn fmt_est(e: &Estimate) -> [String; 4] {
 }
 
 /// What the error bars are, in words.
+#[cfg(feature = "json")]
 pub(crate) fn error_bars_text(a: &Analysis) -> String {
     match a.error_method {
         ErrorMethod::Jackknife { runs } => format!(
@@ -37,12 +39,14 @@ pub(crate) fn error_bars_text(a: &Analysis) -> String {
 }
 
 /// How the p-values are obtained, in words.
+#[cfg(feature = "json")]
 pub(crate) const P_VALUES_TEXT: &str = "goodness of the straight line by Hotelling's T^2 with the covariance of the curve's points estimated across runs (jackknife pseudo-values), F(q, R - q) with q = points - 2; at most R - 1 points of a window, evenly spaced, enter the test; none with fewer than 4 runs. p_value_independent is the chi^2 p-value that treats the points as independent, for comparison only";
 
 impl Analysis {
     /// The content of `exponents.json`: every exponent with error, fit
     /// (chi^2, dof, p-value), window and number of runs, the two-regime
     /// fit, the classification, the notes and the extraction report.
+    #[cfg(feature = "json")]
     pub fn exponents_json(&self, input: &str) -> Value {
         json!({
             "input": input,

@@ -218,6 +218,7 @@ pub fn write_curves(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>> {
 }
 
 /// Writes `exponents.json` (see [`Analysis::exponents_json`]) into `dir`.
+#[cfg(feature = "json")]
 pub fn write_exponents_json(a: &Analysis, input: &str, dir: &Path) -> Result<PathBuf> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let p = dir.join("exponents.json");
@@ -231,6 +232,7 @@ pub fn write_exponents_json(a: &Analysis, input: &str, dir: &Path) -> Result<Pat
 }
 
 /// Writes everything: `exponents.json`, the curve CSVs and the plots.
+#[cfg(all(feature = "json", feature = "plots"))]
 pub fn write_all(a: &Analysis, input: &str, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut v = vec![write_exponents_json(a, input, dir)?];
     v.extend(write_curves(a, dir)?);
