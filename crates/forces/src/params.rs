@@ -1,15 +1,51 @@
 //! The parameters of the force field.
 
-/// A force-field parameter out of its range: which, its value, and what would be valid.
+/// A parameter out of its range: which, its value, and what would be valid. Returned by
+/// [`ForceParams::validate`] and by the integrator's `StepParams::validate`.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{name} = {value}: {expected}")]
 pub struct ParamError {
-    /// The parameter (the field of [`ForceParams`]).
+    /// The parameter (the field of [`ForceParams`], or of the integrator's `StepParams`).
     pub name: &'static str,
     /// Its value.
     pub value: f64,
     /// What would be valid.
     pub expected: &'static str,
+}
+
+impl ParamError {
+    /// Every value finite and greater than 0, or the error naming the first that is not.
+    pub fn require_positive(values: &[(&'static str, f64)]) -> Result<(), ParamError> {
+        Self::require(
+            values,
+            |v| v > 0.0,
+            "must be a finite number greater than 0",
+        )
+    }
+
+    /// Every value finite and at least 0, or the error naming the first that is not.
+    pub fn require_non_negative(values: &[(&'static str, f64)]) -> Result<(), ParamError> {
+        Self::require(
+            values,
+            |v| v >= 0.0,
+            "must be a finite number of at least 0",
+        )
+    }
+
+    fn require(
+        values: &[(&'static str, f64)],
+        ok: impl Fn(f64) -> bool,
+        expected: &'static str,
+    ) -> Result<(), ParamError> {
+        match values.iter().find(|(_, v)| !(v.is_finite() && ok(*v))) {
+            Some(&(name, value)) => Err(ParamError {
+                name,
+                value,
+                expected,
+            }),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Which pressure model drives growth.
@@ -88,23 +124,12 @@ impl ForceParams {
     /// at least 0; ranges, and the bond stiffness, finite and greater than 0; the angle clamp in
     /// (0, 1].
     pub fn validate(&self) -> Result<(), ParamError> {
-        let bad = |name, value, expected| {
-            Err(ParamError {
-                name,
-                value,
-                expected,
-            })
-        };
-        for (name, v) in [
+        ParamError::require_positive(&[
             ("bond_stiffness", self.bond_stiffness),
             ("attraction_range", self.attraction_range),
             ("repulsion_range", self.repulsion_range),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(name, v, "must be a finite number greater than 0");
-            }
-        }
-        for (name, v) in [
+        ])?;
+        ParamError::require_non_negative(&[
             ("angle_stiffness", self.angle_stiffness),
             ("angle_epsilon", self.angle_epsilon),
             ("pressure_factor", self.pressure_factor),
@@ -115,13 +140,13 @@ impl ForceParams {
             ("medium_drag", self.medium_drag),
             ("wall_stiffness", self.wall_stiffness),
             ("wall_threshold", self.wall_threshold),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(name, v, "must be a finite number of at least 0");
-            }
-        }
+        ])?;
         if !(self.angle_clamp > 0.0 && self.angle_clamp <= 1.0) {
-            return bad("angle_clamp", self.angle_clamp, "must be in (0, 1]");
+            return Err(ParamError {
+                name: "angle_clamp",
+                value: self.angle_clamp,
+                expected: "must be in (0, 1]",
+            });
         }
         Ok(())
     }

@@ -37,7 +37,7 @@
 //! assert!(r > cellsim_mesh::REST_RADIUS);
 //! ```
 
-use cellsim_forces::{CellForces, ForceBuffer, ForceField, Nodes, simd_dispatch};
+use cellsim_forces::{CellForces, ForceBuffer, ForceField, Nodes, ParamError, simd_dispatch};
 use cellsim_mesh::{CellMesh, NODES, Vec3};
 use rayon::prelude::*;
 
@@ -153,36 +153,13 @@ impl Default for StepParams {
     }
 }
 
-/// A time-step parameter out of its range: which, its value, and what would be valid.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{name} = {value}: {expected}")]
-pub struct StepParamError {
-    /// The parameter (the field of [`StepParams`], or of its [`Noise`]).
-    pub name: &'static str,
-    /// Its value.
-    pub value: f64,
-    /// What would be valid.
-    pub expected: &'static str,
-}
-
 impl StepParams {
     /// Checks every parameter: dt and the mass finite and greater than 0; the pressure's
     /// increment and cap, and the noise's sigma, temperature and drag, finite and at least 0.
     /// (The stability of dt against the stiffnesses is the configuration's check, which knows
     /// both.)
-    pub fn validate(&self) -> Result<(), StepParamError> {
-        let bad = |name, value, expected| {
-            Err(StepParamError {
-                name,
-                value,
-                expected,
-            })
-        };
-        for (name, v) in [("dt", self.dt), ("mass", self.mass)] {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(name, v, "must be a finite number greater than 0");
-            }
-        }
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ParamError::require_positive(&[("dt", self.dt), ("mass", self.mass)])?;
         let mut non_negative = vec![
             ("pressure_growth", self.pressure_growth),
             ("pressure_max", self.pressure_max),
@@ -195,11 +172,7 @@ impl StepParams {
                 non_negative.push(("noise.drag", drag));
             }
         }
-        for (name, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(name, v, "must be a finite number of at least 0");
-            }
-        }
+        ParamError::require_non_negative(&non_negative)?;
         Ok(())
     }
 }
