@@ -1,6 +1,7 @@
-//! The physics crates do no I/O (ARCHITECTURE.md, "The physics crates do no I/O"): their
-//! sources never name the file system or the environment, except `forces::simd`'s switch for
-//! the baseline kernels.
+//! No crate below `cellsim-io` does I/O (ARCHITECTURE.md, "Only cellsim-io and the front ends
+//! touch files"): the sources of the physics crates and of `cellsim-sim` never name the file
+//! system or the environment, except `forces::simd`'s switch for the baseline kernels and the
+//! roughness crate's optional readers and writers.
 
 use std::path::{Path, PathBuf};
 
@@ -12,13 +13,22 @@ const PURE: &[&str] = &[
     "crates/division/src",
     "crates/disorder/src",
     "crates/roughness/src",
+    "crates/sim/src",
 ];
 
 /// Files and folders of a pure crate that may do I/O: the roughness crate's readers, writers
 /// and plots, and the kernel switch.
 const ALLOWED: &[&str] = &["crates/roughness/src/io", "crates/forces/src/simd.rs"];
 
-const FORBIDDEN: &[&str] = &["std::fs", "File::", "File;", "read_dir", "std::env::var"];
+const FORBIDDEN: &[&str] = &[
+    "std::fs",
+    "File::",
+    "File;",
+    "OpenOptions",
+    "read_dir",
+    "std::env::var",
+    "std::env::current_dir",
+];
 
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
@@ -58,7 +68,7 @@ fn physics_crates_name_neither_files_nor_the_environment() {
     }
     assert!(
         found.is_empty(),
-        "I/O in a physics crate:\n{}",
+        "I/O below cellsim-io:\n{}",
         found.join("\n")
     );
 }

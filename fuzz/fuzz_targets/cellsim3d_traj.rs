@@ -2,7 +2,7 @@
 //! the same bytes (padding slots and the header's cell count aside, which the writer sets).
 #![no_main]
 
-use cellsim_sim::cellsim3d_traj::{TrajReader, to_bytes};
+use cellsim_io::cellsim3d_traj::{TrajReader, to_bytes};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

@@ -13,7 +13,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use cellsim_sim::checkpoint;
+use cellsim_io::checkpoint::{self, Checkpoint};
 use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
 
 /// Wall time between checkpoints unless `--every` says otherwise.
@@ -82,7 +82,7 @@ fn main() {
             for r in rejected {
                 eprintln!("{r}");
             }
-            let s = Simulation::from_checkpoint(&ckpt).unwrap_or_else(|e| {
+            let s = ckpt.restore("checkpoint").unwrap_or_else(|e| {
                 eprintln!("{}: {e}", path.display());
                 std::process::exit(1);
             });
@@ -196,7 +196,7 @@ impl Growth {
 
     fn save(&self, sim: &Simulation, wall: f64, node_steps: u64, segments: &[String]) {
         let Some(d) = &self.dir else { return };
-        let mut ckpt = sim.checkpoint();
+        let mut ckpt = Checkpoint::of(sim);
         ckpt.set_meta("growth_wall_seconds", format!("{wall}"));
         ckpt.set_meta("growth_node_steps", node_steps.to_string());
         ckpt.set_meta("growth_segments", segments.join(";"));

@@ -6,14 +6,14 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use cellsim_io::cellsim3d_traj::{TrajFrame, TrajHeader, TrajReader, TrajWriter};
+use cellsim_io::checkpoint::{Checkpoint, MAGIC};
+use cellsim_io::output::AtomicFile;
+use cellsim_io::vtk::{PvdEntry, VtpOptions, frame_file_name, write_pvd, write_vtp};
+use cellsim_io::xyz::{XyzContent, write_xyz_frame};
 use cellsim_mesh::{CellMesh, NODES};
 use cellsim_sim::NO_PARENT;
-use cellsim_sim::cellsim3d_traj::{TrajFrame, TrajHeader, TrajReader, TrajWriter};
-use cellsim_sim::checkpoint::{Checkpoint, MAGIC};
 use cellsim_sim::frame::Frame;
-use cellsim_sim::io::AtomicFile;
-use cellsim_sim::vtk::{PvdEntry, VtpOptions, frame_file_name, write_pvd, write_vtp};
-use cellsim_sim::xyz::{XyzContent, write_xyz_frame};
 
 /// Arguments of `cellsim convert`.
 #[derive(clap::Args, Debug)]
@@ -90,7 +90,7 @@ fn read_input(path: &Path, dt: f64) -> Result<Input, String> {
     let shown = path.display().to_string();
     if bytes.len() >= 16 && &bytes[..16] == MAGIC {
         let ck = Checkpoint::decode(&bytes, &shown).map_err(|e| e.to_string())?;
-        let sim = cellsim_sim::build::simulation_from_checkpoint(&ck)
+        let sim = cellsim_io::build::simulation_from_checkpoint(&ck)
             .map_err(|e| format!("{shown}: {e}"))?;
         let n = &sim.dynamics.nodes;
         let frame = OwnedFrame {
@@ -162,7 +162,7 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
             "--to {format}: unknown format; valid: pvd, vtp, xyz, csv, cellsim3d"
         ));
     }
-    let mesh = Arc::new(cellsim_sim::build::read_cellsim3d_mesh(
+    let mesh = Arc::new(cellsim_io::build::read_cellsim3d_mesh(
         args.cellsim3d_mesh.as_deref(),
     )?);
     let input = read_input(&args.input, args.dt)?;

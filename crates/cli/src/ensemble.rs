@@ -11,12 +11,12 @@ use std::time::Instant;
 
 use crate::resume::{CHECKPOINTS, PartialFile};
 use crate::run::RunOverrides;
-use cellsim_sim::checkpoint::{self, Checkpoint};
-use cellsim_sim::ensemble::replicate_config;
-use cellsim_sim::io::{
+use cellsim_io::checkpoint::{self, Checkpoint};
+use cellsim_io::output::{
     AtomicFile, Outline, TIMESERIES_HEADER, convex_hull, render_top_view, write_png,
     write_timeseries_rows,
 };
+use cellsim_sim::ensemble::replicate_config;
 use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation, presets};
 
 /// Arguments shared by `cellsim ensemble` and `cellsim study`.
@@ -100,7 +100,7 @@ pub fn replicate_dir(out: &Path, k: u64) -> PathBuf {
     out.join(format!("run-{k:03}"))
 }
 
-fn err(e: cellsim_sim::io::OutputError) -> String {
+fn err(e: cellsim_io::output::OutputError) -> String {
     e.to_string()
 }
 
@@ -289,7 +289,7 @@ fn resumable(dir: &Path, config: &Config) -> Result<(Checkpoint, u64), Option<St
         .meta("len.timeseries")
         .and_then(|v| v.parse().ok())
         .ok_or_else(|| Some(format!("{shown} does not record the time-series length")))?;
-    if Config::from_toml(&ck.config_toml, "checkpoint")
+    if Config::from_toml(&ck.state.config_toml, "checkpoint")
         .ok()
         .as_ref()
         != Some(config)
@@ -331,7 +331,7 @@ impl Hooks for ReplicateHooks<'_> {
     }
 
     fn checkpoint(&mut self, sim: &Simulation, _node_steps: u64) -> Result<(), String> {
-        let mut ck = sim.checkpoint();
+        let mut ck = Checkpoint::of(sim);
         ck.set_meta("len.timeseries", self.ts.sync()?.to_string());
         let wall = self.prior_wall + self.started.elapsed().as_secs_f64();
         ck.set_meta("wall_seconds", format!("{wall:?}"));
@@ -363,7 +363,7 @@ pub fn run_replicate(
     let tpath = dir.join("timeseries.csv");
     let (mut sim, mut ts, prior_wall) = match resumable(&dir, &config) {
         Ok((ck, len)) => {
-            let sim = cellsim_sim::build::simulation_from_checkpoint(&ck)?;
+            let sim = cellsim_io::build::simulation_from_checkpoint(&ck)?;
             let ts = PartialFile::reopen(&tpath, len)?;
             let wall = ck.meta("wall_seconds").and_then(|v| v.parse().ok());
             (sim, ts, wall.unwrap_or(0.0))
@@ -377,7 +377,7 @@ pub fn run_replicate(
             let mut cf = AtomicFile::create(&cpath).map_err(err)?;
             cf.write_all(config.to_toml().as_bytes()).map_err(err)?;
             cf.finish().map_err(err)?;
-            let sim = cellsim_sim::build::new_simulation(config)?;
+            let sim = cellsim_io::build::new_simulation(config)?;
             let ppath = dir.join("pins.csv");
             let mut pf = AtomicFile::create(&ppath).map_err(err)?;
             writeln!(pf.writer(), "pin,x,y,z").map_err(ioerr(&ppath))?;

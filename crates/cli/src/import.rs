@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use cellsim_sim::import::{import_cellsim3d, to_commented_toml};
-use cellsim_sim::io::AtomicFile;
+use cellsim_io::import::{import_cellsim3d, to_commented_toml};
+use cellsim_io::output::AtomicFile;
 
 /// Arguments of `cellsim import-cellsim3d`.
 #[derive(clap::Args, Debug)]

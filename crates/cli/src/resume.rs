@@ -13,14 +13,14 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use cellsim_sim::cellsim3d_traj::{TrajHeader, TrajWriter, cellsim3d_max_frames};
-use cellsim_sim::checkpoint::{self, Checkpoint, fnv1a64};
-use cellsim_sim::frame::Frame;
-use cellsim_sim::io::{
+use cellsim_io::cellsim3d_traj::{TrajHeader, TrajWriter, cellsim3d_max_frames};
+use cellsim_io::checkpoint::{self, Checkpoint, fnv1a64};
+use cellsim_io::output::{
     AtomicFile, TIMESERIES_HEADER, save_top_view, write_snapshot, write_timeseries_rows,
 };
-use cellsim_sim::vtk::{PvdEntry, VtpOptions, frame_file_name, read_pvd, write_pvd, write_vtp};
-use cellsim_sim::xyz::{XyzContent, write_xyz_frame};
+use cellsim_io::vtk::{PvdEntry, VtpOptions, frame_file_name, read_pvd, write_pvd, write_vtp};
+use cellsim_io::xyz::{XyzContent, write_xyz_frame};
+use cellsim_sim::frame::Frame;
 use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -354,7 +354,7 @@ pub fn execute(
                     .map_err(|e| e.to_string())?;
                 cf.finish().map_err(|e| e.to_string())?;
                 let max_cells = config.run.max_cells;
-                let sim = cellsim_sim::build::new_simulation(*config)?;
+                let sim = cellsim_io::build::new_simulation(*config)?;
                 let mut ts = PartialFile::create(&out.join(TIMESERIES))?;
                 writeln!(ts, "{TIMESERIES_HEADER}").map_err(|e| describe_io(&ts.partial, &e))?;
                 let xyz = if plan.xyz_every > 0 {
@@ -396,7 +396,7 @@ pub fn execute(
             Start::Resume(ck, path) => {
                 let plan = Plan::from_meta(&ck, &path)?;
                 let identity = ck.meta(IDENTITY).unwrap_or_default().to_owned();
-                let sim = cellsim_sim::build::simulation_from_checkpoint(&ck)
+                let sim = cellsim_io::build::simulation_from_checkpoint(&ck)
                     .map_err(|e| format!("{}: {e}", path.display()))?;
                 let len = |k: &str| -> Result<u64, String> {
                     ck.meta(k)
@@ -753,7 +753,7 @@ impl Hooks for CliHooks<'_> {
     }
 
     fn checkpoint(&mut self, sim: &Simulation, node_steps: u64) -> Result<(), String> {
-        let mut ck = sim.checkpoint();
+        let mut ck = Checkpoint::of(sim);
         self.plan.to_meta(&mut ck);
         ck.set_meta(IDENTITY, self.identity.to_string());
         let wall = self.prior_wall + self.started.elapsed().as_secs_f64();
@@ -830,11 +830,11 @@ pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         )
         .into());
     }
-    if steps.is_some_and(|s| ck.step >= s) {
+    if steps.is_some_and(|s| ck.state.step >= s) {
         return Err(format!(
             "the newest checkpoint {} is at step {}, the end of the run: nothing to resume",
             path.display(),
-            ck.step
+            ck.state.step
         )
         .into());
     }
@@ -842,7 +842,7 @@ pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         eprintln!(
             "resuming from {} (step {}, {} cells)",
             path.display(),
-            ck.step,
+            ck.state.step,
             ck.cells()
         );
     }

@@ -74,7 +74,7 @@ pub const RUN_FOLDERS: &[(&str, &str)] = &[("frames", ".vtp"), ("checkpoints", "
 /// The entries of `dir` that a run writes: its files, their temporary `.partial` forms, and the
 /// frames and checkpoints in its folders.
 pub fn run_outputs_in(dir: &Path) -> Vec<PathBuf> {
-    use cellsim_sim::io::AtomicFile;
+    use cellsim_io::output::AtomicFile;
     let names = |d: &Path| -> Vec<(String, PathBuf)> {
         std::fs::read_dir(d)
             .map(|rd| {

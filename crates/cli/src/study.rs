@@ -8,6 +8,7 @@ use crate::run::RunOverrides;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
+use cellsim_io::output::AtomicFile;
 use cellsim_roughness::io::plot::{FitLine, Plot, Series, render};
 use cellsim_roughness::io::{self, CsvInput, CsvOptions, Layout};
 use cellsim_roughness::{
@@ -15,7 +16,6 @@ use cellsim_roughness::{
     analyze, extract_fronts,
 };
 use cellsim_sim::Config;
-use cellsim_sim::io::AtomicFile;
 use cellsim_sim::presets::{self, PaperValues};
 
 use crate::ensemble::{self, EnsembleArgs};

@@ -4,9 +4,9 @@
 
 use std::path::PathBuf;
 
+use cellsim_io::cellsim3d_traj::TrajReader;
 use cellsim_sim::Config;
 use cellsim_sim::NO_PARENT;
-use cellsim_sim::cellsim3d_traj::TrajReader;
 use numpy::PyArray1;
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
@@ -38,7 +38,7 @@ pub fn read_trajectory<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'p
         .allow_threads(|| {
             let mut r = TrajReader::new(std::io::BufReader::new(file))?;
             let frames = r.read_all()?;
-            Ok::<_, cellsim_sim::cellsim3d_traj::TrajError>((r.header(), frames))
+            Ok::<_, cellsim_io::cellsim3d_traj::TrajError>((r.header(), frames))
         })
         .map_err(|e| error(format!("{shown}: {e}")))?;
     let out = PyDict::new(py);
@@ -70,17 +70,19 @@ pub fn read_trajectory<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'p
 pub fn read_checkpoint<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let shown = path.display().to_string();
     let bytes = std::fs::read(&path).map_err(|e| PyOSError::new_err(format!("{shown}: {e}")))?;
-    let ck = cellsim_sim::checkpoint::Checkpoint::decode(&bytes, &shown)
+    let ck = cellsim_io::checkpoint::Checkpoint::decode(&bytes, &shown)
         .map_err(|e| error(e.to_string()))?;
-    let config = Config::from_toml(&ck.config_toml, &shown).map_err(|e| error(e.to_string()))?;
-    let n = &ck.nodes;
+    let config =
+        Config::from_toml(&ck.state.config_toml, &shown).map_err(|e| error(e.to_string()))?;
+    let n = &ck.state.nodes;
     let out = PyDict::new(py);
-    out.set_item("step", ck.step)?;
-    out.set_item("time", ck.step as f64 * config.run.dt)?;
-    out.set_item("next_id", ck.next_id)?;
-    out.set_item("config", &ck.config_toml)?;
-    let ids: Vec<i64> = ck.ids.iter().map(|&i| i as i64).collect();
+    out.set_item("step", ck.state.step)?;
+    out.set_item("time", ck.state.step as f64 * config.run.dt)?;
+    out.set_item("next_id", ck.state.next_id)?;
+    out.set_item("config", &ck.state.config_toml)?;
+    let ids: Vec<i64> = ck.state.ids.iter().map(|&i| i as i64).collect();
     let parents: Vec<i64> = ck
+        .state
         .parents
         .iter()
         .map(|&p| if p == NO_PARENT { -1 } else { p as i64 })
@@ -95,9 +97,13 @@ pub fn read_checkpoint<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'p
         "velocities",
         xyz_array(py, &n.vx, &n.vy, &n.vz, cellsim_mesh::NODES)?,
     )?;
-    let [cx, cy, cz]: [Vec<f64>; 3] = [0, 1, 2].map(|a| ck.centres.iter().map(|c| c[a]).collect());
+    let [cx, cy, cz]: [Vec<f64>; 3] =
+        [0, 1, 2].map(|a| ck.state.centres.iter().map(|c| c[a]).collect());
     out.set_item("centres", xyz_array(py, &cx, &cy, &cz, 1)?)?;
-    out.set_item("pressures", PyArray1::from_vec(py, ck.pressures.clone()))?;
+    out.set_item(
+        "pressures",
+        PyArray1::from_vec(py, ck.state.pressures.clone()),
+    )?;
     let meta = PyDict::new(py);
     for (k, v) in &ck.meta {
         meta.set_item(k, v)?;
@@ -111,7 +117,7 @@ fn read_extxyz<'py>(
     path: &std::path::Path,
     shown: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use cellsim_sim::xyz::{XyzColumn, read_xyz};
+    use cellsim_io::xyz::{XyzColumn, read_xyz};
     let text =
         std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{shown}: {e}")))?;
     let frames = py

@@ -4,8 +4,8 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use cellsim_sim::checkpoint::{self, Checkpoint, CheckpointError};
-use cellsim_sim::io::{AtomicFile, write_snapshot};
+use cellsim_io::checkpoint::{self, Checkpoint, CheckpointError};
+use cellsim_io::output::{AtomicFile, write_snapshot};
 use cellsim_sim::presets as sim_presets;
 use cellsim_sim::{Config, Ended, Hooks, NO_PARENT, Runner};
 use numpy::PyArray1;
@@ -197,7 +197,7 @@ impl Simulation {
             config.run.steps = s;
         }
         config.validate(&source).map_err(|e| error(e.to_string()))?;
-        let sim = cellsim_sim::build::new_simulation(config).map_err(error)?;
+        let sim = cellsim_io::build::new_simulation(config).map_err(error)?;
         Ok(Self { sim })
     }
 
@@ -206,7 +206,7 @@ impl Simulation {
     #[staticmethod]
     fn resume(path: std::path::PathBuf) -> PyResult<Self> {
         let ck = load_checkpoint(&path)?;
-        let sim = cellsim_sim::build::simulation_from_checkpoint(&ck)
+        let sim = cellsim_io::build::simulation_from_checkpoint(&ck)
             .map_err(|e| error(format!("{}: {e}", path.display())))?;
         Ok(Self { sim })
     }
@@ -321,7 +321,7 @@ impl Simulation {
     /// Writes the full state to `path` (a cellsim checkpoint; `Simulation.resume(path)`
     /// continues it bit for bit).
     fn checkpoint(&self, path: std::path::PathBuf) -> PyResult<()> {
-        let bytes = self.sim.checkpoint().encode();
+        let bytes = Checkpoint::of(&self.sim).encode();
         let mut f = AtomicFile::create(&path).map_err(io_error)?;
         f.write_all(&bytes).map_err(io_error)?;
         f.finish().map_err(io_error)?;

@@ -1,6 +1,6 @@
 //! One recorded frame of a colony, independent of where it came from (a running
 //! [`Simulation`], a checkpoint or a CellSim3D trajectory), as the format writers
-//! ([`crate::vtk`], [`crate::xyz`], [`crate::cellsim3d_traj`]) take it.
+//! (`cellsim_io::vtk`, `cellsim_io::xyz`, `cellsim_io::cellsim3d_traj`) take it.
 
 use std::borrow::Cow;
 

@@ -3,8 +3,10 @@
 //! A [`Simulation`] is built from a typed [`Config`] (TOML, every parameter named and documented
 //! with its unit and the paper's value): the generated C180 mesh, the CellSim3D force field, the
 //! integrator, division, boundaries per axis and an initial layout. A [`Runner`] steps it with
-//! the blow-up check, the caller's [`Hooks`] (outputs, checkpoints, progress) and a stop flag;
-//! the [`io`] module writes the time series, snapshots and pictures.
+//! the blow-up check, the caller's [`Hooks`] (outputs, checkpoints, progress) and a stop flag.
+//! [`Simulation::state`] and [`Simulation::restore`] take and give back the full [`State`];
+//! [`frame::Frame`] is the view of it that writers read. The crate does no I/O: files and
+//! formats (checkpoints, CSV, PNG, VTP, extended XYZ, CellSim3D's) are `cellsim-io`'s.
 //!
 //! ```
 //! use cellsim_sim::{Config, Ended, Runner, Simulation};
@@ -17,21 +19,16 @@
 //! assert_eq!((sim.step_count(), sim.cells()), (20, 1));
 //! ```
 
-pub mod build;
-pub mod cellsim3d_traj;
-pub mod checkpoint;
 pub mod config;
 pub mod disorder;
 pub mod ensemble;
 pub mod frame;
-pub mod import;
-pub mod io;
 pub mod presets;
 pub mod runner;
 pub mod simulation;
-pub mod vtk;
-pub mod xyz;
+pub mod state;
 
 pub use config::{Config, ConfigError};
 pub use runner::{Ended, Hooks, RunOutcome, Runner};
 pub use simulation::{DivisionEvent, NO_PARENT, Simulation};
+pub use state::State;

@@ -39,8 +39,8 @@ pub struct Simulation {
     pub dynamics: Dynamics,
     /// Parent id of each cell ([`NO_PARENT`] for initial cells).
     pub parents: Vec<u64>,
-    next_id: u64,
-    events: Vec<DivisionEvent>,
+    pub(crate) next_id: u64,
+    pub(crate) events: Vec<DivisionEvent>,
     pins: Option<Arc<cellsim_disorder::PinSet>>,
 }
 
@@ -292,68 +292,6 @@ impl Simulation {
 }
 
 impl Simulation {
-    /// The full state as a [`Checkpoint`](crate::checkpoint::Checkpoint) (with empty
-    /// bookkeeping).
-    pub fn checkpoint(&self) -> crate::checkpoint::Checkpoint {
-        let d = &self.dynamics;
-        crate::checkpoint::Checkpoint {
-            config_toml: self.config.to_toml(),
-            step: d.step,
-            next_id: self.next_id,
-            nodes: d.nodes.clone(),
-            centres: d.centres.clone(),
-            pressures: d.pressures.clone(),
-            ids: d.ids.clone(),
-            parents: self.parents.clone(),
-            conservative: d.conservative.clone(),
-            dissipative: d.dissipative.clone(),
-            random: d.random.clone(),
-            events: self.events.clone(),
-            meta: Vec::new(),
-        }
-    }
-
-    /// Rebuilds a simulation from a checkpoint with the generated C180 mesh; stepping it gives
-    /// bit for bit what the checkpointed run would have given.
-    /// A checkpoint of a run with a CellSim3D mesh is refused here; load that mesh and call
-    /// [`Simulation::from_checkpoint_with_mesh`].
-    pub fn from_checkpoint(
-        ckpt: &crate::checkpoint::Checkpoint,
-    ) -> Result<Simulation, crate::checkpoint::CheckpointError> {
-        let config = Config::from_toml(&ckpt.config_toml, "checkpoint")
-            .map_err(|e| crate::checkpoint::CheckpointError::Config(e.to_string()))?;
-        config
-            .refuse_named_mesh("checkpoint")
-            .map_err(|e| crate::checkpoint::CheckpointError::Config(e.to_string()))?;
-        Simulation::from_checkpoint_with_mesh(ckpt, Arc::new(CellMesh::c180()))
-    }
-
-    /// [`Simulation::from_checkpoint`] with a given mesh (the one the run used).
-    pub fn from_checkpoint_with_mesh(
-        ckpt: &crate::checkpoint::Checkpoint,
-        mesh: Arc<CellMesh>,
-    ) -> Result<Simulation, crate::checkpoint::CheckpointError> {
-        let config = Config::from_toml(&ckpt.config_toml, "checkpoint")
-            .map_err(|e| crate::checkpoint::CheckpointError::Config(e.to_string()))?;
-        let pins = config
-            .place_pins(&mesh, "checkpoint")
-            .map_err(|e| crate::checkpoint::CheckpointError::Config(e.to_string()))?;
-        let mut sim = Simulation::with_pins(config, mesh, pins);
-        let d = &mut sim.dynamics;
-        d.nodes = ckpt.nodes.clone();
-        d.centres = ckpt.centres.clone();
-        d.pressures = ckpt.pressures.clone();
-        d.ids = ckpt.ids.clone();
-        d.conservative = ckpt.conservative.clone();
-        d.dissipative = ckpt.dissipative.clone();
-        d.random = ckpt.random.clone();
-        d.step = ckpt.step;
-        sim.parents = ckpt.parents.clone();
-        sim.next_id = ckpt.next_id;
-        sim.events = ckpt.events.clone();
-        Ok(sim)
-    }
-
     /// The first node whose position or velocity is not finite or whose speed exceeds
     /// `max_speed`, as (cell index, node index, description).
     pub fn find_blow_up(&self, max_speed: f64) -> Option<(usize, usize, String)> {
@@ -385,7 +323,7 @@ impl Simulation {
     /// placed.
     ///
     /// A configuration that names a CellSim3D mesh (`mechanics.cellsim3d_mesh`) is refused here:
-    /// [`crate::build::new_simulation`] reads that mesh, or the caller loads it and calls
+    /// `cellsim_io::build::new_simulation` reads that mesh, or the caller loads it and calls
     /// [`Simulation::try_with_mesh`].
     pub fn try_new(config: Config) -> Result<Simulation, crate::ConfigError> {
         config.refuse_named_mesh("configuration")?;

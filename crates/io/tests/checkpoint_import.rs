@@ -1,9 +1,9 @@
 //! Checkpoints (bit-identical continuation, corruption detection and fallback) and the import
 //! of CellSim3D input files.
 
-use cellsim_sim::checkpoint::{self, Checkpoint};
+use cellsim_io::checkpoint::{self, Checkpoint};
+use cellsim_io::import::{ImportError, import_cellsim3d};
 use cellsim_sim::config::{Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneChoice};
-use cellsim_sim::import::{ImportError, import_cellsim3d};
 use cellsim_sim::{Config, Simulation};
 
 fn bits(sim: &Simulation) -> Vec<u64> {
@@ -52,10 +52,10 @@ fn resumed_simulation_is_bit_identical_across_a_division() {
         first.cells() >= 2,
         "the checkpoint must come after a division"
     );
-    let bytes = first.checkpoint().encode();
+    let bytes = Checkpoint::of(&first).encode();
     drop(first);
     let ck = Checkpoint::decode(&bytes, "memory").unwrap();
-    let mut resumed = Simulation::from_checkpoint(&ck).unwrap();
+    let mut resumed = ck.restore("memory").unwrap();
     assert_eq!(resumed.step_count(), 7000);
     for _ in 0..300 {
         resumed.step();
@@ -76,7 +76,7 @@ fn corrupted_or_truncated_checkpoint_is_detected_and_the_previous_one_used() {
         for _ in 0..10 {
             sim.step();
         }
-        let mut ck = sim.checkpoint();
+        let mut ck = Checkpoint::of(&sim);
         ck.set_meta("note", "x");
         saved.push(checkpoint::save(&dir, &ck, 2).unwrap());
     }
@@ -84,7 +84,7 @@ fn corrupted_or_truncated_checkpoint_is_detected_and_the_previous_one_used() {
     let list = checkpoint::list(&dir).unwrap();
     assert_eq!(list.iter().map(|l| l.0).collect::<Vec<_>>(), [30, 20]);
     let (ck, path, msgs) = checkpoint::load_latest(&dir).unwrap();
-    assert_eq!((ck.step, msgs.len()), (30, 0));
+    assert_eq!((ck.state.step, msgs.len()), (30, 0));
     assert_eq!(path, saved[2]);
     assert_eq!(ck.meta("note"), Some("x"));
 
@@ -94,7 +94,7 @@ fn corrupted_or_truncated_checkpoint_is_detected_and_the_previous_one_used() {
     b[mid] ^= 0x10;
     std::fs::write(&saved[2], &b).unwrap();
     let (ck, _, msgs) = checkpoint::load_latest(&dir).unwrap();
-    assert_eq!(ck.step, 20);
+    assert_eq!(ck.state.step, 20);
     assert_eq!(msgs.len(), 1);
     assert!(
         msgs[0].contains("checksum") && msgs[0].contains("using the previous checkpoint"),
@@ -105,7 +105,7 @@ fn corrupted_or_truncated_checkpoint_is_detected_and_the_previous_one_used() {
     // Truncated instead.
     std::fs::write(&saved[2], &b[..mid]).unwrap();
     let (ck, _, msgs) = checkpoint::load_latest(&dir).unwrap();
-    assert_eq!(ck.step, 20);
+    assert_eq!(ck.state.step, 20);
     assert!(msgs[0].contains("truncated"), "{}", msgs[0]);
 
     // Both bad: a clear error listing why.
@@ -198,7 +198,7 @@ fn cellsim3d_input_maps_every_supported_key_and_names_unsupported_features() {
     assert!(notes.contains("apoptosis"), "{notes}");
     assert!(imp.missing.is_empty(), "{:?}", imp.missing);
     // The commented TOML is a valid configuration.
-    let toml = cellsim_sim::import::to_commented_toml(&imp, "inp.json");
+    let toml = cellsim_io::import::to_commented_toml(&imp, "inp.json");
     assert!(toml.contains("NOT SUPPORTED"));
     assert_eq!(&Config::from_toml(&toml, "imported.toml").unwrap(), c);
 }
@@ -303,8 +303,8 @@ fn resumed_simulation_with_pins_is_bit_identical_and_frames_carry_the_pins() {
     for _ in 0..120 {
         first.step();
     }
-    let ck = Checkpoint::decode(&first.checkpoint().encode(), "memory").unwrap();
-    let mut resumed = Simulation::from_checkpoint(&ck).unwrap();
+    let ck = Checkpoint::decode(&Checkpoint::of(&first).encode(), "memory").unwrap();
+    let mut resumed = ck.restore("memory").unwrap();
     for _ in 0..80 {
         resumed.step();
     }
@@ -318,8 +318,8 @@ fn resumed_simulation_with_pins_is_bit_identical_and_frames_carry_the_pins() {
 fn checkpoint_with_many_divisions_and_no_bookkeeping_round_trips() {
     // The events are the largest variable part after the state: a colony that divided hundreds
     // of times must decode however little follows them.
-    let mut ck = Simulation::new(Config::default()).checkpoint();
-    ck.events = (0..300u64)
+    let mut ck = Checkpoint::of(&Simulation::new(Config::default()));
+    ck.state.events = (0..300u64)
         .map(|k| cellsim_sim::DivisionEvent {
             step: 1000 + k,
             mother: k,

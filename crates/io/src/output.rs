@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use cellsim_forces::Nodes;
 
-use crate::simulation::{NO_PARENT, Simulation};
+use cellsim_sim::{NO_PARENT, Simulation};
 
 /// An output error, naming the file.
 #[derive(Debug, thiserror::Error)]

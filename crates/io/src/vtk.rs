@@ -8,7 +8,7 @@
 //! * points: node positions (Float32), one point per node, cell after cell, then the pins' nodes;
 //! * point data `velocity` and `force` (Float32, 3 components; zero on pins and where unknown);
 //! * cell (polygon) data, repeated on each of a cell's 92 polygons: `id` (Int64, stable cell id;
-//!   `-1 - k` for pin `k`, never a cell's, [`crate::frame::pin_id`]), `parent` (Int64, -1 for none), `volume` (Float32), `pressure`
+//!   `-1 - k` for pin `k`, never a cell's, [`cellsim_sim::frame::pin_id`]), `parent` (Int64, -1 for none), `volume` (Float32), `pressure`
 //!   (Float32, NaN where unknown, 0 on pins), `kind` (UInt8: 0 cell, 1 pin);
 //! * field data `TimeValue` (Float64) and `Step` (Int64).
 //!
@@ -23,7 +23,7 @@ use std::io::{self, Write};
 use cellsim_mesh::geometry::centre_of_mass;
 use cellsim_mesh::{CellMesh, NODES, Vec3};
 
-use crate::frame::Frame;
+use cellsim_sim::frame::Frame;
 
 /// What a `.vtp` frame contains besides the surfaces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -186,7 +186,7 @@ pub fn write_vtp(
                 if o < cells {
                     frame.ids[o] as i64
                 } else {
-                    crate::frame::pin_id(o - cells)
+                    cellsim_sim::frame::pin_id(o - cells)
                 }
             }),
         ),

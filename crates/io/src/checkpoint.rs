@@ -1,9 +1,6 @@
-//! Checkpoints: the full state of a run, enough to continue it bit for bit.
+//! Checkpoints: the full [`State`] of a run, enough to continue it bit for bit, in a file.
 //!
-//! Random numbers are pure functions of (seed, purpose, step, stable id), so the state is the
-//! configuration, the step, every node's position and velocity, the cells' centres, pressures,
-//! ids and parents, the three stored forces of the last evaluation, the division history and the
-//! next id. [`Checkpoint::meta`] carries the caller's bookkeeping (for example the lengths of
+//! [`Checkpoint::meta`] carries the caller's bookkeeping (for example the lengths of
 //! output files at the checkpoint, so that a resumed run writes each frame exactly once).
 //!
 //! File layout (little-endian): the 16-byte magic `CELLSIM-CKPT-v1\n`, a u64 payload length, the
@@ -16,8 +13,8 @@ use std::path::{Path, PathBuf};
 use cellsim_forces::{ForceBuffer, Nodes};
 use cellsim_mesh::{NODES, Vec3};
 
-use crate::io::AtomicFile;
-use crate::simulation::DivisionEvent;
+use crate::output::AtomicFile;
+use cellsim_sim::{DivisionEvent, Simulation, State};
 
 /// The magic bytes that open a checkpoint.
 pub const MAGIC: &[u8; 16] = b"CELLSIM-CKPT-v1\n";
@@ -64,33 +61,11 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
-/// The full state of a run.
+/// A checkpoint: the full [`State`] of a run and the caller's bookkeeping.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Checkpoint {
-    /// The run's configuration as TOML.
-    pub config_toml: String,
-    /// Steps taken.
-    pub step: u64,
-    /// The next stable id to assign.
-    pub next_id: u64,
-    /// Node positions and velocities.
-    pub nodes: Nodes,
-    /// Per-cell centres as stored by the simulation (not recomputed: bit-exact).
-    pub centres: Vec<Vec3>,
-    /// Per-cell pressures.
-    pub pressures: Vec<f64>,
-    /// Per-cell stable ids.
-    pub ids: Vec<u64>,
-    /// Per-cell parent ids.
-    pub parents: Vec<u64>,
-    /// Stored conservative forces.
-    pub conservative: ForceBuffer,
-    /// Stored dissipative forces.
-    pub dissipative: ForceBuffer,
-    /// Stored random forces.
-    pub random: ForceBuffer,
-    /// Every division so far.
-    pub events: Vec<DivisionEvent>,
+    /// The state that continues the run bit for bit.
+    pub state: State,
     /// The caller's bookkeeping, as key–value pairs.
     pub meta: Vec<(String, String)>,
 }
@@ -165,9 +140,28 @@ impl Dec<'_> {
 }
 
 impl Checkpoint {
+    /// The checkpoint of a simulation's current state, with empty bookkeeping.
+    pub fn of(sim: &Simulation) -> Checkpoint {
+        Checkpoint {
+            state: sim.state(),
+            meta: Vec::new(),
+        }
+    }
+
     /// Number of cells.
     pub fn cells(&self) -> usize {
-        self.ids.len()
+        self.state.cells()
+    }
+
+    /// Steps the checkpointed run had taken.
+    pub fn step(&self) -> u64 {
+        self.state.step
+    }
+
+    /// The simulation this checkpoint continues, with the generated C180 mesh (`source` names
+    /// the checkpoint in errors). A run with CellSim3D's mesh: [`crate::build::simulation_from_checkpoint`].
+    pub fn restore(&self, source: &str) -> Result<Simulation, CheckpointError> {
+        Simulation::restore(&self.state, source).map_err(|e| CheckpointError::Config(e.to_string()))
     }
 
     /// The value of a [`Checkpoint::meta`] key.
@@ -189,26 +183,27 @@ impl Checkpoint {
 
     /// The file's bytes: magic, length, payload, checksum.
     pub fn encode(&self) -> Vec<u8> {
+        let st = &self.state;
         let mut e = Enc(Vec::new());
-        e.str(&self.config_toml);
-        e.u64(self.step);
-        e.u64(self.next_id);
-        let n = &self.nodes;
+        e.str(&st.config_toml);
+        e.u64(st.step);
+        e.u64(st.next_id);
+        let n = &st.nodes;
         for v in [&n.x, &n.y, &n.z, &n.vx, &n.vy, &n.vz] {
             e.f64s(v);
         }
-        let flat: Vec<f64> = self.centres.iter().flatten().copied().collect();
+        let flat: Vec<f64> = st.centres.iter().flatten().copied().collect();
         e.f64s(&flat);
-        e.f64s(&self.pressures);
-        e.u64s(&self.ids);
-        e.u64s(&self.parents);
-        for b in [&self.conservative, &self.dissipative, &self.random] {
+        e.f64s(&st.pressures);
+        e.u64s(&st.ids);
+        e.u64s(&st.parents);
+        for b in [&st.conservative, &st.dissipative, &st.random] {
             e.f64s(&b.fx);
             e.f64s(&b.fy);
             e.f64s(&b.fz);
         }
-        e.u64(self.events.len() as u64);
-        for ev in &self.events {
+        e.u64(st.events.len() as u64);
+        for ev in &st.events {
             e.u64(ev.step);
             e.u64(ev.mother);
             e.u64(ev.daughters[0]);
@@ -347,18 +342,20 @@ impl Checkpoint {
             ));
         }
         Ok(Checkpoint {
-            config_toml,
-            step,
-            next_id,
-            nodes,
-            centres,
-            pressures,
-            ids,
-            parents,
-            conservative,
-            dissipative,
-            random,
-            events,
+            state: State {
+                config_toml,
+                step,
+                next_id,
+                nodes,
+                centres,
+                pressures,
+                ids,
+                parents,
+                conservative,
+                dissipative,
+                random,
+                events,
+            },
             meta,
         })
     }
@@ -395,9 +392,9 @@ pub fn list(dir: &Path) -> Result<Vec<(u64, PathBuf)>, CheckpointError> {
 /// and deletes all but the newest `keep` checkpoints (at least 2 are kept, so that a corrupted
 /// newest one leaves a good one).
 pub fn save(dir: &Path, ckpt: &Checkpoint, keep: usize) -> Result<PathBuf, CheckpointError> {
-    let path = dir.join(file_name(ckpt.step));
-    let ioerr = |e: crate::io::OutputError| {
-        let crate::io::OutputError::Io { path, source } = e;
+    let path = dir.join(file_name(ckpt.state.step));
+    let ioerr = |e: crate::output::OutputError| {
+        let crate::output::OutputError::Io { path, source } = e;
         CheckpointError::Io {
             path: path.display().to_string(),
             source,

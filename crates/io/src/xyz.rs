@@ -11,7 +11,7 @@
 //! Particles are cell centres ([`XyzContent::Centres`]; species `C`, pins `X`, with the id,
 //! parent, kind (0 cell, 1 pin), volume, pressure and centre-of-mass velocity of each cell) or
 //! every node ([`XyzContent::Nodes`]; species `C`/`X`, with the cell id, the node index 0..179,
-//! kind and velocity). Pin `k` has the id `-1 - k` ([`crate::frame::pin_id`]), never a cell's. The lattice is orthorhombic: its edges are the walls or periods of bounded
+//! kind and velocity). Pin `k` has the id `-1 - k` ([`cellsim_sim::frame::pin_id`]), never a cell's. The lattice is orthorhombic: its edges are the walls or periods of bounded
 //! axes and the extent of the colony plus one length unit on open axes; `pbc` marks the periodic
 //! axes and `Origin` (read by OVITO) the lower corner.
 
@@ -20,7 +20,7 @@ use std::io::{self, Write};
 use cellsim_mesh::geometry::centre_of_mass;
 use cellsim_mesh::{CellMesh, NODES};
 
-use crate::frame::Frame;
+use cellsim_sim::frame::Frame;
 
 /// What the particles of an XYZ file are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,7 +97,7 @@ pub fn write_xyz_frame(
                 cellsim_mesh::geometry::shape(mesh.topology(), &x, &y, &z).volume
             };
             for (k, [x, y, z]) in frame.pins.iter().enumerate() {
-                let id = crate::frame::pin_id(k);
+                let id = cellsim_sim::frame::pin_id(k);
                 writeln!(out, "X {x} {y} {z} {id} -1 1 {pin_volume} 0 0 0 0")?;
             }
         }
@@ -126,7 +126,7 @@ pub fn write_xyz_frame(
             let (rx, ry, rz) = mesh.rest().coordinates();
             let rc = centre_of_mass(&rx, &ry, &rz);
             for (k, p) in frame.pins.iter().enumerate() {
-                let id = crate::frame::pin_id(k);
+                let id = cellsim_sim::frame::pin_id(k);
                 for i in 0..NODES {
                     writeln!(
                         out,

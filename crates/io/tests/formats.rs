@@ -11,11 +11,11 @@ use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use cellsim_io::cellsim3d_traj::{TrajError, TrajHeader, TrajReader, TrajWriter, to_bytes};
+use cellsim_io::vtk::{PvdEntry, VtpOptions, read_pvd, write_pvd, write_vtp};
+use cellsim_io::xyz::{XyzContent, write_xyz_frame};
 use cellsim_mesh::{CellMesh, NODES};
-use cellsim_sim::cellsim3d_traj::{TrajError, TrajHeader, TrajReader, TrajWriter, to_bytes};
 use cellsim_sim::frame::Frame;
-use cellsim_sim::vtk::{PvdEntry, VtpOptions, read_pvd, write_pvd, write_vtp};
-use cellsim_sim::xyz::{XyzContent, write_xyz_frame};
 use cellsim_sim::{Config, Simulation};
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -175,7 +175,7 @@ fn pvd_collection_lists_frames_that_vtk_reads() {
     let mesh = CellMesh::c180();
     let mut entries = Vec::new();
     for _ in 0..3 {
-        let name = cellsim_sim::vtk::frame_file_name(sim.step_count());
+        let name = cellsim_io::vtk::frame_file_name(sim.step_count());
         let mut f = std::fs::File::create(dir.join(&name)).unwrap();
         write_vtp(
             &mut f,
@@ -345,7 +345,7 @@ fn cellsim3d_trajectory_matches_the_byte_layout_and_round_trips() {
     let header = TrajHeader {
         cells: 10_000,
         type_flag: 0,
-        max_frames: cellsim_sim::cellsim3d_traj::cellsim3d_max_frames(10, 5),
+        max_frames: cellsim_io::cellsim3d_traj::cellsim3d_max_frames(10, 5),
     };
     assert_eq!(header.max_frames, 2, "CellSim3D's (T + 1) / W");
     let mut w = TrajWriter::new(std::fs::File::create(&path).unwrap(), header).unwrap();
@@ -406,7 +406,7 @@ fn truncated_trajectory_is_a_clear_error_at_every_cut() {
         type_flag: 1,
         max_frames: 1,
     };
-    let frame = cellsim_sim::cellsim3d_traj::TrajFrame {
+    let frame = cellsim_io::cellsim3d_traj::TrajFrame {
         step: 0,
         frame: 1,
         ids: vec![7],
@@ -437,7 +437,7 @@ fn truncated_trajectory_is_a_clear_error_at_every_cut() {
 
 #[test]
 fn extended_xyz_reads_back_with_the_crate_s_own_reader() {
-    use cellsim_sim::xyz::{XyzColumn, read_xyz};
+    use cellsim_io::xyz::{XyzColumn, read_xyz};
     let mut sim = small_sim();
     let mesh = CellMesh::c180();
     let (mut centres, mut nodes) = (Vec::new(), Vec::new());

@@ -11,7 +11,7 @@
 
 use serde_json::{Map, Value};
 
-use crate::config::{
+use cellsim_sim::config::{
     Boundary, Config, LayoutKind, NoiseKind, PinPlacement, PlaneAxis, PlaneChoice,
 };
 
@@ -659,7 +659,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
     c.validate(file).map_err(|e| ImportError::Invalid {
         file: file.to_string(),
         message: match e {
-            crate::ConfigError::Invalid {
+            cellsim_sim::ConfigError::Invalid {
                 key,
                 value,
                 expected,

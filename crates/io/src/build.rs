@@ -8,7 +8,7 @@ use std::sync::Arc;
 use cellsim_mesh::CellMesh;
 
 use crate::checkpoint::Checkpoint;
-use crate::{Config, Simulation};
+use cellsim_sim::{Config, Simulation};
 
 /// CellSim3D's mesh from the files `C180`, `C180NN` and `C180_pentahexa` in `dir`, or the
 /// generated C180 mesh without a directory.
@@ -51,7 +51,7 @@ pub fn new_simulation(config: Config) -> Result<Simulation, String> {
 
 /// A simulation continued from a checkpoint, with the mesh its configuration asks for.
 pub fn simulation_from_checkpoint(ck: &Checkpoint) -> Result<Simulation, String> {
-    let config = Config::from_toml(&ck.config_toml, "checkpoint").map_err(|e| e.to_string())?;
+    let config = ck.state.config("checkpoint").map_err(|e| e.to_string())?;
     let mesh = mesh_for(&config)?;
-    Simulation::from_checkpoint_with_mesh(ck, mesh).map_err(|e| e.to_string())
+    Simulation::restore_with_mesh(&ck.state, mesh, "checkpoint").map_err(|e| e.to_string())
 }

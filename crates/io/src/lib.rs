@@ -1,0 +1,38 @@
+//! The files and formats of cellsim runs, over the state that `cellsim-sim` keeps.
+//!
+//! - [`checkpoint`]: the checksummed codec of the full [`State`](cellsim_sim::State) and the
+//!   files of a checkpoint directory;
+//! - [`output`]: [`AtomicFile`](output::AtomicFile) (written under a temporary name, renamed
+//!   when complete), the time series and snapshot CSVs, the colony picture (PNG);
+//! - [`vtk`], [`xyz`], [`cellsim3d_traj`]: ParaView frames, extended XYZ and CellSim3D's binary
+//!   trajectory, each written from a [`Frame`](cellsim_sim::frame::Frame);
+//! - [`import`]: CellSim3D's `inp.json` as a cellsim configuration;
+//! - [`build`]: a simulation as its configuration or checkpoint asks, reading CellSim3D's mesh
+//!   files where the configuration names them.
+//!
+//! This is the only library crate of the workspace that touches the file system; the physics
+//! crates and `cellsim-sim` below it do none.
+//!
+//! ```
+//! use cellsim_io::checkpoint::Checkpoint;
+//! use cellsim_sim::{Config, Simulation};
+//!
+//! let mut config = Config::default();
+//! config.run.steps = 10;
+//! let mut sim = Simulation::new(config);
+//! for _ in 0..10 {
+//!     sim.step();
+//! }
+//! let bytes = Checkpoint::of(&sim).encode();
+//! let back = Checkpoint::decode(&bytes, "memory").unwrap();
+//! let resumed = Simulation::restore(&back.state, "memory").unwrap();
+//! assert_eq!(resumed.step_count(), 10);
+//! ```
+
+pub mod build;
+pub mod cellsim3d_traj;
+pub mod checkpoint;
+pub mod import;
+pub mod output;
+pub mod vtk;
+pub mod xyz;

@@ -1,0 +1,128 @@
+//! The full state of a run, as plain data: what a checkpoint stores and what continues the run
+//! bit for bit.
+//!
+//! Random numbers are pure functions of (seed, purpose, step, stable id), so the state is the
+//! configuration, the step, every node's position and velocity, the cells' centres, pressures,
+//! ids and parents, the three stored forces of the last evaluation, the division history and the
+//! next id. [`Simulation::state`] takes it; [`Simulation::restore`] rebuilds a simulation from
+//! it. How it is laid out in a file is `cellsim-io`'s business (its `checkpoint` module).
+
+use std::sync::Arc;
+
+use cellsim_forces::{ForceBuffer, Nodes};
+use cellsim_mesh::{CellMesh, Vec3};
+
+use crate::config::{Config, ConfigError};
+use crate::simulation::{DivisionEvent, Simulation};
+
+/// The full state of a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct State {
+    /// The run's configuration as TOML.
+    pub config_toml: String,
+    /// Steps taken.
+    pub step: u64,
+    /// The next stable id to assign.
+    pub next_id: u64,
+    /// Node positions and velocities.
+    pub nodes: Nodes,
+    /// Per-cell centres as stored by the simulation (not recomputed: bit-exact).
+    pub centres: Vec<Vec3>,
+    /// Per-cell pressures.
+    pub pressures: Vec<f64>,
+    /// Per-cell stable ids.
+    pub ids: Vec<u64>,
+    /// Per-cell parent ids.
+    pub parents: Vec<u64>,
+    /// Stored conservative forces.
+    pub conservative: ForceBuffer,
+    /// Stored dissipative forces.
+    pub dissipative: ForceBuffer,
+    /// Stored random forces.
+    pub random: ForceBuffer,
+    /// Every division so far.
+    pub events: Vec<DivisionEvent>,
+}
+
+impl State {
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// The stored configuration, parsed and validated (`source` names the state's origin in
+    /// errors, for example the checkpoint file).
+    pub fn config(&self, source: &str) -> Result<Config, ConfigError> {
+        Config::from_toml(&self.config_toml, source)
+    }
+}
+
+impl Simulation {
+    /// The full state.
+    pub fn state(&self) -> State {
+        let d = &self.dynamics;
+        State {
+            config_toml: self.config().to_toml(),
+            step: d.step,
+            next_id: self.next_id,
+            nodes: d.nodes.clone(),
+            centres: d.centres.clone(),
+            pressures: d.pressures.clone(),
+            ids: d.ids.clone(),
+            parents: self.parents.clone(),
+            conservative: d.conservative.clone(),
+            dissipative: d.dissipative.clone(),
+            random: d.random.clone(),
+            events: self.events.clone(),
+        }
+    }
+
+    /// Rebuilds a simulation from a state with the generated C180 mesh; stepping it gives bit
+    /// for bit what the original run would have given. `source` names the state's origin in
+    /// errors. A state of a run with a CellSim3D mesh is refused here; load that mesh and call
+    /// [`Simulation::restore_with_mesh`].
+    ///
+    /// ```
+    /// use cellsim_sim::{Config, Simulation};
+    ///
+    /// let (mut straight, mut first) = (Simulation::new(Config::default()), Simulation::new(Config::default()));
+    /// for _ in 0..30 {
+    ///     straight.step();
+    ///     first.step();
+    /// }
+    /// let mut resumed = Simulation::restore(&first.state(), "memory").unwrap();
+    /// for _ in 0..30 {
+    ///     straight.step();
+    ///     resumed.step();
+    /// }
+    /// assert_eq!(resumed.state(), straight.state());
+    /// ```
+    pub fn restore(state: &State, source: &str) -> Result<Simulation, ConfigError> {
+        state.config(source)?.refuse_named_mesh(source)?;
+        Simulation::restore_with_mesh(state, Arc::new(CellMesh::c180()), source)
+    }
+
+    /// [`Simulation::restore`] with a given mesh (the one the run used).
+    pub fn restore_with_mesh(
+        state: &State,
+        mesh: Arc<CellMesh>,
+        source: &str,
+    ) -> Result<Simulation, ConfigError> {
+        let config = state.config(source)?;
+        let pins = config.place_pins(&mesh, source)?;
+        let mut sim = Simulation::with_pins(config, mesh, pins);
+        let d = &mut sim.dynamics;
+        d.nodes = state.nodes.clone();
+        d.centres = state.centres.clone();
+        d.pressures = state.pressures.clone();
+        d.ids = state.ids.clone();
+        d.conservative = state.conservative.clone();
+        d.dissipative = state.dissipative.clone();
+        d.random = state.random.clone();
+        d.step = state.step;
+        sim.parents = state.parents.clone();
+        sim.next_id = state.next_id;
+        sim.events = state.events.clone();
+        Ok(sim)
+    }
+}
