@@ -10,7 +10,7 @@ fn step(c: &mut Criterion) {
     g.sample_size(10);
     for side in [10usize, 32, 100] {
         let mut sim = settled_monolayer(side, 50);
-        let nodes = sim.dynamics.nodes.len() as u64;
+        let nodes = sim.nodes().len() as u64;
         let pairs: usize = sim.field().pairs().iter().map(|p| p.len()).sum();
         eprintln!(
             "{} cells, {} nodes: {:.0} bytes per node, {:.2} contact pairs per node, {} threads",

@@ -166,15 +166,10 @@ pub fn relax_block(mesh: &Arc<CellMesh>, drag: f64, steps: usize) -> (Nodes, Rel
     for _ in 0..steps {
         d.step(&mut f, &sp);
     }
-    let n = &d.nodes;
+    let n = d.nodes();
+    let [conservative, _, _] = d.stored_forces();
     let max_force = (0..n.len())
-        .map(|i| {
-            norm([
-                d.conservative.fx[i],
-                d.conservative.fy[i],
-                d.conservative.fz[i],
-            ])
-        })
+        .map(|i| norm([conservative.fx[i], conservative.fy[i], conservative.fz[i]]))
         .fold(0.0, f64::max);
     let max_speed = (0..n.len())
         .map(|i| norm([n.vx[i], n.vy[i], n.vz[i]]))
@@ -183,7 +178,7 @@ pub fn relax_block(mesh: &Arc<CellMesh>, drag: f64, steps: usize) -> (Nodes, Rel
         n.z.iter()
             .map(|&z| z.min(SLAB - z))
             .fold(f64::MAX, f64::min);
-    let mut out = d.nodes;
+    let mut out = d.nodes().clone();
     for v in [&mut out.vx, &mut out.vy, &mut out.vz] {
         v.fill(0.0);
     }

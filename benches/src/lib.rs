@@ -34,5 +34,5 @@ pub fn settled_monolayer(n: usize, settle: u64) -> Simulation {
 
 /// Heap bytes per node held by the state and the force field's caches.
 pub fn bytes_per_node(sim: &Simulation) -> f64 {
-    (sim.dynamics.heap_bytes() + sim.field().heap_bytes()) as f64 / sim.dynamics.nodes.len() as f64
+    (sim.dynamics().heap_bytes() + sim.field().heap_bytes()) as f64 / sim.nodes().len() as f64
 }

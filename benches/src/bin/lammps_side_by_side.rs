@@ -126,9 +126,9 @@ fn time_cellsim(dir: &Path, side: usize, steps: usize, threads: usize) -> Result
         d.step(&mut field, &sp);
     }
     let seconds = t.elapsed().as_secs_f64();
-    field.prepare(&d.nodes, &d.centres);
+    field.prepare(d.nodes(), d.centres());
     let pairs: usize = field.pairs().iter().map(Vec::len).sum();
-    let n = d.nodes.len();
+    let n = d.nodes().len();
     println!(
         "cellsim cells={} nodes={n} steps={steps} threads={threads} seconds={seconds:.3} \
          node_steps_per_s={:.0} list_builds={} pairs_per_node={:.2}",

@@ -21,7 +21,7 @@ const BATCHES: usize = 4;
 fn time(pool: &rayon::ThreadPool, side: usize) -> (Vec<f64>, f64) {
     pool.install(|| {
         let mut sim = settled_monolayer(side, SETTLE);
-        let nodes = sim.dynamics.nodes.len();
+        let nodes = sim.nodes().len();
         let steps = (BATCH_NODE_STEPS / nodes).max(1);
         let per = (0..BATCHES)
             .map(|_| {

@@ -92,15 +92,15 @@ fn read_input(path: &Path, dt: f64) -> Result<Input, String> {
         let ck = Checkpoint::decode(&bytes, &shown).map_err(|e| e.to_string())?;
         let sim = cellsim_io::build::simulation_from_checkpoint(&ck)
             .map_err(|e| format!("{shown}: {e}"))?;
-        let n = &sim.dynamics.nodes;
+        let n = sim.nodes();
         let frame = OwnedFrame {
             step: sim.step_count(),
             time: sim.time(),
-            ids: sim.dynamics.ids.clone(),
-            parents: Some(sim.parents.clone()),
+            ids: sim.ids().to_vec(),
+            parents: Some(sim.parents().to_vec()),
             pos: [n.x.clone(), n.y.clone(), n.z.clone()],
             vel: Some([n.vx.clone(), n.vy.clone(), n.vz.clone()]),
-            pressures: Some(sim.dynamics.pressures.clone()),
+            pressures: Some(sim.pressures().to_vec()),
         };
         return Ok(Input {
             frames: vec![frame],

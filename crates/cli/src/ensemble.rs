@@ -9,9 +9,10 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
-use crate::resume::{CHECKPOINTS, PartialFile};
+use crate::resume::{CHECKPOINTS, describe, reopen};
 use crate::run::RunOverrides;
 use cellsim_io::checkpoint::{self, Checkpoint};
+use cellsim_io::output::AppendFile;
 use cellsim_io::output::{
     AtomicFile, Outline, TIMESERIES_HEADER, convex_hull, render_top_view, write_png,
     write_timeseries_rows,
@@ -169,7 +170,7 @@ pub fn outlines_with_pins(sim: &Simulation) -> Vec<Outline> {
             });
         }
     }
-    let n = &sim.dynamics.nodes;
+    let n = sim.nodes();
     for c in 0..n.cells() {
         let mut pts: Vec<[f64; 2]> = cellsim_forces_range(c).map(|i| [n.x[i], n.y[i]]).collect();
         out.push(Outline {
@@ -203,7 +204,7 @@ pub const DIVISIONS: &str = "divisions.csv";
 fn save_node_snapshot(sim: &Simulation, k: u64, path: &Path) -> Result<(), String> {
     let mut f = AtomicFile::create(path).map_err(err)?;
     let w = f.writer();
-    let n = &sim.dynamics.nodes;
+    let n = sim.nodes();
     let t = sim.time();
     writeln!(w, "run,t,x,y").map_err(ioerr(path))?;
     for i in 0..n.len() {
@@ -304,7 +305,7 @@ fn resumable(dir: &Path, config: &Config) -> Result<(Checkpoint, u64), Option<St
 struct ReplicateHooks<'a> {
     k: u64,
     dir: &'a Path,
-    ts: &'a mut PartialFile,
+    ts: &'a mut AppendFile,
     tpath: &'a Path,
     every: u64,
     steps: u64,
@@ -332,7 +333,10 @@ impl Hooks for ReplicateHooks<'_> {
 
     fn checkpoint(&mut self, sim: &Simulation, _node_steps: u64) -> Result<(), String> {
         let mut ck = Checkpoint::of(sim);
-        ck.set_meta("len.timeseries", self.ts.sync()?.to_string());
+        ck.set_meta(
+            "len.timeseries",
+            self.ts.sync().map_err(describe)?.to_string(),
+        );
         let wall = self.prior_wall + self.started.elapsed().as_secs_f64();
         ck.set_meta("wall_seconds", format!("{wall:?}"));
         checkpoint::save(self.ckdir, &ck, 2)
@@ -364,7 +368,7 @@ pub fn run_replicate(
     let (mut sim, mut ts, prior_wall) = match resumable(&dir, &config) {
         Ok((ck, len)) => {
             let sim = cellsim_io::build::simulation_from_checkpoint(&ck)?;
-            let ts = PartialFile::reopen(&tpath, len)?;
+            let ts = reopen(&tpath, len)?;
             let wall = ck.meta("wall_seconds").and_then(|v| v.parse().ok());
             (sim, ts, wall.unwrap_or(0.0))
         }
@@ -385,7 +389,7 @@ pub fn run_replicate(
                 writeln!(pf.writer(), "{i},{},{},{}", c[0], c[1], c[2]).map_err(ioerr(&ppath))?;
             }
             pf.finish().map_err(err)?;
-            let mut ts = PartialFile::create(&tpath)?;
+            let mut ts = AppendFile::create(&tpath).map_err(describe)?;
             writeln!(ts, "{TIMESERIES_HEADER}").map_err(ioerr(&tpath))?;
             write_timeseries_rows(&mut ts, k, &sim).map_err(ioerr(&tpath))?;
             save_picture(&sim, &dir.join(picture_name(0)))?;
@@ -441,7 +445,7 @@ pub fn run_replicate(
         }
         Ended::Failed(e) => return Err(e),
     }
-    ts.finish()?;
+    ts.finish().map_err(describe)?;
     save_divisions(&sim, &dir.join(DIVISIONS))?;
     let wall = prior_wall + started.elapsed().as_secs_f64();
     let summary = serde_json::json!({

@@ -6,8 +6,7 @@
 //! syncing them); a resume truncates them to those lengths and deletes the VTP frames after the
 //! checkpoint, so every frame is in the outputs exactly once.
 
-use std::fs::{File, OpenOptions};
-use std::io::{BufWriter, Seek, SeekFrom, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -16,7 +15,8 @@ use std::time::Instant;
 use cellsim_io::cellsim3d_traj::{TrajHeader, TrajWriter, cellsim3d_max_frames};
 use cellsim_io::checkpoint::{self, Checkpoint, fnv1a64};
 use cellsim_io::output::{
-    AtomicFile, TIMESERIES_HEADER, save_top_view, write_snapshot, write_timeseries_rows,
+    AppendFile, AtomicFile, OutputError, TIMESERIES_HEADER, save_top_view, write_snapshot,
+    write_timeseries_rows,
 };
 use cellsim_io::vtk::{PvdEntry, VtpOptions, frame_file_name, read_pvd, write_pvd, write_vtp};
 use cellsim_io::xyz::{XyzContent, write_xyz_frame};
@@ -101,20 +101,7 @@ impl Plan {
     }
 }
 
-/// A file appended under `NAME.partial` and renamed to `NAME` by [`PartialFile::finish`].
-pub(crate) struct PartialFile {
-    path: PathBuf,
-    partial: PathBuf,
-    out: BufWriter<File>,
-}
-
-fn partial_of(path: &Path) -> PathBuf {
-    let mut p = path.as_os_str().to_owned();
-    p.push(".partial");
-    PathBuf::from(p)
-}
-
-fn describe_io(path: &Path, e: &std::io::Error) -> String {
+pub(crate) fn describe_io(path: &Path, e: &std::io::Error) -> String {
     let hint = if e.raw_os_error() == Some(28) {
         " (the disk is full: free space, then `cellsim resume` continues from the last checkpoint)"
     } else {
@@ -123,86 +110,31 @@ fn describe_io(path: &Path, e: &std::io::Error) -> String {
     format!("cannot write {}: {e}{hint}", path.display())
 }
 
-impl PartialFile {
-    pub(crate) fn create(path: &Path) -> Result<PartialFile, String> {
-        let partial = partial_of(path);
-        let f = File::create(&partial).map_err(|e| describe_io(&partial, &e))?;
-        Ok(PartialFile {
-            path: path.to_path_buf(),
-            partial,
-            out: BufWriter::new(f),
-        })
-    }
-
-    /// Reopens `NAME.partial` (or a finished `NAME`) cut to `len` bytes, positioned at its end.
-    pub(crate) fn reopen(path: &Path, len: u64) -> Result<PartialFile, String> {
-        let partial = partial_of(path);
-        if !partial.exists() && path.exists() {
-            std::fs::rename(path, &partial).map_err(|e| describe_io(&partial, &e))?;
+/// [`AppendFile::reopen`], with its errors as the user reads them.
+pub(crate) fn reopen(path: &Path, len: u64) -> Result<AppendFile, String> {
+    AppendFile::reopen(path, len).map_err(|e| match e {
+        OutputError::Io { path, source } => {
+            format!("cannot reopen {} to resume: {source}", path.display())
         }
-        let mut f = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .open(&partial)
-            .map_err(|e| format!("cannot reopen {} to resume: {e}", partial.display()))?;
-        let have = f.metadata().map_err(|e| describe_io(&partial, &e))?.len();
-        if have < len {
-            return Err(format!(
-                "{} has {have} bytes but the checkpoint recorded {len}: it lost data after the checkpoint was written, so the run cannot continue it",
-                partial.display()
-            ));
-        }
-        f.set_len(len).map_err(|e| describe_io(&partial, &e))?;
-        f.seek(SeekFrom::End(0))
-            .map_err(|e| describe_io(&partial, &e))?;
-        Ok(PartialFile {
-            path: path.to_path_buf(),
-            partial,
-            out: BufWriter::new(f),
-        })
-    }
+        other => other.to_string(),
+    })
+}
 
-    /// Flushes and syncs; returns the length.
-    pub(crate) fn sync(&mut self) -> Result<u64, String> {
-        self.out
-            .flush()
-            .map_err(|e| describe_io(&self.partial, &e))?;
-        let f = self.out.get_ref();
-        f.sync_data().map_err(|e| describe_io(&self.partial, &e))?;
-        Ok(f.metadata()
-            .map_err(|e| describe_io(&self.partial, &e))?
-            .len())
-    }
-
-    pub(crate) fn finish(mut self) -> Result<PathBuf, String> {
-        self.sync()?;
-        std::fs::rename(&self.partial, &self.path).map_err(|e| describe_io(&self.path, &e))?;
-        Ok(self.path)
+/// An output error as the user reads it: the file, the cause, and what to do about a full disk.
+pub(crate) fn describe(e: OutputError) -> String {
+    match e {
+        OutputError::Io { path, source } => describe_io(&path, &source),
+        other => other.to_string(),
     }
 }
 
 /// The open outputs of a run.
 struct Outputs {
     dir: PathBuf,
-    ts: PartialFile,
-    xyz: Option<PartialFile>,
-    traj: Option<TrajWriter<PartialFile>>,
+    ts: AppendFile,
+    xyz: Option<AppendFile>,
+    traj: Option<TrajWriter<AppendFile>>,
     pvd: Vec<PvdEntry>,
-}
-
-impl Write for PartialFile {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.out.write(buf)
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.out.flush()
-    }
-}
-
-impl Seek for PartialFile {
-    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
-        self.out.seek(pos)
-    }
 }
 
 impl Outputs {
@@ -210,7 +142,7 @@ impl Outputs {
         let s = sim.step_count();
         let every = sim.config().run.output_every;
         if force_ts || s % every == 0 {
-            let p = self.ts.partial.clone();
+            let p = self.ts.partial_path().to_path_buf();
             write_timeseries_rows(&mut self.ts, plan.run_id, sim)
                 .map_err(|e| describe_io(&p, &e))?;
         }
@@ -241,15 +173,15 @@ impl Outputs {
                 } else {
                     XyzContent::Centres
                 };
-                let p = x.partial.clone();
+                let p = x.partial_path().to_path_buf();
                 write_xyz_frame(x, &frame, sim.mesh(), content).map_err(|e| describe_io(&p, &e))?;
             }
         }
         if due(plan.traj_every) {
             if let Some(t) = self.traj.as_mut() {
-                let p = t.get_mut().partial.clone();
-                let d = &sim.dynamics;
-                t.write_frame(s, &d.ids, None, &d.nodes.x, &d.nodes.y, &d.nodes.z)
+                let p = t.get_mut().partial_path().to_path_buf();
+                let d = sim.dynamics();
+                t.write_frame(s, d.ids(), None, &d.nodes().x, &d.nodes().y, &d.nodes().z)
                     .map_err(|e| format!("{}: {e}", p.display()))?;
             }
         }
@@ -266,25 +198,31 @@ impl Outputs {
 
     /// Syncs every appended file and records its length in `ck`.
     fn bookmark(&mut self, ck: &mut Checkpoint) -> Result<(), String> {
-        ck.set_meta("len.timeseries", self.ts.sync()?.to_string());
+        ck.set_meta(
+            "len.timeseries",
+            self.ts.sync().map_err(describe)?.to_string(),
+        );
         if let Some(x) = self.xyz.as_mut() {
-            ck.set_meta("len.xyz", x.sync()?.to_string());
+            ck.set_meta("len.xyz", x.sync().map_err(describe)?.to_string());
         }
         if let Some(t) = self.traj.as_mut() {
             ck.set_meta("traj.frames", t.frames().to_string());
-            ck.set_meta("len.traj", t.get_mut().sync()?.to_string());
+            ck.set_meta(
+                "len.traj",
+                t.get_mut().sync().map_err(describe)?.to_string(),
+            );
         }
         Ok(())
     }
 
     fn finish(self) -> Result<Vec<PathBuf>, String> {
-        let mut done = vec![self.ts.finish()?];
+        let mut done = vec![self.ts.finish().map_err(describe)?];
         if let Some(x) = self.xyz {
-            done.push(x.finish()?);
+            done.push(x.finish().map_err(describe)?);
         }
         if let Some(t) = self.traj {
             let f = t.finish().map_err(|e| e.to_string())?;
-            done.push(f.finish()?);
+            done.push(f.finish().map_err(describe)?);
         }
         if !self.pvd.is_empty() {
             done.push(self.dir.join(PVD));
@@ -355,15 +293,16 @@ pub fn execute(
                 cf.finish().map_err(|e| e.to_string())?;
                 let max_cells = config.run.max_cells;
                 let sim = cellsim_io::build::new_simulation(*config)?;
-                let mut ts = PartialFile::create(&out.join(TIMESERIES))?;
-                writeln!(ts, "{TIMESERIES_HEADER}").map_err(|e| describe_io(&ts.partial, &e))?;
+                let mut ts = AppendFile::create(&out.join(TIMESERIES)).map_err(describe)?;
+                writeln!(ts, "{TIMESERIES_HEADER}")
+                    .map_err(|e| describe_io(ts.partial_path(), &e))?;
                 let xyz = if plan.xyz_every > 0 {
-                    Some(PartialFile::create(&out.join(XYZ))?)
+                    Some(AppendFile::create(&out.join(XYZ)).map_err(describe)?)
                 } else {
                     None
                 };
                 let traj = if plan.traj_every > 0 {
-                    let f = PartialFile::create(&out.join(TRAJ))?;
+                    let f = AppendFile::create(&out.join(TRAJ)).map_err(describe)?;
                     let header = TrajHeader {
                         cells: i32::try_from(max_cells).unwrap_or(i32::MAX),
                         type_flag: 0,
@@ -403,14 +342,14 @@ pub fn execute(
                         .and_then(|v| v.parse().ok())
                         .ok_or_else(|| format!("{}: the checkpoint lacks `{k}`", path.display()))
                 };
-                let ts = PartialFile::reopen(&out.join(TIMESERIES), len("len.timeseries")?)?;
+                let ts = reopen(&out.join(TIMESERIES), len("len.timeseries")?)?;
                 let xyz = if plan.xyz_every > 0 {
-                    Some(PartialFile::reopen(&out.join(XYZ), len("len.xyz")?)?)
+                    Some(reopen(&out.join(XYZ), len("len.xyz")?)?)
                 } else {
                     None
                 };
                 let traj = if plan.traj_every > 0 {
-                    let f = PartialFile::reopen(&out.join(TRAJ), len("len.traj")?)?;
+                    let f = reopen(&out.join(TRAJ), len("len.traj")?)?;
                     let header = TrajHeader {
                         cells: sim.config().run.max_cells.try_into().unwrap_or(i32::MAX),
                         type_flag: 0,
@@ -557,7 +496,7 @@ pub fn execute(
             node,
             what,
         } => {
-            let id = sim.dynamics.ids[c];
+            let id = sim.ids()[c];
             message = format!(
                 "numerical blow-up at step {}: cell {id} (index {c}), node {node}: {what}{}",
                 sim.step_count(),
@@ -615,7 +554,7 @@ pub fn execute(
     let failed = |e: String| Failure::new(Exit::Failed, e);
     let every = sim.config().run.output_every;
     if failure.is_none() && sim.step_count() % every != 0 {
-        let p = outputs.ts.partial.clone();
+        let p = outputs.ts.partial_path().to_path_buf();
         write_timeseries_rows(&mut outputs.ts, plan.run_id, &sim)
             .map_err(|e| failed(describe_io(&p, &e)))?;
     }
@@ -683,7 +622,7 @@ fn clock(seconds: f64) -> String {
 /// What most likely made cell `c` blow up, as a clause to append to the message (or nothing).
 fn likely_cause(sim: &Simulation, c: usize) -> String {
     let cfg = sim.config();
-    let centres = &sim.dynamics.centres;
+    let centres = sim.centres();
     let Some(&here) = centres.get(c) else {
         return String::new();
     };

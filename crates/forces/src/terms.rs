@@ -126,7 +126,7 @@ pub struct AngleSpring {
 /// Coefficients of `asin(s) = s + s^3 (A[0] + A[1] s^2 + ... + A[8] s^16)`:
 /// `C(2n, n) / (4^n (2n + 1))` for n = 1..9. For `|s| <= ASIN_SERIES_LIMIT` the first omitted
 /// term is below 1e-20 of `s`.
-pub const ASIN_SERIES: [f64; 9] = [
+const ASIN_SERIES: [f64; 9] = [
     1.666_666_666_666_666_6e-1,
     7.5e-2,
     4.464_285_714_285_714_4e-2,
@@ -145,7 +145,7 @@ const VERTEX_BLOCK: usize = 36;
 const ANGLE_ARMS: [(usize, usize); 3] = [(0, 1), (1, 2), (0, 2)];
 
 /// Largest `|sin(theta - theta0)|` (about 7 degrees) for which the series replaces `acos`.
-pub const ASIN_SERIES_LIMIT: f64 = 0.125;
+const ASIN_SERIES_LIMIT: f64 = 0.125;
 
 /// `asin(s)` for `|s| <= ASIN_SERIES_LIMIT` by its Taylor series, evaluated by Estrin's scheme
 /// in `t = s^2` (short dependency chains).

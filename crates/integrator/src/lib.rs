@@ -33,7 +33,7 @@
 //!     d.step(&mut field, &params);
 //! }
 //! // The pressure inflates the cell.
-//! let r = cellsim_mesh::geometry::mean_radius(&d.nodes.x, &d.nodes.y, &d.nodes.z);
+//! let r = cellsim_mesh::geometry::mean_radius(&d.nodes().x, &d.nodes().y, &d.nodes().z);
 //! assert!(r > cellsim_mesh::REST_RADIUS);
 //! ```
 
@@ -178,12 +178,28 @@ impl StepParams {
 }
 
 /// The dynamic state of all cells: nodes, per-cell centres, pressures and stable ids, and the
-/// stored forces of the last evaluation.
+/// stored forces of the last evaluation. Read through its accessors; changed only by the
+/// integrator's own steps and by the cell operations below (append, replace, shift, refresh),
+/// so that the stored forces always belong to the positions they were computed at.
 #[derive(Clone, Debug, Default)]
 pub struct Dynamics {
+    nodes: Nodes,
+    centres: Vec<Vec3>,
+    pressures: Vec<f64>,
+    ids: Vec<u64>,
+    conservative: ForceBuffer,
+    dissipative: ForceBuffer,
+    random: ForceBuffer,
+    step: u64,
+}
+
+/// Every array of a [`Dynamics`], owned: what [`Dynamics::from_parts`] takes to continue a
+/// saved state.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DynamicsParts {
     /// Node positions and velocities.
     pub nodes: Nodes,
-    /// Centre of mass of each cell.
+    /// Centre of mass of each cell, as stored (not recomputed: bit-exact).
     pub centres: Vec<Vec3>,
     /// Internal pressure of each cell.
     pub pressures: Vec<f64>,
@@ -199,10 +215,118 @@ pub struct Dynamics {
     pub step: u64,
 }
 
+/// [`DynamicsParts`] whose arrays do not describe one set of cells.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartsError(String);
+
+impl std::fmt::Display for PartsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for PartsError {}
+
 impl Dynamics {
     /// An empty state.
     pub fn new() -> Dynamics {
         Dynamics::default()
+    }
+
+    /// A state from its arrays, as [`Dynamics::parts`] gave them; refused when their lengths
+    /// do not agree (one centre, pressure and id per cell, [`NODES`] entries per cell in every
+    /// node and force array).
+    pub fn from_parts(p: DynamicsParts) -> Result<Dynamics, PartsError> {
+        let cells = p.ids.len();
+        let n = cells * NODES;
+        let nodes = [
+            &p.nodes.x,
+            &p.nodes.y,
+            &p.nodes.z,
+            &p.nodes.vx,
+            &p.nodes.vy,
+            &p.nodes.vz,
+        ];
+        let forces = [&p.conservative, &p.dissipative, &p.random]
+            .into_iter()
+            .flat_map(|b| [&b.fx, &b.fy, &b.fz]);
+        if !nodes.into_iter().chain(forces).all(|v| v.len() == n)
+            || p.centres.len() != cells
+            || p.pressures.len() != cells
+        {
+            return Err(PartsError(format!(
+                "the arrays do not describe {cells} cells of {NODES} nodes"
+            )));
+        }
+        Ok(Dynamics {
+            nodes: p.nodes,
+            centres: p.centres,
+            pressures: p.pressures,
+            ids: p.ids,
+            conservative: p.conservative,
+            dissipative: p.dissipative,
+            random: p.random,
+            step: p.step,
+        })
+    }
+
+    /// A copy of every array (the inverse of [`Dynamics::from_parts`]).
+    pub fn parts(&self) -> DynamicsParts {
+        DynamicsParts {
+            nodes: self.nodes.clone(),
+            centres: self.centres.clone(),
+            pressures: self.pressures.clone(),
+            ids: self.ids.clone(),
+            conservative: self.conservative.clone(),
+            dissipative: self.dissipative.clone(),
+            random: self.random.clone(),
+            step: self.step,
+        }
+    }
+
+    /// Node positions and velocities.
+    pub fn nodes(&self) -> &Nodes {
+        &self.nodes
+    }
+
+    /// Centre of mass of each cell.
+    pub fn centres(&self) -> &[Vec3] {
+        &self.centres
+    }
+
+    /// Internal pressure of each cell.
+    pub fn pressures(&self) -> &[f64] {
+        &self.pressures
+    }
+
+    /// Stable id of each cell (keys its random numbers).
+    pub fn ids(&self) -> &[u64] {
+        &self.ids
+    }
+
+    /// The stored forces of the last evaluation: conservative (and driving), dissipative,
+    /// random.
+    pub fn stored_forces(&self) -> [&ForceBuffer; 3] {
+        [&self.conservative, &self.dissipative, &self.random]
+    }
+
+    /// Steps taken so far.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Moves cell `c` rigidly by `shift` along axis `axis` (0, 1, 2), its stored centre with
+    /// it: a periodic wrap, which changes no force.
+    pub fn shift_cell(&mut self, c: usize, axis: usize, shift: f64) {
+        let coords = match axis {
+            0 => &mut self.nodes.x,
+            1 => &mut self.nodes.y,
+            _ => &mut self.nodes.z,
+        };
+        for v in &mut coords[Nodes::range(c)] {
+            *v += shift;
+        }
+        self.centres[c][axis] += shift;
     }
 
     /// Number of cells.

@@ -393,12 +393,15 @@ pub fn list(dir: &Path) -> Result<Vec<(u64, PathBuf)>, CheckpointError> {
 /// newest one leaves a good one).
 pub fn save(dir: &Path, ckpt: &Checkpoint, keep: usize) -> Result<PathBuf, CheckpointError> {
     let path = dir.join(file_name(ckpt.state.step));
-    let ioerr = |e: crate::output::OutputError| {
-        let crate::output::OutputError::Io { path, source } = e;
-        CheckpointError::Io {
+    let ioerr = |e: crate::output::OutputError| match e {
+        crate::output::OutputError::Io { path, source } => CheckpointError::Io {
             path: path.display().to_string(),
             source,
-        }
+        },
+        other => CheckpointError::Invalid {
+            path: path.display().to_string(),
+            message: other.to_string(),
+        },
     };
     let mut f = AtomicFile::create(&path).map_err(ioerr)?;
     f.writer()

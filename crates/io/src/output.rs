@@ -1,13 +1,15 @@
 //! Output files: the cell time series (CSV), the final snapshot (CSV of every node) and a
-//! top-view picture (PNG).
+//! top-view picture (PNG), and the two ways cellsim writes a file.
 //!
-//! Files are written under a temporary name (`NAME.PID-N.partial`, unique to the writer) and
-//! renamed to their final name only when complete, so a file with its final name is never
-//! half-written, and processes writing the same file at once (the tasks of a job array sharing an
-//! ensemble's folder) never write into each other's temporary file.
+//! Whole files ([`AtomicFile`]) are written under a temporary name (`NAME.PID-N.partial`, unique
+//! to the writer) and renamed to their final name only when complete, so a file with its final
+//! name is never half-written, and processes writing the same file at once (the tasks of a job
+//! array sharing an ensemble's folder) never write into each other's temporary file. Files a run
+//! appends to ([`AppendFile`]: the time series, trajectories) grow under `NAME.partial`, are
+//! renamed when the run ends, and can be cut back to the length a checkpoint recorded.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use cellsim_forces::Nodes;
@@ -24,6 +26,18 @@ pub enum OutputError {
         path: PathBuf,
         /// The cause.
         source: std::io::Error,
+    },
+    /// An appended file is shorter than the length a checkpoint recorded for it.
+    #[error(
+        "{path} has {have} bytes but the checkpoint recorded {recorded}: it lost data after the checkpoint was written, so the run cannot continue it"
+    )]
+    Shorter {
+        /// The file.
+        path: PathBuf,
+        /// Its length.
+        have: u64,
+        /// The length recorded.
+        recorded: u64,
     },
 }
 
@@ -133,6 +147,100 @@ impl Drop for AtomicFile {
     }
 }
 
+/// A file appended to under `NAME.partial` and renamed to `NAME` by [`AppendFile::finish`]; a
+/// checkpoint records its length ([`AppendFile::sync`]) and [`AppendFile::reopen`] cuts it back
+/// to that length, so that a continued run writes every record exactly once.
+#[derive(Debug)]
+pub struct AppendFile {
+    path: PathBuf,
+    partial: PathBuf,
+    out: BufWriter<File>,
+}
+
+impl AppendFile {
+    /// Creates (or truncates) `path.partial`.
+    pub fn create(path: &Path) -> Result<AppendFile, OutputError> {
+        let partial = Self::partial_of(path);
+        let f = File::create(&partial).map_err(io_err(&partial))?;
+        Ok(AppendFile {
+            path: path.to_path_buf(),
+            partial,
+            out: BufWriter::new(f),
+        })
+    }
+
+    /// Reopens `path.partial` (or a finished `path`, which takes the temporary name again) cut
+    /// to `len` bytes, positioned at its end; refused when the file is shorter than `len`.
+    pub fn reopen(path: &Path, len: u64) -> Result<AppendFile, OutputError> {
+        let partial = Self::partial_of(path);
+        if !partial.exists() && path.exists() {
+            std::fs::rename(path, &partial).map_err(io_err(&partial))?;
+        }
+        let mut f = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&partial)
+            .map_err(io_err(&partial))?;
+        let have = f.metadata().map_err(io_err(&partial))?.len();
+        if have < len {
+            return Err(OutputError::Shorter {
+                path: partial,
+                have,
+                recorded: len,
+            });
+        }
+        f.set_len(len).map_err(io_err(&partial))?;
+        f.seek(SeekFrom::End(0)).map_err(io_err(&partial))?;
+        Ok(AppendFile {
+            path: path.to_path_buf(),
+            partial,
+            out: BufWriter::new(f),
+        })
+    }
+
+    /// `path.partial`.
+    pub fn partial_of(path: &Path) -> PathBuf {
+        let mut p = path.as_os_str().to_owned();
+        p.push(".partial");
+        PathBuf::from(p)
+    }
+
+    /// The temporary name the file has while it is written.
+    pub fn partial_path(&self) -> &Path {
+        &self.partial
+    }
+
+    /// Flushes and syncs; returns the length.
+    pub fn sync(&mut self) -> Result<u64, OutputError> {
+        self.out.flush().map_err(io_err(&self.partial))?;
+        let f = self.out.get_ref();
+        f.sync_data().map_err(io_err(&self.partial))?;
+        Ok(f.metadata().map_err(io_err(&self.partial))?.len())
+    }
+
+    /// Syncs and renames the file to its final name.
+    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
+        self.sync()?;
+        std::fs::rename(&self.partial, &self.path).map_err(io_err(&self.path))?;
+        Ok(self.path)
+    }
+}
+
+impl Write for AppendFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.out.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+impl Seek for AppendFile {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        self.out.seek(pos)
+    }
+}
+
 /// Header of the time series.
 pub const TIMESERIES_HEADER: &str = "run,t,step,cell,parent,x,y,z,volume,pressure";
 
@@ -146,19 +254,21 @@ pub fn write_timeseries_rows(
     let shapes = sim.shapes();
     let t = sim.time();
     let step = sim.step_count();
-    let d = &sim.dynamics;
+    let d = sim.dynamics();
     for c in 0..d.cells() {
-        let p = sim.parents[c];
+        let p = sim.parents()[c];
         let parent = if p == NO_PARENT {
             String::new()
         } else {
             p.to_string()
         };
-        let [x, y, z] = d.centres[c];
+        let [x, y, z] = d.centres()[c];
         writeln!(
             out,
             "{run},{t},{step},{},{parent},{x},{y},{z},{},{}",
-            d.ids[c], shapes[c].volume, d.pressures[c]
+            d.ids()[c],
+            shapes[c].volume,
+            d.pressures()[c]
         )?;
     }
     Ok(())
@@ -167,10 +277,10 @@ pub fn write_timeseries_rows(
 /// Writes the state of every node: `cell,parent,node,x,y,z,vx,vy,vz` with a header.
 pub fn write_snapshot(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
     writeln!(out, "cell,parent,node,x,y,z,vx,vy,vz")?;
-    let n = &sim.dynamics.nodes;
+    let n = sim.nodes();
     for c in 0..n.cells() {
-        let id = sim.dynamics.ids[c];
-        let p = sim.parents[c];
+        let id = sim.ids()[c];
+        let p = sim.parents()[c];
         let parent = if p == NO_PARENT {
             String::new()
         } else {
@@ -240,13 +350,13 @@ pub fn cell_colour(id: u64) -> [u8; 3] {
 
 /// Outlines of every cell of a simulation.
 pub fn outlines(sim: &Simulation) -> Vec<Outline> {
-    let n = &sim.dynamics.nodes;
+    let n = sim.nodes();
     (0..n.cells())
         .map(|c| {
             let mut pts: Vec<[f64; 2]> = Nodes::range(c).map(|i| [n.x[i], n.y[i]]).collect();
             Outline {
                 hull: convex_hull(&mut pts),
-                colour: cell_colour(sim.dynamics.ids[c]),
+                colour: cell_colour(sim.ids()[c]),
             }
         })
         .collect()

@@ -7,14 +7,14 @@ use cellsim_sim::config::{Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneCh
 use cellsim_sim::{Config, Simulation};
 
 fn bits(sim: &Simulation) -> Vec<u64> {
-    let n = &sim.dynamics.nodes;
+    let n = sim.nodes();
     n.x.iter()
         .chain(&n.y)
         .chain(&n.z)
         .chain(&n.vx)
         .chain(&n.vy)
         .chain(&n.vz)
-        .chain(&sim.dynamics.pressures)
+        .chain(sim.pressures())
         .map(|v| v.to_bits())
         .collect()
 }
@@ -62,7 +62,7 @@ fn resumed_simulation_is_bit_identical_across_a_division() {
     }
     assert_eq!(bits(&resumed), bits(&straight));
     assert_eq!(resumed.ids(), straight.ids());
-    assert_eq!(resumed.parents, straight.parents);
+    assert_eq!(resumed.parents(), straight.parents());
     assert_eq!(resumed.events(), straight.events());
     assert_eq!(resumed.next_id(), straight.next_id());
 }

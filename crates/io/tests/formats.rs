@@ -131,13 +131,14 @@ fn vtp_frame_reads_back_in_vtk_with_counts_connectivity_and_values() {
     let xyz: Vec<f64> = serde_json::from_value(v["xyz"].clone()).unwrap();
     let vel: Vec<f64> = serde_json::from_value(v["point"]["velocity"].clone()).unwrap();
     let force: Vec<f64> = serde_json::from_value(v["point"]["force"].clone()).unwrap();
-    let d = &sim.dynamics;
+    let d = sim.dynamics();
     for k in 0..2 * NODES {
-        assert_eq!(xyz[3 * k] as f32, d.nodes.x[k] as f32);
-        assert_eq!(xyz[3 * k + 1] as f32, d.nodes.y[k] as f32);
-        assert_eq!(xyz[3 * k + 2] as f32, d.nodes.z[k] as f32);
-        assert_eq!(vel[3 * k + 2] as f32, d.nodes.vz[k] as f32);
-        let fx = d.conservative.fx[k] + d.dissipative.fx[k];
+        assert_eq!(xyz[3 * k] as f32, d.nodes().x[k] as f32);
+        assert_eq!(xyz[3 * k + 1] as f32, d.nodes().y[k] as f32);
+        assert_eq!(xyz[3 * k + 2] as f32, d.nodes().z[k] as f32);
+        assert_eq!(vel[3 * k + 2] as f32, d.nodes().vz[k] as f32);
+        let [conservative, dissipative, _] = d.stored_forces();
+        let fx = conservative.fx[k] + dissipative.fx[k];
         assert_eq!(force[3 * k] as f32, fx as f32);
     }
     // The pin is drawn around its centre.
@@ -152,11 +153,11 @@ fn vtp_frame_reads_back_in_vtk_with_counts_connectivity_and_values() {
     let shapes = sim.shapes();
     for c in 0..2 {
         for p in c * 92..(c + 1) * 92 {
-            assert_eq!(id[p], d.ids[c] as f64);
+            assert_eq!(id[p], d.ids()[c] as f64);
             assert_eq!(parent[p], -1.0);
             assert_eq!(kind[p], 0.0);
             assert_eq!(volume[p] as f32, shapes[c].volume as f32);
-            assert_eq!(pressure[p] as f32, d.pressures[c] as f32);
+            assert_eq!(pressure[p] as f32, d.pressures()[c] as f32);
         }
     }
     assert!(kind[2 * 92..].iter().all(|&k| k == 1.0));
@@ -241,7 +242,7 @@ fn extended_xyz_reads_back_in_ase_with_box_pbc_and_properties() {
         frame.pins = Cow::Owned(vec![[4.0, 4.0, 0.9]]);
         write_xyz_frame(&mut f, &frame, &mesh, XyzContent::Centres).unwrap();
         write_xyz_frame(&mut g, &frame, &mesh, XyzContent::Nodes).unwrap();
-        expected.push((sim.step_count(), sim.dynamics.centres.clone(), sim.shapes()));
+        expected.push((sim.step_count(), sim.centres().to_vec(), sim.shapes()));
         for _ in 0..5 {
             sim.step();
         }
@@ -351,21 +352,21 @@ fn cellsim3d_trajectory_matches_the_byte_layout_and_round_trips() {
     let mut w = TrajWriter::new(std::fs::File::create(&path).unwrap(), header).unwrap();
     let mut expected = Vec::new();
     for _ in 0..3 {
-        let d = &sim.dynamics;
+        let d = sim.dynamics();
         w.write_frame(
             sim.step_count(),
-            &d.ids,
+            d.ids(),
             None,
-            &d.nodes.x,
-            &d.nodes.y,
-            &d.nodes.z,
+            &d.nodes().x,
+            &d.nodes().y,
+            &d.nodes().z,
         )
         .unwrap();
         expected.push((
             sim.step_count(),
-            d.nodes.x[0] as f32,
-            d.nodes.y[179] as f32,
-            d.nodes.z[NODES + 57] as f32,
+            d.nodes().x[0] as f32,
+            d.nodes().y[179] as f32,
+            d.nodes().z[NODES + 57] as f32,
         ));
         for _ in 0..5 {
             sim.step();
@@ -475,7 +476,7 @@ fn extended_xyz_reads_back_with_the_crate_s_own_reader() {
     let XyzColumn::Real(x) = node_frames[1].column("pos").unwrap().1 else {
         panic!("pos is not real")
     };
-    let n = &sim.dynamics.nodes;
+    let n = sim.nodes();
     for k in 0..n.len() {
         assert_eq!(
             [x[3 * k], x[3 * k + 1], x[3 * k + 2]].map(f64::to_bits),

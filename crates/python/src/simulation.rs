@@ -265,13 +265,13 @@ impl Simulation {
 
     /// Every node's position, shape (cells, 180, 3), float64.
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let n = &self.sim.dynamics.nodes;
+        let n = self.sim.nodes();
         xyz_array(py, &n.x, &n.y, &n.z, cellsim_mesh::NODES)
     }
 
     /// Every node's velocity, shape (cells, 180, 3), float64.
     fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let n = &self.sim.dynamics.nodes;
+        let n = self.sim.nodes();
         xyz_array(py, &n.vx, &n.vy, &n.vz, cellsim_mesh::NODES)
     }
 
@@ -282,18 +282,18 @@ impl Simulation {
     #[pyo3(signature = (pins=false))]
     fn cells<'py>(&self, py: Python<'py>, pins: bool) -> PyResult<Bound<'py, PyDict>> {
         let sim = &self.sim;
-        let d = &sim.dynamics;
+        let d = sim.dynamics();
         let shapes = sim.shapes();
-        let mut id: Vec<i64> = d.ids.iter().map(|&i| i as i64).collect();
+        let mut id: Vec<i64> = d.ids().iter().map(|&i| i as i64).collect();
         let mut parent: Vec<i64> = sim
-            .parents
+            .parents()
             .iter()
             .map(|&p| if p == NO_PARENT { -1 } else { p as i64 })
             .collect();
         let mut kind = vec![0u8; id.len()];
-        let mut centre: Vec<[f64; 3]> = d.centres.clone();
+        let mut centre: Vec<[f64; 3]> = d.centres().to_vec();
         let mut volume: Vec<f64> = shapes.iter().map(|s| s.volume).collect();
-        let mut pressure = d.pressures.clone();
+        let mut pressure: Vec<f64> = d.pressures().to_vec();
         if pins {
             let mesh = sim.mesh();
             let (x, y, z) = mesh.rest().coordinates();

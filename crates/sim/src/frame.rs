@@ -69,10 +69,11 @@ impl<'a> Frame<'a> {
 
     /// A frame of a running simulation, borrowing its state (pinned cells included).
     pub fn of(sim: &'a Simulation) -> Frame<'a> {
-        let d = &sim.dynamics;
-        let n = d.nodes.len();
+        let d = sim.dynamics();
+        let nodes = d.nodes();
+        let n = nodes.len();
         let mut f = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let (c, di) = (&d.conservative, &d.dissipative);
+        let [c, di, _] = d.stored_forces();
         for i in 0..n.min(c.fx.len()).min(di.fx.len()) {
             f[0][i] = c.fx[i] + di.fx[i];
             f[1][i] = c.fy[i] + di.fy[i];
@@ -105,18 +106,18 @@ impl<'a> Frame<'a> {
         Frame {
             step: sim.step_count(),
             time: sim.time(),
-            ids: Cow::Borrowed(&d.ids),
-            parents: Some(Cow::Borrowed(&sim.parents)),
-            x: Cow::Borrowed(&d.nodes.x),
-            y: Cow::Borrowed(&d.nodes.y),
-            z: Cow::Borrowed(&d.nodes.z),
+            ids: Cow::Borrowed(d.ids()),
+            parents: Some(Cow::Borrowed(sim.parents())),
+            x: Cow::Borrowed(&nodes.x),
+            y: Cow::Borrowed(&nodes.y),
+            z: Cow::Borrowed(&nodes.z),
             velocity: Some([
-                Cow::Borrowed(&d.nodes.vx),
-                Cow::Borrowed(&d.nodes.vy),
-                Cow::Borrowed(&d.nodes.vz),
+                Cow::Borrowed(&nodes.vx),
+                Cow::Borrowed(&nodes.vy),
+                Cow::Borrowed(&nodes.vz),
             ]),
             force: Some([Cow::Owned(fx), Cow::Owned(fy), Cow::Owned(fz)]),
-            pressures: Some(Cow::Borrowed(&d.pressures)),
+            pressures: Some(Cow::Borrowed(d.pressures())),
             pins: sim
                 .pins()
                 .map_or(Cow::Owned(Vec::new()), |p| Cow::Borrowed(p.centres())),

@@ -31,4 +31,4 @@ pub mod state;
 pub use config::{Config, ConfigError};
 pub use runner::{Ended, Hooks, RunOutcome, Runner};
 pub use simulation::{DivisionEvent, NO_PARENT, Simulation};
-pub use state::State;
+pub use state::{State, StateError};

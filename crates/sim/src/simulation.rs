@@ -6,7 +6,7 @@ use cellsim_division::{DivisionParams, split};
 use cellsim_forces::{Axis, CellSim3dField, Nodes};
 use cellsim_integrator::{Dynamics, StepParams};
 use cellsim_mesh::geometry::{Shape, VOLUME_LANES, shape};
-use cellsim_mesh::{CellMesh, NODES};
+use cellsim_mesh::{CellMesh, NODES, Vec3};
 use rayon::prelude::*;
 
 use crate::config::Config;
@@ -35,10 +35,9 @@ pub struct Simulation {
     field: CellSim3dField,
     step_params: StepParams,
     division: DivisionParams,
-    /// The dynamic state (nodes, centres, pressures, ids, stored forces).
-    pub dynamics: Dynamics,
+    pub(crate) dynamics: Dynamics,
     /// Parent id of each cell ([`NO_PARENT`] for initial cells).
-    pub parents: Vec<u64>,
+    pub(crate) parents: Vec<u64>,
     pub(crate) next_id: u64,
     pub(crate) events: Vec<DivisionEvent>,
     pins: Option<Arc<cellsim_disorder::PinSet>>,
@@ -120,12 +119,12 @@ impl Simulation {
 
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
-        self.dynamics.step
+        self.dynamics.step_count()
     }
 
     /// Simulation time.
     pub fn time(&self) -> f64 {
-        self.dynamics.step as f64 * self.step_params.dt
+        self.dynamics.step_count() as f64 * self.step_params.dt
     }
 
     /// Number of cells.
@@ -140,7 +139,7 @@ impl Simulation {
 
     /// Volume and area of every cell.
     pub fn shapes(&self) -> Vec<Shape> {
-        let n = &self.dynamics.nodes;
+        let n = self.dynamics.nodes();
         let t = self.mesh.topology();
         (0..n.cells())
             .into_par_iter()
@@ -173,8 +172,8 @@ impl Simulation {
         }
         // The trigger of every cell, VOLUME_LANES cells at a time (a short last group repeats
         // its last cell), about the centres of mass the step has just computed.
-        let (n, t) = (&self.dynamics.nodes, self.mesh.topology());
-        let (cells, centres) = (self.cells(), &self.dynamics.centres);
+        let (n, t) = (self.dynamics.nodes(), self.mesh.topology());
+        let (cells, centres) = (self.cells(), self.dynamics.centres());
         let mut dividing: Vec<usize> = (0..cells.div_ceil(VOLUME_LANES))
             .into_par_iter()
             .flat_map_iter(|g| {
@@ -195,19 +194,19 @@ impl Simulation {
         if dividing.is_empty() {
             return;
         }
-        dividing.sort_by_key(|&c| self.dynamics.ids[c]);
+        dividing.sort_by_key(|&c| self.dynamics.ids()[c]);
         if max > 0 {
             dividing.truncate(max.saturating_sub(self.cells()));
         }
-        let step = self.dynamics.step;
+        let step = self.dynamics.step_count();
         let min_p = self.config.growth.min_pressure;
         let mut changed = Vec::with_capacity(2 * dividing.len());
         for &c in &dividing {
-            let mother = self.dynamics.ids[c];
+            let mother = self.dynamics.ids()[c];
             let normal = self.division.normal(self.step_params.seed, step, mother);
             let d = split(
                 self.dynamics.cell_positions(c),
-                self.dynamics.centres[c],
+                self.dynamics.centres()[c],
                 normal,
                 self.division.half_gap,
             );
@@ -240,7 +239,7 @@ impl Simulation {
         }
         self.dynamics.update_centres();
         changed.sort_unstable();
-        let stale = self.field.cells_changed(&self.dynamics.nodes, &changed);
+        let stale = self.field.cells_changed(self.dynamics.nodes(), &changed);
         self.dynamics
             .refresh_cells(&self.field, &stale, &changed, &self.step_params);
     }
@@ -253,7 +252,7 @@ impl Simulation {
             };
             let len = hi - lo;
             for c in 0..self.dynamics.cells() {
-                let v = self.dynamics.centres[c][a];
+                let v = self.dynamics.centres()[c][a];
                 let shift = if v < lo {
                     len
                 } else if v >= hi {
@@ -261,28 +260,44 @@ impl Simulation {
                 } else {
                     continue;
                 };
-                let r = Nodes::range(c);
-                let coords = match a {
-                    0 => &mut self.dynamics.nodes.x,
-                    1 => &mut self.dynamics.nodes.y,
-                    _ => &mut self.dynamics.nodes.z,
-                };
-                for x in &mut coords[r] {
-                    *x += shift;
-                }
-                self.dynamics.centres[c][a] += shift;
+                self.dynamics.shift_cell(c, a, shift);
             }
         }
     }
 
     /// Nodes of the moving cells (180 per cell).
     pub fn node_count(&self) -> usize {
-        self.dynamics.nodes.len()
+        self.dynamics.nodes().len()
     }
 
     /// The stable ids.
     pub fn ids(&self) -> &[u64] {
-        &self.dynamics.ids
+        self.dynamics.ids()
+    }
+
+    /// Parent id of each cell ([`NO_PARENT`] for the initial cells).
+    pub fn parents(&self) -> &[u64] {
+        &self.parents
+    }
+
+    /// Node positions and velocities.
+    pub fn nodes(&self) -> &Nodes {
+        self.dynamics.nodes()
+    }
+
+    /// Centre of mass of each cell.
+    pub fn centres(&self) -> &[Vec3] {
+        self.dynamics.centres()
+    }
+
+    /// Internal pressure of each cell.
+    pub fn pressures(&self) -> &[f64] {
+        self.dynamics.pressures()
+    }
+
+    /// The dynamic state (nodes, centres, pressures, ids, stored forces), to read.
+    pub fn dynamics(&self) -> &Dynamics {
+        &self.dynamics
     }
 
     /// Stable ids of the cells ever created (the next id to assign).
@@ -295,7 +310,7 @@ impl Simulation {
     /// The first node whose position or velocity is not finite or whose speed exceeds
     /// `max_speed`, as (cell index, node index, description).
     pub fn find_blow_up(&self, max_speed: f64) -> Option<(usize, usize, String)> {
-        let n = &self.dynamics.nodes;
+        let n = self.dynamics.nodes();
         let bad = (0..n.len()).into_par_iter().find_first(|&i| {
             let v2 = n.vx[i] * n.vx[i] + n.vy[i] * n.vy[i] + n.vz[i] * n.vz[i];
             let ok = n.x[i].is_finite()

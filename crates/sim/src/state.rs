@@ -10,10 +10,27 @@
 use std::sync::Arc;
 
 use cellsim_forces::{ForceBuffer, Nodes};
+use cellsim_integrator::{Dynamics, DynamicsParts};
 use cellsim_mesh::{CellMesh, Vec3};
 
 use crate::config::{Config, ConfigError};
 use crate::simulation::{DivisionEvent, Simulation};
+
+/// Why a [`State`] cannot be restored.
+#[derive(Debug, thiserror::Error)]
+pub enum StateError {
+    /// The stored configuration does not parse or validate, or its pins cannot be placed.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The arrays do not describe one set of cells.
+    #[error("{source_name}: {message}")]
+    Inconsistent {
+        /// Where the state came from.
+        source_name: String,
+        /// What does not agree.
+        message: String,
+    },
+}
 
 /// The full state of a run.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -60,19 +77,19 @@ impl State {
 impl Simulation {
     /// The full state.
     pub fn state(&self) -> State {
-        let d = &self.dynamics;
+        let d = self.dynamics.parts();
         State {
             config_toml: self.config().to_toml(),
             step: d.step,
             next_id: self.next_id,
-            nodes: d.nodes.clone(),
-            centres: d.centres.clone(),
-            pressures: d.pressures.clone(),
-            ids: d.ids.clone(),
+            nodes: d.nodes,
+            centres: d.centres,
+            pressures: d.pressures,
+            ids: d.ids,
+            conservative: d.conservative,
+            dissipative: d.dissipative,
+            random: d.random,
             parents: self.parents.clone(),
-            conservative: d.conservative.clone(),
-            dissipative: d.dissipative.clone(),
-            random: d.random.clone(),
             events: self.events.clone(),
         }
     }
@@ -97,7 +114,7 @@ impl Simulation {
     /// }
     /// assert_eq!(resumed.state(), straight.state());
     /// ```
-    pub fn restore(state: &State, source: &str) -> Result<Simulation, ConfigError> {
+    pub fn restore(state: &State, source: &str) -> Result<Simulation, StateError> {
         state.config(source)?.refuse_named_mesh(source)?;
         Simulation::restore_with_mesh(state, Arc::new(CellMesh::c180()), source)
     }
@@ -107,19 +124,34 @@ impl Simulation {
         state: &State,
         mesh: Arc<CellMesh>,
         source: &str,
-    ) -> Result<Simulation, ConfigError> {
+    ) -> Result<Simulation, StateError> {
         let config = state.config(source)?;
         let pins = config.place_pins(&mesh, source)?;
         let mut sim = Simulation::with_pins(config, mesh, pins);
-        let d = &mut sim.dynamics;
-        d.nodes = state.nodes.clone();
-        d.centres = state.centres.clone();
-        d.pressures = state.pressures.clone();
-        d.ids = state.ids.clone();
-        d.conservative = state.conservative.clone();
-        d.dissipative = state.dissipative.clone();
-        d.random = state.random.clone();
-        d.step = state.step;
+        sim.dynamics = Dynamics::from_parts(DynamicsParts {
+            nodes: state.nodes.clone(),
+            centres: state.centres.clone(),
+            pressures: state.pressures.clone(),
+            ids: state.ids.clone(),
+            conservative: state.conservative.clone(),
+            dissipative: state.dissipative.clone(),
+            random: state.random.clone(),
+            step: state.step,
+        })
+        .map_err(|e| StateError::Inconsistent {
+            source_name: source.to_string(),
+            message: e.to_string(),
+        })?;
+        if state.parents.len() != state.ids.len() {
+            return Err(StateError::Inconsistent {
+                source_name: source.to_string(),
+                message: format!(
+                    "{} parents for {} cells",
+                    state.parents.len(),
+                    state.ids.len()
+                ),
+            });
+        }
         sim.parents = state.parents.clone();
         sim.next_id = state.next_id;
         sim.events = state.events.clone();

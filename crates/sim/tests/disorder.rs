@@ -37,7 +37,7 @@ fn pins_never_move_and_cells_feel_them() {
     // pin node from the cell node and check it is a node of the rest shape at a pin centre.
     let pins = with.pins().unwrap();
     let shape = pins.shape();
-    let n = &with.dynamics.nodes;
+    let n = with.nodes();
     let mut pin_pairs = 0;
     for (c, pairs) in with.field().pairs().iter().enumerate() {
         for p in pairs.iter().filter(|p| p.other == cellsim_forces::PINNED) {
@@ -89,7 +89,7 @@ fn a_cell_crossing_the_seam_interacts_across_it() {
     let mut sim = Simulation::try_new(c).unwrap();
     sim.step();
     // The second cell started at x = 20.6 and was wrapped to 0.6.
-    let x1 = sim.dynamics.centres[1][0];
+    let x1 = sim.centres()[1][0];
     assert!(x1 < 1.0, "the cell beyond the seam must be wrapped ({x1})");
     let across = sim.field().pairs()[0]
         .iter()
@@ -107,8 +107,7 @@ fn a_cell_crossing_the_seam_interacts_across_it() {
         sim.step();
         inner.step();
     }
-    let gap =
-        |s: &Simulation| (s.dynamics.centres[1][0] - s.dynamics.centres[0][0]).rem_euclid(20.0);
+    let gap = |s: &Simulation| (s.centres()[1][0] - s.centres()[0][0]).rem_euclid(20.0);
     assert!(
         (gap(&sim) - 1.2).abs() > 0.05,
         "the cells must push each other ({})",
@@ -141,7 +140,7 @@ fn replicates_are_reproducible_from_the_master_seed() {
         for _ in 0..20 {
             s.step();
         }
-        (s.pin_centres().to_vec(), s.dynamics.nodes.x.clone())
+        (s.pin_centres().to_vec(), s.nodes().x.clone())
     };
     let a = run(1);
     assert_eq!(a, run(1));

@@ -4,7 +4,7 @@ use cellsim_sim::config::{Boundary, LayoutKind, NoiseKind, PinPlacement};
 use cellsim_sim::{Config, Simulation};
 
 fn bits(sim: &Simulation) -> Vec<u64> {
-    let n = &sim.dynamics.nodes;
+    let n = sim.nodes();
     n.x.iter()
         .chain(&n.y)
         .chain(&n.z)
@@ -24,11 +24,11 @@ fn cell_at_rest_stays_at_rest_without_noise() {
     c.domain.z.boundary = Boundary::Open;
     c.layout.origin = [3.0, -2.0, 1.0];
     let mut sim = Simulation::new(c);
-    let start = sim.dynamics.nodes.clone();
+    let start = sim.nodes().clone();
     for _ in 0..1000 {
         sim.step();
     }
-    let n = &sim.dynamics.nodes;
+    let n = sim.nodes();
     let moved = (0..n.len())
         .map(|i| {
             (n.x[i] - start.x[i])
@@ -145,7 +145,7 @@ fn colony_from_one_cell_in_the_slab_reaches_sixteen_cells_side_by_side() {
             sim.cells()
         );
         if steps % 50 == 0 {
-            for &z in &sim.dynamics.nodes.z {
+            for &z in &sim.nodes().z {
                 zmin = zmin.min(z);
                 zmax = zmax.max(z);
             }
@@ -164,7 +164,7 @@ fn colony_from_one_cell_in_the_slab_reaches_sixteen_cells_side_by_side() {
                 .iter()
                 .map(|d| sim.ids().iter().position(|i| i == d).unwrap())
                 .collect();
-            let (a, b) = (sim.dynamics.centres[idx[0]], sim.dynamics.centres[idx[1]]);
+            let (a, b) = (sim.centres()[idx[0]], sim.centres()[idx[1]]);
             let lateral = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
             assert!(
                 (a[2] - b[2]).abs() < 0.05 && lateral > 0.5,
@@ -172,7 +172,7 @@ fn colony_from_one_cell_in_the_slab_reaches_sixteen_cells_side_by_side() {
             );
         }
     }
-    for &z in &sim.dynamics.nodes.z {
+    for &z in &sim.nodes().z {
         zmin = zmin.min(z);
         zmax = zmax.max(z);
     }
@@ -183,7 +183,7 @@ fn colony_from_one_cell_in_the_slab_reaches_sixteen_cells_side_by_side() {
         zmin > -0.05 && zmax < 1.85,
         "nodes left the slab: [{zmin}, {zmax}]"
     );
-    for c in &sim.dynamics.centres {
+    for c in sim.centres() {
         assert!(
             (c[2] - 0.9).abs() < 0.05,
             "cell centre off the mid-plane: {c:?}"

@@ -36,6 +36,13 @@ fn quiet() -> Simulation {
     Simulation::new(Config::default())
 }
 
+/// A one-cell simulation whose node 5 moves at a speed no step can give it.
+fn kicked() -> Simulation {
+    let mut state = quiet().state();
+    state.nodes.vx[5] = 1e6;
+    Simulation::restore(&state, "kicked").unwrap()
+}
+
 #[test]
 fn hooks_run_in_order_and_checkpoints_fall_on_multiples() {
     for (at_end, expected) in [(false, vec![10, 20]), (true, vec![10, 20, 30])] {
@@ -102,8 +109,7 @@ fn the_stop_flag_stops_after_the_current_step() {
 
 #[test]
 fn a_blow_up_ends_the_run_before_the_outputs_of_that_step() {
-    let mut sim = quiet();
-    sim.dynamics.nodes.vx[5] = 1e6;
+    let mut sim = kicked();
     let mut log = Log::default();
     let run = Runner {
         max_speed: 100.0,
@@ -122,8 +128,7 @@ fn a_blow_up_ends_the_run_before_the_outputs_of_that_step() {
     assert_eq!(sim.step_count(), 1);
     assert!(log.events.is_empty(), "{:?}", log.events);
     // Without the check the same run goes on.
-    let mut sim = quiet();
-    sim.dynamics.nodes.vx[5] = 1e6;
+    let mut sim = kicked();
     let run = Runner {
         max_speed: 100.0,
         check_blow_up: false,

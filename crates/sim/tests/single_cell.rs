@@ -25,7 +25,8 @@ fn relaxed_volume_with(pressure: f64, force_params: ForceParams) -> f64 {
     let mut d = Dynamics::new();
     d.push_cell(&mesh, [0.0; 3], 1.3, 0, pressure);
     d.initialise(&mut field, &params);
-    let vol = |d: &Dynamics| shape(mesh.topology(), &d.nodes.x, &d.nodes.y, &d.nodes.z).volume;
+    let vol =
+        |d: &Dynamics| shape(mesh.topology(), &d.nodes().x, &d.nodes().y, &d.nodes().z).volume;
     let mut last = vol(&d);
     for _ in 0..40 {
         for _ in 0..500 {
@@ -115,8 +116,8 @@ fn isolated_growing_cell_divides_into_two_halves_with_reset_pressure() {
         );
         assert!(s.volume > 0.4 * 2.9 && s.volume < 0.5 * mother.volume + 0.05);
     }
-    assert_eq!(sim.dynamics.pressures, vec![50.0, 50.0]);
-    assert_eq!(sim.parents, vec![0, 0]);
+    assert_eq!(sim.pressures(), vec![50.0, 50.0]);
+    assert_eq!(sim.parents(), vec![0, 0]);
     assert_eq!(sim.ids(), &[1, 2]);
 }
 
