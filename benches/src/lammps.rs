@@ -480,7 +480,7 @@ pub fn parse_dump(text: &str) -> Result<Dump, String> {
         d.forces.fy.push(v[6]);
         d.forces.fz.push(v[7]);
     }
-    if d.nodes.len() != atoms || atoms % NODES != 0 {
+    if d.nodes.len() != atoms || !atoms.is_multiple_of(NODES) {
         return Err(format!("{} atoms read, header says {atoms}", d.nodes.len()));
     }
     d.nodes.vx = vec![0.0; atoms];

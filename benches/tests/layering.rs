@@ -195,10 +195,10 @@ fn find_cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>>
     }
     let mut state = BTreeMap::new();
     for m in graph.keys() {
-        if state.get(m.as_str()).copied().unwrap_or(0) == 0 {
-            if let Some(c) = visit(m, graph, &mut state, &mut Vec::new()) {
-                return Some(c);
-            }
+        if state.get(m.as_str()).copied().unwrap_or(0) == 0
+            && let Some(c) = visit(m, graph, &mut state, &mut Vec::new())
+        {
+            return Some(c);
         }
     }
     None

@@ -319,7 +319,7 @@ struct ReplicateHooks<'a> {
 impl Hooks for ReplicateHooks<'_> {
     fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
         let s = sim.step_count();
-        if s % self.every == 0 || s == self.steps {
+        if s.is_multiple_of(self.every) || s == self.steps {
             write_timeseries_rows(&mut *self.ts, self.k, sim).map_err(ioerr(self.tpath))?;
         }
         if self.pictures.contains(&s) {

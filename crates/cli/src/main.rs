@@ -79,14 +79,13 @@ fn main() -> ExitCode {
         eprintln!("error: -j/--threads 0: give at least 1 thread (or leave it out for all cores)");
         return ExitCode::from(exit::Exit::Invalid.code());
     }
-    if let Some(t) = threads {
-        if let Err(e) = rayon::ThreadPoolBuilder::new()
+    if let Some(t) = threads
+        && let Err(e) = rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build_global()
-        {
-            eprintln!("error: cannot start {t} threads: {e}");
-            return ExitCode::from(exit::Exit::Invalid.code());
-        }
+    {
+        eprintln!("error: cannot start {t} threads: {e}");
+        return ExitCode::from(exit::Exit::Invalid.code());
     }
     let result: Result<(), exit::Failure> = match &cli.command {
         Command::Run(args) => run::run(args, stop.clone()),

@@ -141,12 +141,12 @@ impl Outputs {
     fn record(&mut self, sim: &Simulation, plan: &Plan, force_ts: bool) -> Result<(), String> {
         let s = sim.step_count();
         let every = sim.config().run.output_every;
-        if force_ts || s % every == 0 {
+        if force_ts || s.is_multiple_of(every) {
             let p = self.ts.partial_path().to_path_buf();
             write_timeseries_rows(&mut self.ts, plan.run_id, sim)
                 .map_err(|e| describe_io(&p, &e))?;
         }
-        let due = |n: u64| n > 0 && s % n == 0;
+        let due = |n: u64| n > 0 && s.is_multiple_of(n);
         if !(due(plan.vtp_every) || due(plan.xyz_every) || due(plan.traj_every)) {
             return Ok(());
         }
@@ -166,24 +166,24 @@ impl Outputs {
             });
             self.write_pvd()?;
         }
-        if due(plan.xyz_every) {
-            if let Some(x) = self.xyz.as_mut() {
-                let content = if plan.xyz_nodes {
-                    XyzContent::Nodes
-                } else {
-                    XyzContent::Centres
-                };
-                let p = x.partial_path().to_path_buf();
-                write_xyz_frame(x, &frame, sim.mesh(), content).map_err(|e| describe_io(&p, &e))?;
-            }
+        if due(plan.xyz_every)
+            && let Some(x) = self.xyz.as_mut()
+        {
+            let content = if plan.xyz_nodes {
+                XyzContent::Nodes
+            } else {
+                XyzContent::Centres
+            };
+            let p = x.partial_path().to_path_buf();
+            write_xyz_frame(x, &frame, sim.mesh(), content).map_err(|e| describe_io(&p, &e))?;
         }
-        if due(plan.traj_every) {
-            if let Some(t) = self.traj.as_mut() {
-                let p = t.get_mut().partial_path().to_path_buf();
-                let d = sim.dynamics();
-                t.write_frame(s, d.ids(), None, &d.nodes().x, &d.nodes().y, &d.nodes().z)
-                    .map_err(|e| format!("{}: {e}", p.display()))?;
-            }
+        if due(plan.traj_every)
+            && let Some(t) = self.traj.as_mut()
+        {
+            let p = t.get_mut().partial_path().to_path_buf();
+            let d = sim.dynamics();
+            t.write_frame(s, d.ids(), None, &d.nodes().x, &d.nodes().y, &d.nodes().z)
+                .map_err(|e| format!("{}: {e}", p.display()))?;
         }
         Ok(())
     }
@@ -504,10 +504,11 @@ pub fn execute(
             );
             ended = "blow-up";
             let snap = out.join("blowup-snapshot.csv");
-            if let Ok(mut f) = AtomicFile::create(&snap) {
-                if write_snapshot(f.writer(), &sim).is_ok() && f.finish().is_ok() {
-                    message.push_str(&format!("; the state is in {}", snap.display()));
-                }
+            if let Ok(mut f) = AtomicFile::create(&snap)
+                && write_snapshot(f.writer(), &sim).is_ok()
+                && f.finish().is_ok()
+            {
+                message.push_str(&format!("; the state is in {}", snap.display()));
             }
             if plan.checkpoint_every > 0 {
                 message.push_str(&format!(

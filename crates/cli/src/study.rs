@@ -358,15 +358,15 @@ fn radial_selection(mut points: PointEnsemble) -> Result<(PointEnsemble, Vec<Str
     points
         .snapshots
         .retain(|s| s.points.iter().all(|p| p.len() >= MIN_RADIAL_CELLS));
-    if let Some(first) = points.snapshots.first() {
-        if points.snapshots.len() < before {
-            notes.push(format!(
-                "the {} times before t = {} (some replicate had fewer than {MIN_RADIAL_CELLS} \
+    if let Some(first) = points.snapshots.first()
+        && points.snapshots.len() < before
+    {
+        notes.push(format!(
+            "the {} times before t = {} (some replicate had fewer than {MIN_RADIAL_CELLS} \
                  cells)",
-                before - points.snapshots.len(),
-                first.t
-            ));
-        }
+            before - points.snapshots.len(),
+            first.t
+        ));
     }
     Ok((points, notes))
 }

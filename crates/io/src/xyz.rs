@@ -231,7 +231,7 @@ fn comment_pairs(line: &str) -> Result<Vec<(String, String)>, String> {
 /// Parses `Properties=name:type:count:...`.
 fn properties(spec: &str) -> Result<Vec<(String, char, usize)>, String> {
     let parts: Vec<&str> = spec.split(':').collect();
-    if parts.len() % 3 != 0 || parts.is_empty() {
+    if !parts.len().is_multiple_of(3) || parts.is_empty() {
         return Err(format!(
             "Properties=\"{spec}\" is not a list of name:type:count triples"
         ));

@@ -745,13 +745,13 @@ fn check_windows(w: &FitWindows) -> Result<()> {
         ("df colony window", w.df_colony),
     ];
     for (name, v) in all {
-        if let Some((a, b)) = v {
-            if !(a.is_finite() && b.is_finite() && a < b) {
-                return Err(invalid(
-                    name,
-                    format!("{a}:{b}; expected A:B with finite A < B"),
-                ));
-            }
+        if let Some((a, b)) = v
+            && !(a.is_finite() && b.is_finite() && a < b)
+        {
+            return Err(invalid(
+                name,
+                format!("{a}:{b}; expected A:B with finite A < B"),
+            ));
         }
     }
     Ok(())
@@ -865,20 +865,21 @@ fn auto_growth_window(c: &Curve, zero: f64) -> Option<(f64, f64, String)> {
         .collect();
     let mut hi = lt1;
     let mut rule = "automatic: skip the first 20% of the log-time range (lattice transient), fit to the last time (no saturation detected)".to_string();
-    if let (Some(s_all), Some(s_late)) = (slope(&cand), slope(&late)) {
-        if s_all > 0.0 && s_late < 0.25 * s_all {
-            let mut tail: Vec<f64> = pts
-                .iter()
-                .filter(|p| p.0 >= lt1 - 0.1 * span)
-                .map(|p| p.1)
-                .collect();
-            tail.sort_by(f64::total_cmp);
-            let ylate = tail[tail.len() / 2];
-            let thr = ylate - 2f64.log10();
-            if let Some(p) = cand.iter().find(|p| p.1 >= thr) {
-                hi = p.0;
-                rule = "automatic: skip the first 20% of the log-time range (lattice transient); saturation detected (late log-slope < 1/4 of the overall), so the window ends where the curve first reaches half its late-time plateau".to_string();
-            }
+    if let (Some(s_all), Some(s_late)) = (slope(&cand), slope(&late))
+        && s_all > 0.0
+        && s_late < 0.25 * s_all
+    {
+        let mut tail: Vec<f64> = pts
+            .iter()
+            .filter(|p| p.0 >= lt1 - 0.1 * span)
+            .map(|p| p.1)
+            .collect();
+        tail.sort_by(f64::total_cmp);
+        let ylate = tail[tail.len() / 2];
+        let thr = ylate - 2f64.log10();
+        if let Some(p) = cand.iter().find(|p| p.1 >= thr) {
+            hi = p.0;
+            rule = "automatic: skip the first 20% of the log-time range (lattice transient); saturation detected (late log-slope < 1/4 of the overall), so the window ends where the curve first reaches half its late-time plateau".to_string();
         }
     }
     let mut inside: Vec<f64> = cand

@@ -10,7 +10,7 @@ struct Report;
 
 impl Hooks for Report {
     fn after_step(&mut self, s: &Simulation) -> Result<(), String> {
-        if s.step_count() % 1_000 == 0 {
+        if s.step_count().is_multiple_of(1_000) {
             let shapes = s.shapes();
             let mean = shapes.iter().map(|c| c.volume).sum::<f64>() / shapes.len() as f64;
             println!(

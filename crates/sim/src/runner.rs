@@ -132,22 +132,21 @@ impl<'a> Runner<'a> {
         while sim.step_count() < self.until_step && !hooks.done(sim) {
             sim.step();
             node_steps += sim.node_count() as u64;
-            if self.check_blow_up {
-                if let Some((cell, node, what)) = sim.find_blow_up(self.max_speed) {
-                    return end(Ended::BlowUp { cell, node, what }, node_steps);
-                }
+            if self.check_blow_up
+                && let Some((cell, node, what)) = sim.find_blow_up(self.max_speed)
+            {
+                return end(Ended::BlowUp { cell, node, what }, node_steps);
             }
             if let Err(e) = hooks.after_step(sim) {
                 return end(Ended::Failed(e), node_steps);
             }
             let s = sim.step_count();
             if self.checkpoint_every > 0
-                && s % self.checkpoint_every == 0
+                && s.is_multiple_of(self.checkpoint_every)
                 && (s < self.until_step || self.checkpoint_at_end)
+                && let Err(e) = hooks.checkpoint(sim, node_steps)
             {
-                if let Err(e) = hooks.checkpoint(sim, node_steps) {
-                    return end(Ended::Failed(e), node_steps);
-                }
+                return end(Ended::Failed(e), node_steps);
             }
             hooks.progress(sim, node_steps);
             if self.stop.is_some_and(|f| f.load(Ordering::Relaxed)) {

@@ -12,10 +12,10 @@ struct Log {
 impl Hooks for Log {
     fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
         self.events.push((sim.step_count(), "step"));
-        if let Some((s, flag)) = self.stop_at {
-            if sim.step_count() == s {
-                flag.store(true, Ordering::Relaxed);
-            }
+        if let Some((s, flag)) = self.stop_at
+            && sim.step_count() == s
+        {
+            flag.store(true, Ordering::Relaxed);
         }
         Ok(())
     }

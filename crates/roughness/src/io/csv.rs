@@ -415,16 +415,16 @@ fn assemble(
         groups[tix[&r.t.to_bits()]][r.run].push(i);
     }
     for (ti, g) in groups.iter().enumerate() {
-        if let Some(have) = g.iter().position(|v| !v.is_empty()) {
-            if let Some(miss) = g.iter().position(Vec::is_empty) {
-                return Err(RoughnessError::Grid {
-                    location: loc(source, rows[g[have][0]].line, None),
-                    message: format!(
-                        "ragged input: run '{}' has data at t = {} (from this line on) but run '{}' has none; every run needs data at every time",
-                        runs[have], times[ti], runs[miss]
-                    ),
-                });
-            }
+        if let Some(have) = g.iter().position(|v| !v.is_empty())
+            && let Some(miss) = g.iter().position(Vec::is_empty)
+        {
+            return Err(RoughnessError::Grid {
+                location: loc(source, rows[g[have][0]].line, None),
+                message: format!(
+                    "ragged input: run '{}' has data at t = {} (from this line on) but run '{}' has none; every run needs data at every time",
+                    runs[have], times[ti], runs[miss]
+                ),
+            });
         }
     }
     match layout {
