@@ -162,9 +162,10 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
             "--to {format}: unknown format; valid: pvd, vtp, xyz, csv, cellsim3d"
         ));
     }
-    let mesh = Arc::new(cellsim_io::build::read_cellsim3d_mesh(
-        args.cellsim3d_mesh.as_deref(),
-    )?);
+    let mesh = Arc::new(
+        cellsim_io::build::read_cellsim3d_mesh(args.cellsim3d_mesh.as_deref())
+            .map_err(|e| e.to_string())?,
+    );
     let input = read_input(&args.input, args.dt)?;
     for w in input_warnings(&input, &mesh, args) {
         eprintln!("warning: {}: {w}", args.input.display());

@@ -367,7 +367,8 @@ pub fn run_replicate(
     let tpath = dir.join("timeseries.csv");
     let (mut sim, mut ts, prior_wall) = match resumable(&dir, &config) {
         Ok((ck, len)) => {
-            let sim = cellsim_io::build::simulation_from_checkpoint(&ck)?;
+            let sim =
+                cellsim_io::build::simulation_from_checkpoint(&ck).map_err(|e| e.to_string())?;
             let ts = reopen(&tpath, len)?;
             let wall = ck.meta("wall_seconds").and_then(|v| v.parse().ok());
             (sim, ts, wall.unwrap_or(0.0))
@@ -381,7 +382,7 @@ pub fn run_replicate(
             let mut cf = AtomicFile::create(&cpath).map_err(err)?;
             cf.write_all(config.to_toml().as_bytes()).map_err(err)?;
             cf.finish().map_err(err)?;
-            let sim = cellsim_io::build::new_simulation(config)?;
+            let sim = cellsim_io::build::new_simulation(config).map_err(|e| e.to_string())?;
             let ppath = dir.join("pins.csv");
             let mut pf = AtomicFile::create(&ppath).map_err(err)?;
             writeln!(pf.writer(), "pin,x,y,z").map_err(ioerr(&ppath))?;

@@ -292,7 +292,7 @@ pub fn execute(
                     .map_err(|e| e.to_string())?;
                 cf.finish().map_err(|e| e.to_string())?;
                 let max_cells = config.run.max_cells;
-                let sim = cellsim_io::build::new_simulation(*config)?;
+                let sim = cellsim_io::build::new_simulation(*config).map_err(|e| e.to_string())?;
                 let mut ts = AppendFile::create(&out.join(TIMESERIES)).map_err(describe)?;
                 writeln!(ts, "{TIMESERIES_HEADER}")
                     .map_err(|e| describe_io(ts.partial_path(), &e))?;

@@ -197,7 +197,7 @@ impl Simulation {
             config.run.steps = s;
         }
         config.validate(&source).map_err(|e| error(e.to_string()))?;
-        let sim = cellsim_io::build::new_simulation(config).map_err(error)?;
+        let sim = cellsim_io::build::new_simulation(config).map_err(|e| error(e.to_string()))?;
         Ok(Self { sim })
     }
 

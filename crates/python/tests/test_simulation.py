@@ -1,6 +1,7 @@
 """`cellsim.Simulation` against `cellsim run`, interruption, checkpoints and the readers."""
 
 import _thread
+import signal
 import threading
 
 import numpy as np
@@ -80,6 +81,10 @@ def test_run_until_a_time():
 
 def test_keyboard_interrupt_leaves_a_whole_step(tmp_path):
     sim = cellsim.Simulation("demo", seed=3)
+    # Python installs its KeyboardInterrupt handler only where SIGINT was not ignored at start
+    # (a job started in the background by a shell ignores it), and interrupt_main does nothing
+    # without one: install it for the test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, _thread.interrupt_main)
     timer.start()
     try:
@@ -87,6 +92,7 @@ def test_keyboard_interrupt_leaves_a_whole_step(tmp_path):
             sim.step(10**9)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     done = sim.step_count
     assert 0 < done < 10**9
     sim.step(5)
