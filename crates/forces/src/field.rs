@@ -16,7 +16,40 @@ use crate::{
     PressureModel,
 };
 
-/// The CellSim3D force field: every term of the model composed in a fixed order.
+/// Terms a caller adds to the model's ([`CellSim3dField::with_conservative_term`],
+/// [`CellSim3dField::with_dissipative_term`]), evaluated after the model's terms of their kind,
+/// in the order they were added.
+#[derive(Clone, Default)]
+struct ExtraTerms {
+    conservative: Vec<Arc<dyn ConservativeTerm + Send>>,
+    dissipative: Vec<Arc<dyn DissipativeTerm + Send>>,
+}
+
+impl std::fmt::Debug for ExtraTerms {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ExtraTerms")
+            .field(
+                "conservative",
+                &self
+                    .conservative
+                    .iter()
+                    .map(|t| t.name())
+                    .collect::<Vec<_>>(),
+            )
+            .field(
+                "dissipative",
+                &self
+                    .dissipative
+                    .iter()
+                    .map(|t| t.name())
+                    .collect::<Vec<_>>(),
+            )
+            .finish()
+    }
+}
+
+/// The CellSim3D force field: every term of the model composed in a fixed order, and any terms
+/// of the caller's own after them.
 #[derive(Clone, Debug)]
 pub struct CellSim3dField {
     mesh: Arc<CellMesh>,
@@ -30,6 +63,7 @@ pub struct CellSim3dField {
     drag: MediumDrag,
     friction: MembraneFriction,
     contacts: ContactSearch,
+    extra: ExtraTerms,
 }
 
 impl CellSim3dField {
@@ -74,7 +108,63 @@ impl CellSim3dField {
             ),
             mesh,
             params,
+            extra: ExtraTerms::default(),
         }
+    }
+
+    /// Adds a conservative term of the caller's own (an external field, a substrate potential),
+    /// evaluated on every cell after the model's terms, in the order added; its energy is in
+    /// [`CellSim3dField::extra_energies`].
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use cellsim_forces::{CellContext, CellForces, CellSim3dField, ConservativeTerm, Domain, ForceParams};
+    /// use cellsim_mesh::CellMesh;
+    ///
+    /// /// A uniform force `g` along -z: energy `g z` per node.
+    /// struct Gravity(f64);
+    /// impl ConservativeTerm for Gravity {
+    ///     fn name(&self) -> &'static str { "gravity" }
+    ///     fn add_forces(&self, _c: &CellContext<'_>, f: &mut CellForces<'_>) {
+    ///         f.fz.iter_mut().for_each(|v| *v -= self.0);
+    ///     }
+    ///     fn energy(&self, c: &CellContext<'_>) -> f64 {
+    ///         self.0 * c.z.iter().sum::<f64>()
+    ///     }
+    /// }
+    ///
+    /// let mesh = Arc::new(CellMesh::c180());
+    /// let field = CellSim3dField::new(mesh, ForceParams::default(), Domain::open())
+    ///     .with_conservative_term(Arc::new(Gravity(0.5)));
+    /// # let _ = field;
+    /// ```
+    pub fn with_conservative_term(mut self, term: Arc<dyn ConservativeTerm + Send>) -> Self {
+        self.extra.conservative.push(term);
+        self
+    }
+
+    /// Adds a dissipative term of the caller's own, evaluated on every cell after the model's
+    /// dissipative terms (with the contact friction, so it may read the partners' velocities
+    /// through [`CellContext::all_vx`]), in the order added.
+    pub fn with_dissipative_term(mut self, term: Arc<dyn DissipativeTerm + Send>) -> Self {
+        self.extra.dissipative.push(term);
+        self
+    }
+
+    /// The energy of each term added by [`CellSim3dField::with_conservative_term`], in the order
+    /// added, summed over the cells in cell order.
+    pub fn extra_energies(&self, nodes: &Nodes, centres: &[Vec3], pressures: &[f64]) -> Vec<f64> {
+        self.extra
+            .conservative
+            .iter()
+            .map(|t| {
+                let per_cell: Vec<f64> = (0..nodes.cells())
+                    .into_par_iter()
+                    .map(|c| t.energy(&self.context(c, nodes, centres, pressures[c])))
+                    .collect();
+                per_cell.iter().sum()
+            })
+            .collect()
     }
 
     /// Builds the field after checking the parameters ([`ForceParams::validate`]).
@@ -274,6 +364,9 @@ fn conservative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut C
     }
     field.contact.add_forces(c, f);
     field.walls.add_forces(c, f);
+    for t in &field.extra.conservative {
+        t.add_forces(c, f);
+    }
 }
 
 /// Every dissipative term on one cell (terms with a zero coefficient are skipped).
@@ -300,6 +393,9 @@ fn own_dissipative_body(field: &CellSim3dField, v: [&[f64]; 3], f: &mut CellForc
 fn pair_dissipative_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
     if field.friction.coefficient != 0.0 {
         field.friction.add_forces(c, f);
+    }
+    for t in &field.extra.dissipative {
+        t.add_forces(c, f);
     }
 }
 
@@ -385,11 +481,12 @@ impl ForceField for CellSim3dField {
     }
 
     fn add_pair_dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer) {
-        if self.friction.coefficient == 0.0 {
+        let extra = !self.extra.dissipative.is_empty();
+        if self.friction.coefficient == 0.0 && !extra {
             return;
         }
         per_cell_forces(out, |c, mut f| {
-            if self.contacts.pairs()[c].is_empty() {
+            if self.contacts.pairs()[c].is_empty() && !extra {
                 return;
             }
             let ctx = self.context(c, nodes, centres, 0.0);
