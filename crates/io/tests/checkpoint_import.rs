@@ -6,17 +6,10 @@ use cellsim_io::import::{ImportError, import_cellsim3d};
 use cellsim_sim::config::{Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneChoice};
 use cellsim_sim::{Config, Simulation};
 
-fn bits(sim: &Simulation) -> Vec<u64> {
-    let n = sim.nodes();
-    n.x.iter()
-        .chain(&n.y)
-        .chain(&n.z)
-        .chain(&n.vx)
-        .chain(&n.vy)
-        .chain(&n.vz)
-        .chain(sim.pressures())
-        .map(|v| v.to_bits())
-        .collect()
+/// The whole state of a simulation as bytes, every number by its bits (the checkpoint codec):
+/// two simulations agree bit for bit exactly where these agree.
+fn bits(sim: &Simulation) -> Vec<u8> {
+    Checkpoint::of(sim).encode()
 }
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
