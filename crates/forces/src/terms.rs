@@ -155,10 +155,10 @@ fn asin_small(s: f64) -> f64 {
     let t = s * s;
     let t2 = t * t;
     let t4 = t2 * t2;
-    let p03 = (a[0] + a[1] * t) + (a[2] + a[3] * t) * t2;
-    let p47 = (a[4] + a[5] * t) + (a[6] + a[7] * t) * t2;
-    let p = p03 + (p47 + a[8] * t4) * t4;
-    s + s * t * p
+    let p03 = a[3].mul_add(t, a[2]).mul_add(t2, a[1].mul_add(t, a[0]));
+    let p47 = a[7].mul_add(t, a[6]).mul_add(t2, a[5].mul_add(t, a[4]));
+    let p = a[8].mul_add(t4, p47).mul_add(t4, p03);
+    (s * t).mul_add(p, s)
 }
 
 impl AngleSpring {
@@ -280,7 +280,8 @@ impl AngleSpring {
                 }
             }
             if let Some(bonds) = bonds {
-                // k (r - R0) / (R0 r) = k (1/R0 - 1/r) along each arm, with the arm's 1/r.
+                // k (r - R0) / (R0 r) = k (1/R0 - 1/r) along each arm, with the arm's 1/r (the
+                // difference is exact near rest, where the two are within a factor of two).
                 let kb = bonds.stiffness;
                 let mut s = [[0.0; VERTEX_BLOCK]; 3];
                 for (arm, s) in s.iter_mut().enumerate() {
@@ -293,12 +294,15 @@ impl AngleSpring {
                         }
                     };
                     for k in 0..VERTEX_BLOCK {
-                        s[k] = kb * il[k] - kb * inv[arm][k];
+                        s[k] = kb * (il[k] - inv[arm][k]);
                     }
                 }
                 for (x, own) in own.iter_mut().enumerate() {
                     for k in 0..VERTEX_BLOCK {
-                        own[k] = s[0][k] * e[0][x][k] + s[1][k] * e[1][x][k] + s[2][k] * e[2][x][k];
+                        own[k] = s[2][k].mul_add(
+                            e[2][x][k],
+                            s[1][k].mul_add(e[1][x][k], s[0][k] * e[0][x][k]),
+                        );
                     }
                 }
             }
@@ -332,8 +336,8 @@ impl AngleSpring {
                         d[k] = (w + self.epsilon).sqrt();
                         (w.max(0.0) * (ia2[k] * ib2[k])).sqrt()
                     };
-                    let ds = sin * rc - cos[k] * rs;
-                    let dc = cos[k] * rc + sin * rs;
+                    let ds = sin.mul_add(rc, -(cos[k] * rs));
+                    let dc = cos[k].mul_add(rc, sin * rs);
                     delta[k] = asin_small(ds);
                     let fast =
                         (cos[k].abs() < self.clamp) & (dc > 0.0) & (ds.abs() <= ASIN_SERIES_LIMIT);
@@ -359,8 +363,8 @@ impl AngleSpring {
                     let ca = ab[k] * ia2[k];
                     let cb = ab[k] * ib2[k];
                     for x in 0..3 {
-                        fp[slot][x][k] = s * (b[x][k] - ca * a[x][k]);
-                        fq[slot][x][k] = s * (a[x][k] - cb * b[x][k]);
+                        fp[slot][x][k] = s * (-ca).mul_add(a[x][k], b[x][k]);
+                        fq[slot][x][k] = s * (-cb).mul_add(b[x][k], a[x][k]);
                     }
                 }
             }
@@ -493,10 +497,10 @@ impl DrivingTerm for RadialPressure {
             let dx = x[i] - cx;
             let dy = y[i] - cy;
             let dz = z[i] - cz;
-            let k = s / (dx * dx + dy * dy + dz * dz).sqrt();
-            fx[i] += k * dx;
-            fy[i] += k * dy;
-            fz[i] += k * dz;
+            let k = s / dz.mul_add(dz, dy.mul_add(dy, dx * dx)).sqrt();
+            fx[i] = k.mul_add(dx, fx[i]);
+            fy[i] = k.mul_add(dy, fy[i]);
+            fz[i] = k.mul_add(dz, fz[i]);
         }
     }
 }
@@ -640,9 +644,9 @@ impl ConservativeTerm for Contact {
             }
             for (s, p) in s.iter().zip(pairs) {
                 let i = p.node as usize;
-                f.fx[i] += s * p.d[0];
-                f.fy[i] += s * p.d[1];
-                f.fz[i] += s * p.d[2];
+                f.fx[i] = s.mul_add(p.d[0], f.fx[i]);
+                f.fy[i] = s.mul_add(p.d[1], f.fy[i]);
+                f.fz[i] = s.mul_add(p.d[2], f.fz[i]);
             }
         }
     }
@@ -765,7 +769,9 @@ impl InternalDamping {
                 let [n1, n2, n3] = near[x].each_ref().map(|a| &a[..m]);
                 for k in 0..m {
                     let wk = own[k];
-                    out[k] = out[k] - g * (wk - n1[k]) - g * (wk - n2[k]) - g * (wk - n3[k]);
+                    let o = (-g).mul_add(wk - n1[k], out[k]);
+                    let o = (-g).mul_add(wk - n2[k], o);
+                    out[k] = (-g).mul_add(wk - n3[k], o);
                 }
             }
         }
@@ -779,15 +785,13 @@ impl InternalDamping {
         let [vx, vy, vz] = v;
         for b in bonds {
             let (i, j) = (b[0] as usize, b[1] as usize);
-            let dx = g * (vx[i] - vx[j]);
-            let dy = g * (vy[i] - vy[j]);
-            let dz = g * (vz[i] - vz[j]);
-            f.fx[i] -= dx;
-            f.fy[i] -= dy;
-            f.fz[i] -= dz;
-            f.fx[j] += dx;
-            f.fy[j] += dy;
-            f.fz[j] += dz;
+            let (dx, dy, dz) = (vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j]);
+            f.fx[i] = (-g).mul_add(dx, f.fx[i]);
+            f.fy[i] = (-g).mul_add(dy, f.fy[i]);
+            f.fz[i] = (-g).mul_add(dz, f.fz[i]);
+            f.fx[j] = g.mul_add(dx, f.fx[j]);
+            f.fy[j] = g.mul_add(dy, f.fy[j]);
+            f.fz[j] = g.mul_add(dz, f.fz[j]);
         }
     }
 }
@@ -818,7 +822,7 @@ impl MediumDrag {
         let [vx, vy, vz] = v;
         for (out, v) in [(&mut *f.fx, vx), (&mut *f.fy, vy), (&mut *f.fz, vz)] {
             for (o, v) in out.iter_mut().zip(v) {
-                *o -= g * v;
+                *o = (-g).mul_add(*v, *o);
             }
         }
     }
@@ -877,10 +881,10 @@ impl DissipativeTerm for MembraneFriction {
                     .expect("one normal per group of pairs (CellContext::normals)");
                 last = i;
             }
-            let vn = vx * n[0] + vy * n[1] + vz * n[2];
-            f.fx[i] -= g * (vx - vn * n[0]);
-            f.fy[i] -= g * (vy - vn * n[1]);
-            f.fz[i] -= g * (vz - vn * n[2]);
+            let vn = vz.mul_add(n[2], vy.mul_add(n[1], vx * n[0]));
+            f.fx[i] = (-g).mul_add((-vn).mul_add(n[0], vx), f.fx[i]);
+            f.fy[i] = (-g).mul_add((-vn).mul_add(n[1], vy), f.fy[i]);
+            f.fz[i] = (-g).mul_add((-vn).mul_add(n[2], vz), f.fz[i]);
         }
     }
 }

@@ -345,10 +345,11 @@ proptest! {
                 let (i, j) = (p.node as usize, p.other as usize);
                 let n = cellsim_mesh::geometry::node_normal(ctx.x, ctx.y, ctx.z, &neighbours[i]);
                 let v = [ctx.vx[i] - nodes.vx[j], ctx.vy[i] - nodes.vy[j], ctx.vz[i] - nodes.vz[j]];
-                let vn = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
-                want.fx[i] -= g * (v[0] - vn * n[0]);
-                want.fy[i] -= g * (v[1] - vn * n[1]);
-                want.fz[i] -= g * (v[2] - vn * n[2]);
+                // -g (v - (v.n) n), each product-and-sum fused (as the kernels compute it).
+                let vn = v[2].mul_add(n[2], v[1].mul_add(n[1], v[0] * n[0]));
+                want.fx[i] = (-g).mul_add((-vn).mul_add(n[0], v[0]), want.fx[i]);
+                want.fy[i] = (-g).mul_add((-vn).mul_add(n[1], v[1]), want.fy[i]);
+                want.fz[i] = (-g).mul_add((-vn).mul_add(n[2], v[2]), want.fz[i]);
                 prop_assert!(
                     (want.fx[i] * n[0] + want.fy[i] * n[1] + want.fz[i] * n[2]).abs() < 1e-12 * (1.0 + want.fx[i].abs() + want.fy[i].abs() + want.fz[i].abs()),
                     "tangential"

@@ -657,8 +657,8 @@ fn kick_drift(
     half: f64,
 ) {
     for i in 0..x.len() {
-        v[i] += (dt * fc[i] + dt * fd[i] + sdt * fr[i]) * half;
-        x[i] += dt * v[i];
+        v[i] = half.mul_add(sdt.mul_add(fr[i], dt.mul_add(fd[i], dt * fc[i])), v[i]);
+        x[i] = dt.mul_add(v[i], x[i]);
     }
 }
 
@@ -666,8 +666,8 @@ fn kick_drift(
 #[allow(clippy::too_many_arguments)]
 fn kick(v: &mut [f64], fc: &[f64], fd: &[f64], fr: &[f64], dt: f64, sdt: f64, half: f64) {
     for i in 0..v.len() {
-        v[i] += (dt * fc[i] + sdt * fr[i]) * half;
-        v[i] += dt * fd[i] * half;
+        v[i] = half.mul_add(sdt.mul_add(fr[i], dt * fc[i]), v[i]);
+        v[i] = (dt * fd[i]).mul_add(half, v[i]);
     }
 }
 

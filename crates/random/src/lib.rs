@@ -69,8 +69,9 @@ pub fn gaussian_pair(rng: &mut impl RngCore) -> (f64, f64) {
     (r * c, r * s)
 }
 
-/// `(-1)^k / (2k+1)!` for k = 1..9: the Taylor coefficients of `sin` after `x`.
-const SIN: [f64; 9] = [
+/// `(-1)^k / (2k+1)!` for k = 1..8: the Taylor coefficients of `sin` after `x` (on `|x| <= pi/4`
+/// the first left out, `x^19 / 19!`, is below 1e-19).
+const SIN: [f64; 8] = [
     -1.666_666_666_666_666_6e-1,
     8.333_333_333_333_333e-3,
     -1.984_126_984_126_984e-4,
@@ -79,11 +80,12 @@ const SIN: [f64; 9] = [
     1.605_904_383_682_161_3e-10,
     -7.647_163_731_819_816e-13,
     2.811_457_254_345_520_6e-15,
-    -8.220_635_246_624_33e-18,
 ];
 
-/// `(-1)^k / (2k)!` for k = 1..10: the Taylor coefficients of `cos` after 1.
-const COS: [f64; 10] = [
+/// `(-1)^k / (2k)!` for k = 1..8: the Taylor coefficients of `cos` after 1 (on `|x| <= pi/4` the
+/// first left out, `x^18 / 18!`, is below 3e-18, a fortieth of a unit in the last place of
+/// `cos x >= 0.7`).
+const COS: [f64; 8] = [
     -0.5,
     4.166_666_666_666_666_4e-2,
     -1.388_888_888_888_889e-3,
@@ -92,12 +94,11 @@ const COS: [f64; 10] = [
     2.087_675_698_786_81e-9,
     -1.147_074_559_772_972_5e-11,
     4.779_477_332_387_385e-14,
-    -1.561_920_696_858_622_5e-16,
-    4.110_317_623_312_165e-19,
 ];
 
-/// `2 / (2k+1)` for k = 1..11: `ln(m) = 2 atanh(s) = 2 s + s^3 (2/3 + 2/5 s^2 + ...)`.
-const ATANH2: [f64; 11] = [
+/// `2 / (2k+1)` for k = 1..10: `ln(m) = 2 atanh(s) = 2 s + s^3 (2/3 + 2/5 s^2 + ...)` (for
+/// `|s| <= 0.1716` the first term left out is below 1e-18 of `2 s`).
+const ATANH2: [f64; 10] = [
     6.666_666_666_666_666e-1,
     4e-1,
     2.857_142_857_142_857e-1,
@@ -108,7 +109,6 @@ const ATANH2: [f64; 11] = [
     1.176_470_588_235_294_1e-1,
     1.052_631_578_947_368_4e-1,
     9.523_809_523_809_523e-2,
-    8.695_652_173_913_043e-2,
 ];
 
 /// `ln 2` split so that `e * LN2_HI` is exact for any binary exponent `e`.
@@ -117,9 +117,9 @@ const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 
 #[inline(always)]
 fn horner(x: f64, c: &[f64]) -> f64 {
-    let mut p = 0.0;
+    let mut p = 0.0f64;
     for &k in c.iter().rev() {
-        p = p * x + k;
+        p = p.mul_add(x, k);
     }
     p
 }
@@ -158,13 +158,13 @@ pub fn ln_unit(u: f64) -> f64 {
     let f = m - 1.0;
     let s = f / (2.0 + f);
     let s2 = s * s;
-    let lnm = 2.0 * s + s * s2 * horner(s2, &ATANH2);
-    e * LN2_HI + (e * LN2_LO + lnm)
+    let lnm = (s * s2).mul_add(horner(s2, &ATANH2), 2.0 * s);
+    e.mul_add(LN2_HI, e.mul_add(LN2_LO, lnm))
 }
 
 /// `(sin, cos)` of `2 pi u` for `u` in `[0, 1)`, branch-free: `4u = q + f` exactly with integer
 /// `q` (rounded by adding `1.5 * 2^52`) and `|f| <= 1/2`, Taylor polynomials on
-/// `|(pi/2) f| <= pi/4` (truncation below 1e-19), then the quadrant's rotation by swapping and
+/// `|(pi/2) f| <= pi/4` (truncation below 3e-18), then the quadrant's rotation by swapping and
 /// sign bits. Agrees with `f64::sin_cos(TAU * u)` to a few units in the last place.
 #[inline(always)]
 pub fn sin_cos_turns(u: f64) -> (f64, f64) {
@@ -174,8 +174,8 @@ pub fn sin_cos_turns(u: f64) -> (f64, f64) {
     let q = t.to_bits();
     let x = (v - (t - ROUND)) * std::f64::consts::FRAC_PI_2;
     let x2 = x * x;
-    let s = x + x * x2 * horner(x2, &SIN);
-    let c = 1.0 + x2 * horner(x2, &COS);
+    let s = (x * x2).mul_add(horner(x2, &SIN), x);
+    let c = x2.mul_add(horner(x2, &COS), 1.0);
     let odd = q & 1 != 0;
     let (s, c) = if odd { (c, s) } else { (s, c) };
     let sign_s = (q & 2) << 62;
