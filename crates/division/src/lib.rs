@@ -100,14 +100,19 @@ impl DivisionParams {
         centres: [Vec3; geometry::VOLUME_LANES],
     ) -> [bool; geometry::VOLUME_LANES] {
         let volumes = geometry::volumes_about(topology, cells, centres);
-        std::array::from_fn(|l| {
-            let above = volumes[l] > self.volume_threshold;
-            if !above || self.sphericity_tolerance.is_none() {
-                return above;
-            }
-            let [x, y, z] = cells[l];
-            self.should_divide(&geometry::shape(topology, x, y, z))
-        })
+        std::array::from_fn(|l| self.divides_with_volume(volumes[l], topology, cells[l]))
+    }
+
+    /// [`DivisionParams::cell_divides`] for a cell whose volume (bit for bit
+    /// [`geometry::volume`]) is known: the area is computed only if the sphericity condition
+    /// needs it.
+    pub fn divides_with_volume(&self, volume: f64, topology: &Topology, cell: [&[f64]; 3]) -> bool {
+        let above = volume > self.volume_threshold;
+        if !above || self.sphericity_tolerance.is_none() {
+            return above;
+        }
+        let [x, y, z] = cell;
+        self.should_divide(&geometry::shape(topology, x, y, z))
     }
 
     /// The division trigger: `V > V_div` and, if enabled, `|1 - psi| <= tolerance`.

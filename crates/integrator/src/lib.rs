@@ -191,6 +191,12 @@ pub struct Dynamics {
     dissipative: ForceBuffer,
     random: ForceBuffer,
     step: u64,
+    /// Per cell: a bound on how far any of its nodes has moved since
+    /// [`Dynamics::clear_moved`] (infinite: unknown). Not part of the state: it only lets a
+    /// caller skip work whose outcome it decides (the division trigger).
+    moved: Vec<f64>,
+    /// Whether the steps bound the displacements in `moved` (off: they leave it infinite).
+    track_moved: bool,
 }
 
 /// Every array of a [`Dynamics`], owned: what [`Dynamics::from_parts`] takes to continue a
@@ -267,6 +273,8 @@ impl Dynamics {
             dissipative: p.dissipative,
             random: p.random,
             step: p.step,
+            moved: vec![f64::INFINITY; cells],
+            track_moved: false,
         })
     }
 
@@ -323,10 +331,34 @@ impl Dynamics {
             1 => &mut self.nodes.y,
             _ => &mut self.nodes.z,
         };
+        let mut largest = 0.0f64;
         for v in &mut coords[Nodes::range(c)] {
             *v += shift;
+            largest = largest.max(v.abs());
         }
         self.centres[c][axis] += shift;
+        // A rigid shift changes no volume; only the roundings of the new coordinates move the
+        // nodes relative to each other, by at most an ulp of each.
+        self.moved[c] += 2.0 * f64::EPSILON * (largest + shift.abs());
+    }
+
+    /// A bound on how far any node of cell `c` has moved since [`Dynamics::clear_moved`] was
+    /// last called for it, by the steps' drifts and by rigid shifts (up to their roundings); a
+    /// cell appended, replaced or restored since has an infinite bound.
+    pub fn moved(&self, c: usize) -> f64 {
+        self.moved[c]
+    }
+
+    /// Starts the bound of [`Dynamics::moved`] afresh for cell `c` (at zero).
+    pub fn clear_moved(&mut self, c: usize) {
+        self.moved[c] = 0.0;
+    }
+
+    /// Whether the steps are to bound the displacements [`Dynamics::moved`] reports (off by
+    /// default and after [`Dynamics::from_parts`]: the bound costs a pass over the velocities
+    /// and positions, and stays infinite while off). It changes no result.
+    pub fn set_track_moved(&mut self, on: bool) {
+        self.track_moved = on;
     }
 
     /// Number of cells.
@@ -369,11 +401,13 @@ impl Dynamics {
         self.centres.reserve_exact(cells);
         self.pressures.reserve_exact(cells);
         self.ids.reserve_exact(cells);
+        self.moved.reserve_exact(cells);
     }
 
     fn register_cell(&mut self, id: u64, pressure: f64) {
         self.pressures.push(pressure);
         self.ids.push(id);
+        self.moved.push(f64::INFINITY);
         let n = self.nodes.len();
         for b in [
             &mut self.conservative,
@@ -425,6 +459,7 @@ impl Dynamics {
         n.z[r].copy_from_slice(pos[2]);
         self.ids[c] = id;
         self.pressures[c] = pressure;
+        self.moved[c] = f64::INFINITY;
     }
 
     /// After cells were replaced or appended: recomputes the stored conservative and
@@ -536,23 +571,38 @@ impl Dynamics {
         //    positions are in cache.
         {
             let (fc, fd, fr) = (&self.conservative, &self.dissipative, &self.random);
+            let track = self.track_moved;
             let n = &mut self.nodes;
-            self.centres = per_cell_mut(
+            let moved = per_cell_mut(
                 [
                     &mut n.x, &mut n.y, &mut n.z, &mut n.vx, &mut n.vy, &mut n.vz,
                 ],
                 |c, [x, y, z, vx, vy, vz]| {
                     let r = Nodes::range(c);
+                    let mut largest = [[0.0; 2]; 3];
                     for (k, (x, v)) in [(&mut *x, vx), (&mut *y, vy), (&mut *z, vz)]
                         .into_iter()
                         .enumerate()
                     {
                         let f = [axis(fc, k), axis(fd, k), axis(fr, k)].map(|f| &f[r.clone()]);
                         simd_dispatch!(kick_drift, x, v, f[0], f[1], f[2], dt, sdt, half);
+                        if track {
+                            largest[k] = simd_dispatch!(largest_magnitudes, v, x);
+                        }
                     }
-                    cellsim_mesh::geometry::centre_of_mass(x, y, z)
+                    let moved = if track {
+                        drift_bound(largest, dt)
+                    } else {
+                        f64::INFINITY
+                    };
+                    (cellsim_mesh::geometry::centre_of_mass(x, y, z), moved)
                 },
             );
+            self.centres.clear();
+            for (m, (centre, d)) in self.moved.iter_mut().zip(moved) {
+                self.centres.push(centre);
+                *m += d;
+            }
         }
         // 2. Pressure growth.
         for p in &mut self.pressures {
@@ -660,6 +710,29 @@ fn kick_drift(
         v[i] = half.mul_add(sdt.mul_add(fr[i], dt.mul_add(fd[i], dt * fc[i])), v[i]);
         x[i] = dt.mul_add(v[i], x[i]);
     }
+}
+
+/// The largest `|v_i|` and `|x_i|`. The magnitudes are compared as integers (the bits of
+/// non-negative floats order as their values), so that the loop vectorises; a NaN counts as
+/// larger than every number.
+#[inline(always)]
+fn largest_magnitudes(v: &[f64], x: &[f64]) -> [f64; 2] {
+    const MAGNITUDE: u64 = !(1 << 63);
+    let (mut lv, mut lx) = (0i64, 0i64);
+    for (v, x) in v.iter().zip(x) {
+        lv = lv.max((v.to_bits() & MAGNITUDE) as i64);
+        lx = lx.max((x.to_bits() & MAGNITUDE) as i64);
+    }
+    [f64::from_bits(lv as u64), f64::from_bits(lx as u64)]
+}
+
+/// A bound on the displacement of any node in one drift `x' = x + dt v` (fused, one rounding),
+/// from each axis's largest `|v|` and `|x'|`: per axis `|x' - x| <= |dt| |v| + ulp(x')`, and
+/// the length of the displacement at most the root of the three squares (rounded up).
+fn drift_bound(largest: [[f64; 2]; 3], dt: f64) -> f64 {
+    let axes = largest.map(|[v, x]| dt.abs() * v + 2.0 * f64::EPSILON * x);
+    let squares = axes[0] * axes[0] + axes[1] * axes[1] + axes[2] * axes[2];
+    squares.sqrt() * (1.0 + 4.0 * f64::EPSILON)
 }
 
 #[inline(always)]

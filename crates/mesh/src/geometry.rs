@@ -89,8 +89,21 @@ fn shape_lanes<const L: usize, const AREA: bool>(
     cells: [[&[f64]; 3]; L],
     c: [Vec3; L],
 ) -> [Shape; L] {
+    shape_and_reach_lanes::<L, AREA, false>(topology, cells, c).0
+}
+
+/// [`shape_lanes`] and, when `REACH`, each lane's largest squared distances of a face's vertex
+/// from the face's centroid and from the centre (`[reach², radius²]`), computed beside the
+/// volume without changing its operations.
+#[inline(always)]
+fn shape_and_reach_lanes<const L: usize, const AREA: bool, const REACH: bool>(
+    topology: &Topology,
+    cells: [[&[f64]; 3]; L],
+    c: [Vec3; L],
+) -> ([Shape; L], [[f64; 2]; L]) {
     let mut volume = [0.0; L];
     let mut area = [0.0; L];
+    let mut reach = [[0.0f64; 2]; L];
     // Lane l of pts[k][axis] and a[axis] belongs to cell l.
     let lane = |v: &[[f64; L]; 3], l: usize| [v[0][l], v[1][l], v[2][l]];
     for f in topology.faces() {
@@ -114,6 +127,16 @@ fn shape_lanes<const L: usize, const AREA: bool>(
             }
         }
         let pts = &pts[..v.len()];
+        if REACH {
+            for p in pts {
+                for (l, r) in reach.iter_mut().enumerate() {
+                    let (p, a) = (lane(p, l), lane(&a, l));
+                    let d = sub(p, a);
+                    r[0] = r[0].max(dot(d, d));
+                    r[1] = r[1].max(dot(p, p));
+                }
+            }
+        }
         for (k, p) in pts.iter().enumerate() {
             let q = if k + 1 == pts.len() {
                 &pts[0]
@@ -129,9 +152,84 @@ fn shape_lanes<const L: usize, const AREA: bool>(
             }
         }
     }
-    std::array::from_fn(|l| Shape {
-        volume: volume[l] / 6.0,
-        area: area[l] / 2.0,
+    (
+        std::array::from_fn(|l| Shape {
+            volume: volume[l] / 6.0,
+            area: area[l] / 2.0,
+        }),
+        reach,
+    )
+}
+
+/// A cell's volume with what bounds the volume of any nearby configuration: computed once,
+/// it tells how far the nodes may move before the volume can pass a threshold, so that a test
+/// such as the division trigger can skip cells far from it (the same decisions, bit for bit).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeBound {
+    /// The volume, bit for bit [`volume`].
+    pub volume: f64,
+    /// The largest distance of a node from the centroid of a face it belongs to.
+    pub reach: f64,
+    /// The largest distance of a node from the centre the volume was computed about.
+    pub radius: f64,
+    /// The number of fan triangles (540 for C180).
+    pub triangles: f64,
+}
+
+/// Relative size of the rounding allowance of [`VolumeBound::largest_volume`]: the two computed
+/// volumes it relates differ from the exact ones by at most about `(n + 10) n 2^-53 rho^3`
+/// for `n` fan triangles and nodes within `rho` of the centre (`3.3e-11 rho^3` for C180), and
+/// the allowance is `1e-9 n rho^3`, some thirty thousand times more.
+const ROUNDING_ALLOWANCE: f64 = 1e-9;
+
+impl VolumeBound {
+    /// An upper bound on the volume [`volume`] computes for the cell once every node has moved
+    /// by at most `moved` from where this bound was computed (infinite when `moved` exceeds
+    /// [`VolumeBound::reach`], or is not a number).
+    ///
+    /// Along the straight path from the old to the new positions every point of the fanned
+    /// surface moves by at most `moved` (it interpolates its triangle's corners, and a face's
+    /// centroid averages its vertices), so the volume changes at a rate of at most `moved`
+    /// times the area; each fan triangle has two edges from its centroid no longer than
+    /// `reach + 2 moved` on the way, so its area stays below `(reach + 2 moved)^2 / 2`. Hence
+    /// `|V' - V| <= moved * triangles * (reach + 2 moved)^2 / 2`, to which a rounding allowance
+    /// of both computations is added.
+    pub fn largest_volume(&self, moved: f64) -> f64 {
+        // A NaN distance is not within reach either.
+        if moved.is_nan() || moved > self.reach {
+            return f64::INFINITY;
+        }
+        let n = self.triangles;
+        let swept = moved * 0.5 * n * (self.reach + 2.0 * moved).powi(2);
+        let rho = self.radius + moved;
+        self.volume + swept + ROUNDING_ALLOWANCE * n * rho * rho * rho
+    }
+
+    /// True when the volume [`volume`] computes after a displacement of at most `moved` is
+    /// certainly at most `threshold` (false whenever that is not certain, a NaN included).
+    pub fn stays_within(&self, moved: f64, threshold: f64) -> bool {
+        self.largest_volume(moved) <= threshold
+    }
+}
+
+/// [`volumes_about`] with each cell's [`VolumeBound`] (the same volumes, bit for bit).
+pub fn volume_bounds_about(
+    topology: &Topology,
+    cells: [[&[f64]; 3]; VOLUME_LANES],
+    centres: [Vec3; VOLUME_LANES],
+) -> [VolumeBound; VOLUME_LANES] {
+    let (shapes, reach) =
+        shape_and_reach_lanes::<VOLUME_LANES, false, true>(topology, cells, centres);
+    let triangles = topology
+        .faces()
+        .iter()
+        .map(|f| f.vertices().len())
+        .sum::<usize>() as f64;
+    std::array::from_fn(|l| VolumeBound {
+        volume: shapes[l].volume,
+        reach: reach[l][0].sqrt(),
+        radius: reach[l][1].sqrt(),
+        triangles,
     })
 }
 

@@ -340,3 +340,74 @@ fn cellsim3d_parser_errors_name_file_line_and_what_is_valid() {
         "{e}"
     );
 }
+
+/// `VolumeBound::largest_volume` bounds the volume after every node has moved by at most `D`:
+/// checked on a strained C180 for displacements of random directions, for every node pushed
+/// outward along its normal by exactly `D` (which grows the volume nearly as fast as any
+/// displacement can) and for the bound's own limits (infinite beyond the reach and for NaN).
+/// The pushed cell also shows the bound is not loose: for displacements up to 0.01 the volume
+/// gained is at least a quarter of the bound's allowance for it (measured: 1/2.3 to 1/2.7).
+#[test]
+fn volume_bound_holds_for_displacements_up_to_its_distance() {
+    let mesh = CellMesh::c180();
+    let t = mesh.topology();
+    let (mut x, y, mut z) = mesh.rest().coordinates();
+    let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+    let mut uniform = move || {
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for i in 0..NODES {
+        // A squashed, rippled cell, not a sphere.
+        x[i] *= 1.3 + 0.05 * uniform();
+        z[i] *= 0.8 + 0.05 * uniform();
+    }
+    let c = centre_of_mass(&x, &y, &z);
+    let cell = [&x[..], &y[..], &z[..]];
+    let bound = geometry::volume_bounds_about(t, [cell; 4], [c; 4])[0];
+    assert_eq!(bound.volume, geometry::volume(t, &x, &y, &z));
+    assert_eq!(bound.triangles, 540.0);
+    assert!(bound.reach > 0.0 && bound.reach < bound.radius);
+    let normals: Vec<_> = (0..NODES)
+        .map(|i| geometry::node_normal(&x, &y, &z, &t.neighbours()[i]))
+        .collect();
+    for d in [1e-6, 1e-4, 1e-3, 1e-2, 0.5 * bound.reach, bound.reach] {
+        let largest = bound.largest_volume(d);
+        for trial in 0..20 {
+            let (mut x2, mut y2, mut z2) = (x.clone(), y.clone(), z.clone());
+            for i in 0..NODES {
+                let u = if trial == 0 {
+                    normals[i]
+                } else {
+                    let (a, b) = (std::f64::consts::TAU * uniform(), 2.0 * uniform() - 1.0);
+                    let s = (1.0 - b * b).sqrt();
+                    [s * a.cos(), s * a.sin(), b]
+                };
+                let r = if trial == 0 { d } else { d * uniform() };
+                x2[i] += r * u[0];
+                y2[i] += r * u[1];
+                z2[i] += r * u[2];
+            }
+            let v = geometry::volume(t, &x2, &y2, &z2);
+            assert!(
+                v <= largest,
+                "D = {d}: volume {v} above the bound {largest}"
+            );
+            if trial == 0 {
+                let gained = v - bound.volume;
+                assert!(
+                    d > 0.01 || gained > (largest - bound.volume) / 4.0,
+                    "D = {d}: gained {gained}, allowed {}",
+                    largest - bound.volume
+                );
+            }
+        }
+    }
+    assert_eq!(bound.largest_volume(1.01 * bound.reach), f64::INFINITY);
+    assert_eq!(bound.largest_volume(f64::NAN), f64::INFINITY);
+    assert!(bound.stays_within(0.0, bound.volume + 1e-3));
+    assert!(!bound.stays_within(0.0, bound.volume));
+    assert!(!bound.stays_within(f64::NAN, 1e300));
+}

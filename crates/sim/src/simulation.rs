@@ -5,7 +5,7 @@ use std::sync::Arc;
 use cellsim_division::{DivisionParams, split};
 use cellsim_forces::{Axis, CellSim3dField, Nodes};
 use cellsim_integrator::{Dynamics, StepParams};
-use cellsim_mesh::geometry::{Shape, VOLUME_LANES, shape};
+use cellsim_mesh::geometry::{Shape, VOLUME_LANES, VolumeBound, shape, volume_bounds_about};
 use cellsim_mesh::{CellMesh, NODES, Vec3};
 use rayon::prelude::*;
 
@@ -41,7 +41,18 @@ pub struct Simulation {
     pub(crate) next_id: u64,
     pub(crate) events: Vec<DivisionEvent>,
     pins: Option<Arc<cellsim_disorder::PinSet>>,
+    /// Per cell: its volume and what bounds it, from the last time the division trigger
+    /// computed it (with [`Dynamics::moved`], the nodes' displacement since then).
+    volume_bounds: Vec<VolumeBound>,
 }
+
+/// The bound of a cell whose volume has not been computed: no displacement lets it be skipped.
+const UNKNOWN_VOLUME: VolumeBound = VolumeBound {
+    volume: f64::INFINITY,
+    reach: 0.0,
+    radius: 0.0,
+    triangles: 0.0,
+};
 
 impl Simulation {
     /// Builds the simulation: the generated C180 mesh, the initial layout, and the first force
@@ -97,6 +108,7 @@ impl Simulation {
             next_id: n as u64,
             events: Vec::new(),
             pins,
+            volume_bounds: Vec::new(),
         };
         sim.dynamics.initialise(&mut sim.field, &sim.step_params);
         sim
@@ -170,27 +182,47 @@ impl Simulation {
         if max > 0 && self.cells() >= max {
             return;
         }
-        // The trigger of every cell, VOLUME_LANES cells at a time (a short last group repeats
-        // its last cell), about the centres of mass the step has just computed.
+        // The trigger of every cell whose volume may have passed V_div since it was last
+        // computed (the others cannot divide: `VolumeBound::largest_volume`), VOLUME_LANES
+        // cells at a time (a short last group repeats its last cell), about the centres of
+        // mass the step has just computed. The decisions are those of computing every volume.
+        self.dynamics.set_track_moved(true);
+        let cells = self.cells();
+        self.volume_bounds.resize(cells, UNKNOWN_VOLUME);
+        let threshold = self.division.volume_threshold;
+        let candidates: Vec<usize> = (0..cells)
+            .filter(|&c| !self.volume_bounds[c].stays_within(self.dynamics.moved(c), threshold))
+            .collect();
+        if candidates.is_empty() {
+            return;
+        }
         let (n, t) = (self.dynamics.nodes(), self.mesh.topology());
-        let (cells, centres) = (self.cells(), self.dynamics.centres());
-        let mut dividing: Vec<usize> = (0..cells.div_ceil(VOLUME_LANES))
-            .into_par_iter()
-            .flat_map_iter(|g| {
+        let centres = self.dynamics.centres();
+        let computed: Vec<(usize, VolumeBound, bool)> = candidates
+            .par_chunks(VOLUME_LANES)
+            .flat_map_iter(|group| {
                 let ids: [usize; VOLUME_LANES] =
-                    std::array::from_fn(|l| (g * VOLUME_LANES + l).min(cells - 1));
+                    std::array::from_fn(|l| group[l.min(group.len() - 1)]);
                 let coords = ids.map(|c| {
                     let r = Nodes::range(c);
                     [&n.x[r.clone()], &n.y[r.clone()], &n.z[r]]
                 });
-                let divides = self
-                    .division
-                    .cells_divide(t, coords, ids.map(|c| centres[c]));
-                (0..VOLUME_LANES)
-                    .filter(move |&l| divides[l] && g * VOLUME_LANES + l < cells)
-                    .map(move |l| g * VOLUME_LANES + l)
+                let bounds = volume_bounds_about(t, coords, ids.map(|c| centres[c]));
+                let division = &self.division;
+                (0..group.len()).map(move |l| {
+                    let divides = division.divides_with_volume(bounds[l].volume, t, coords[l]);
+                    (ids[l], bounds[l], divides)
+                })
             })
             .collect();
+        let mut dividing = Vec::new();
+        for (c, bound, divides) in computed {
+            self.volume_bounds[c] = bound;
+            self.dynamics.clear_moved(c);
+            if divides {
+                dividing.push(c);
+            }
+        }
         if dividing.is_empty() {
             return;
         }

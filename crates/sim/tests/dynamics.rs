@@ -243,3 +243,52 @@ fn baseline_and_avx2_kernels_give_identical_bits() {
     let (base, wide) = (hash(true), hash(false));
     assert_eq!(base, wide, "baseline and AVX2 builds differ");
 }
+
+/// The division trigger skips cells whose volume cannot have reached V_div since it was last
+/// computed (`VolumeBound::largest_volume` with the nodes' displacement bound); the decisions
+/// must be those of computing every volume at every step. After each step every cell that did
+/// not just appear must therefore lie at or below V_div: a skipped cell that had crossed it
+/// would not have divided. Three cells start below V_div and grow into it, with noise, so that
+/// they are skipped for a while and then cross at slightly different steps; their daughters
+/// are skipped from their first steps on (the test fails with the swept volume of the bound
+/// left out).
+#[test]
+fn skipping_far_cells_keeps_every_division() {
+    let mut c = Config::default();
+    c.layout.kind = LayoutKind::Grid;
+    c.layout.nx = 3;
+    c.layout.ny = 1;
+    c.layout.spacing = 2.4;
+    c.layout.scale = 1.52;
+    c.medium.noise_sigma = 0.05;
+    // Ten times the default growth of the pressure: the cells reach V_div in about 700 steps.
+    c.growth.pressure_growth *= 10.0;
+    let mut s = Simulation::new(c);
+    let threshold = s.config().division.volume_threshold;
+    let volumes = |s: &Simulation| -> Vec<f64> { s.shapes().iter().map(|v| v.volume).collect() };
+    let first = volumes(&s);
+    assert!(
+        first.iter().all(|&v| v < threshold && v > 0.8 * threshold),
+        "the cells start below V_div: {first:?}"
+    );
+    let mut divisions = 0;
+    for _ in 0..1500 {
+        let before = s.cells();
+        s.step();
+        let events = s.events().len();
+        divisions = events;
+        // Cells appended by this step's divisions are the last ones; the first daughters took
+        // their mothers' slots and are far below V_div anyway.
+        for (k, &v) in volumes(&s).iter().enumerate().take(before) {
+            assert!(
+                v <= threshold,
+                "cell {k} at volume {v} > V_div = {threshold} after step {} did not divide",
+                s.step_count()
+            );
+        }
+    }
+    assert!(
+        divisions >= 3,
+        "every cell crossed V_div ({divisions} divisions)"
+    );
+}
