@@ -193,7 +193,9 @@ impl VolumeBound {
     /// times the area; each fan triangle has two edges from its centroid no longer than
     /// `reach + 2 moved` on the way, so its area stays below `(reach + 2 moved)^2 / 2`. Hence
     /// `|V' - V| <= moved * triangles * (reach + 2 moved)^2 / 2`, to which a rounding allowance
-    /// of both computations is added.
+    /// of both computations is added. The new volume may be computed about another centre: a
+    /// centre of mass moves by at most `moved` too, so the nodes stay within
+    /// `radius + 2 moved` of it, the distance the allowance is taken at.
     pub fn largest_volume(&self, moved: f64) -> f64 {
         // A NaN distance is not within reach either.
         if moved.is_nan() || moved > self.reach {
@@ -201,7 +203,7 @@ impl VolumeBound {
         }
         let n = self.triangles;
         let swept = moved * 0.5 * n * (self.reach + 2.0 * moved).powi(2);
-        let rho = self.radius + moved;
+        let rho = self.radius + 2.0 * moved;
         self.volume + swept + ROUNDING_ALLOWANCE * n * rho * rho * rho
     }
 

@@ -40,16 +40,21 @@ fn cell_at_rest_stays_at_rest_without_noise() {
     assert!(moved < 1e-12, "a cell at rest moved by {moved}");
 }
 
-/// Four inflated cells in the slab that divide at once, then grow with noise.
-fn dividing_grid() -> Config {
+/// A grid of `nx` by `ny` cells inflated to `scale` in the slab, `spacing` apart, with noise.
+fn noisy_grid(nx: usize, ny: usize, spacing: f64, scale: f64) -> Config {
     let mut c = Config::default();
     c.layout.kind = LayoutKind::Grid;
-    c.layout.nx = 2;
-    c.layout.ny = 2;
-    c.layout.spacing = 2.0;
-    c.layout.scale = 1.56;
+    c.layout.nx = nx;
+    c.layout.ny = ny;
+    c.layout.spacing = spacing;
+    c.layout.scale = scale;
     c.medium.noise_sigma = 0.05;
     c
+}
+
+/// Four inflated cells in the slab that divide at once, then grow with noise.
+fn dividing_grid() -> Config {
+    noisy_grid(2, 2, 2.0, 1.56)
 }
 
 #[test]
@@ -254,13 +259,7 @@ fn baseline_and_avx2_kernels_give_identical_bits() {
 /// left out).
 #[test]
 fn skipping_far_cells_keeps_every_division() {
-    let mut c = Config::default();
-    c.layout.kind = LayoutKind::Grid;
-    c.layout.nx = 3;
-    c.layout.ny = 1;
-    c.layout.spacing = 2.4;
-    c.layout.scale = 1.52;
-    c.medium.noise_sigma = 0.05;
+    let mut c = noisy_grid(3, 1, 2.4, 1.52);
     // Ten times the default growth of the pressure: the cells reach V_div in about 700 steps.
     c.growth.pressure_growth *= 10.0;
     let mut s = Simulation::new(c);
