@@ -8,6 +8,32 @@ use crate::Domain;
 /// Marker in [`Pair::other`] for a partner node that belongs to a pinned (immobile) cell.
 pub const PINNED: u32 = u32::MAX;
 
+/// Makes room in `v` for `len` entries in steps of a sixteenth: where its capacity is short of
+/// `len`, it grows to `len + len / 16` (to `len` exactly when it holds no room yet, so that a
+/// colony created at once holds no slack). The per-node arrays of a growing colony grow
+/// through this instead of `Vec`'s doubling, which would leave up to half of each unused (a
+/// colony of 4,200 cells held room for 8,192); the copies it costs, some sixteen times the
+/// final size over a growth from one cell, are a small part of the growth's steps.
+pub fn reserve_len<T>(v: &mut Vec<T>, len: usize) {
+    if v.capacity() < len {
+        let margin = if v.capacity() == 0 { 0 } else { len / 16 };
+        v.reserve_exact(len + margin - v.len());
+    }
+}
+
+/// Gives a list's slack back once its capacity exceeds its length by more than an eighth (and
+/// 8 entries), keeping a sixteenth (and 4) for the next refill to grow into. The per-cell
+/// lists are refilled every step and their lengths drift by a few entries; `Vec`'s doubling
+/// alone would leave up to half of each unused (in a compressed colony the pairs held 2.4
+/// times their length, a seventh of the state). A list that outgrows its slack is reallocated
+/// twice (doubled, then trimmed), which costs a copy of the list: a small part of its refill.
+pub fn trim_slack<T>(v: &mut Vec<T>) {
+    let len = v.len();
+    if v.capacity() > len + len / 8 + 8 {
+        v.shrink_to(len + len / 16 + 4);
+    }
+}
+
 /// Positions and velocities of all nodes, structure of arrays, cell after cell.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Nodes {
@@ -43,6 +69,7 @@ impl Nodes {
 
     /// Appends a cell: the rest shape scaled by `scale` and centred at `centre`, at rest.
     pub fn push_cell(&mut self, mesh: &CellMesh, centre: Vec3, scale: f64) {
+        self.reserve_len(self.len() + NODES);
         for p in mesh.rest().positions() {
             self.x.push(centre[0] + scale * p[0]);
             self.y.push(centre[1] + scale * p[1]);
@@ -51,6 +78,20 @@ impl Nodes {
         self.vx.extend(std::iter::repeat_n(0.0, NODES));
         self.vy.extend(std::iter::repeat_n(0.0, NODES));
         self.vz.extend(std::iter::repeat_n(0.0, NODES));
+    }
+
+    /// Makes room for `len` nodes in every array ([`reserve_len`]).
+    pub fn reserve_len(&mut self, len: usize) {
+        for v in [
+            &mut self.x,
+            &mut self.y,
+            &mut self.z,
+            &mut self.vx,
+            &mut self.vy,
+            &mut self.vz,
+        ] {
+            reserve_len(v, len);
+        }
     }
 
     /// The node range of cell `c`.
@@ -98,6 +139,7 @@ impl ForceBuffer {
     /// Resizes to `n` nodes; components kept keep their values, new ones are zero.
     pub fn resize(&mut self, n: usize) {
         for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
+            reserve_len(v, n);
             v.resize(n, 0.0);
         }
     }
@@ -106,6 +148,7 @@ impl ForceBuffer {
     pub fn reset(&mut self, n: usize) {
         for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
             v.clear();
+            reserve_len(v, n);
             v.resize(n, 0.0);
         }
     }

@@ -375,7 +375,8 @@ impl Dynamics {
 
     /// Records a cell's pressure and id and gives its nodes zero stored forces.
     /// Reserves room for exactly `cells` more cells in every per-node and per-cell array (a
-    /// colony created at once then holds no slack; growth afterwards reallocates as usual).
+    /// colony created at once then holds no slack; growth afterwards adds a sixteenth at a
+    /// time, [`cellsim_forces::reserve_len`]).
     pub fn reserve_cells(&mut self, cells: usize) {
         let n = cells * NODES;
         let nodes = &mut self.nodes;
@@ -414,14 +415,13 @@ impl Dynamics {
             &mut self.dissipative,
             &mut self.random,
         ] {
-            b.fx.resize(n, 0.0);
-            b.fy.resize(n, 0.0);
-            b.fz.resize(n, 0.0);
+            b.resize(n);
         }
     }
 
     /// Appends a cell with given node positions and velocities (180 each, structure of arrays).
     pub fn push_nodes(&mut self, pos: [&[f64]; 3], vel: [&[f64]; 3], id: u64, pressure: f64) {
+        self.nodes.reserve_len(self.nodes.len() + pos[0].len());
         self.nodes.x.extend_from_slice(pos[0]);
         self.nodes.y.extend_from_slice(pos[1]);
         self.nodes.z.extend_from_slice(pos[2]);

@@ -6,6 +6,7 @@
 //! number of threads.
 
 use crate::boundary::{Axis, Domain};
+use crate::reserve_len;
 
 /// Counting-sort grid of node indices.
 #[derive(Clone, Debug, Default)]
@@ -79,8 +80,10 @@ impl NodeGrid {
         }
         let total = self.dims[0] * self.dims[1] * self.dims[2];
         self.start.clear();
+        reserve_len(&mut self.start, total + 1);
         self.start.resize(total + 1, 0);
         self.bucket_of.clear();
+        reserve_len(&mut self.bucket_of, n);
         self.bucket_of.resize(n, 0);
         {
             use rayon::prelude::*;
@@ -104,6 +107,7 @@ impl NodeGrid {
             self.start[b + 1] += self.start[b];
         }
         self.items.clear();
+        reserve_len(&mut self.items, n);
         self.items.resize(n, 0);
         let mut fill: Vec<u32> = self.start[..total].to_vec();
         for (i, &b) in self.bucket_of.iter().enumerate() {

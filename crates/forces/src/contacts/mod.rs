@@ -22,7 +22,7 @@ use std::sync::Arc;
 use cellsim_mesh::{CellMesh, NODES, Vec3};
 use rayon::prelude::*;
 
-use crate::{Domain, Nodes, PINNED, Pair};
+use crate::{Domain, Nodes, PINNED, Pair, reserve_len, trim_slack};
 
 pub use normals::contact_normals;
 
@@ -255,7 +255,9 @@ impl ContactSearch {
         let cells = nodes.cells();
         let mut pairs = std::mem::take(&mut self.pairs);
         let mut normals = std::mem::take(&mut self.normals);
+        reserve_len(&mut pairs, cells);
         pairs.resize_with(cells, Vec::new);
+        reserve_len(&mut normals, cells);
         normals.resize_with(cells, Vec::new);
         pairs
             .par_iter_mut()
@@ -305,8 +307,10 @@ impl ContactSearch {
             Staleness::Resized => self.rebuild_candidates(nodes),
         }
         self.verlet.uses += 1;
+        reserve_len(&mut self.pairs, cells);
         self.pairs.resize_with(cells, Vec::new);
         self.pairs.truncate(cells);
+        reserve_len(&mut self.normals, cells);
         self.normals.resize_with(cells, Vec::new);
         self.normals.truncate(cells);
         (
@@ -345,11 +349,9 @@ impl ContactSearch {
             &self.verlet.near_static[r.clone()],
             p,
         );
-        // A cell that once had many contacts (a squeezed start, a division) gives the slack
-        // back, so the lists hold about what is in use.
-        if p.capacity() > 4 * p.len().max(8) {
-            p.shrink_to(2 * p.len());
-        }
+        // A cell that once had more contacts (a squeezed start, a division, a neighbour gone)
+        // gives the slack back, so the lists hold about what is in use.
+        trim_slack(p);
         // Only the friction reads the normals.
         if !self.needs_normals {
             n.clear();
@@ -359,9 +361,7 @@ impl ContactSearch {
         let neighbours = self.mesh.topology().neighbours();
         let (x, y, z) = (&nodes.x[r.clone()], &nodes.y[r.clone()], &nodes.z[r]);
         crate::simd_dispatch!(normals::contact_normals_body, neighbours, [x, y, z], p, n);
-        if n.capacity() > 2 * n.len().max(8) {
-            n.shrink_to(n.len() + n.len() / 4);
-        }
+        trim_slack(n);
     }
 }
 

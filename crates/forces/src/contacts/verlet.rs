@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::filter::keep_where;
 use super::{CandidateList, ContactSearch, Staleness, bounding_sphere};
-use crate::{Nodes, minimum_image};
+use crate::{Nodes, minimum_image, reserve_len, trim_slack};
 
 impl ContactSearch {
     /// Candidates of cell `c` within `cut`: partner nodes of other cells, sorted by (node,
@@ -50,10 +50,8 @@ impl ContactSearch {
                 None => false,
             };
         }
-        // A list that once held many more (a squeezed start, a wider skin) gives the slack back.
-        if out.capacity() > 2 * out.len().max(8) {
-            out.shrink_to(out.len() + out.len() / 4);
-        }
+        // A list that once held more (a squeezed start, a wider skin) gives the slack back.
+        trim_slack(out);
         checks
     }
 
@@ -146,7 +144,9 @@ impl ContactSearch {
                 touched[j as usize / NODES] = true;
             }
         }
+        reserve_len(&mut v.candidates, cells);
         v.candidates.resize_with(cells, Vec::new);
+        reserve_len(&mut v.reference, cells * NODES);
         v.reference.resize(cells * NODES, [0.0; 3]);
         let mut largest = 0.0f64;
         for &c in &changed {
@@ -172,6 +172,7 @@ impl ContactSearch {
             return None;
         }
         let v = &mut self.verlet;
+        reserve_len(&mut v.recent, cells);
         v.recent.resize(cells, false);
         for &c in &changed {
             v.recent[c] = true;
@@ -214,6 +215,7 @@ impl ContactSearch {
                 list.sort_unstable();
                 list.dedup();
             });
+        reserve_len(&mut v.near_static, cells * NODES);
         v.near_static.resize(cells * NODES, false);
         for (&c, (list, flags, _)) in changed.iter().zip(found) {
             v.candidates[c] = list;
@@ -294,9 +296,11 @@ impl ContactSearch {
             .rebuild(&self.domain, cut, &nodes.x, &nodes.y, &nodes.z);
         let mut candidates = std::mem::take(&mut self.verlet.candidates);
         let mut near = std::mem::take(&mut self.verlet.near_static);
+        reserve_len(&mut candidates, nodes.cells());
         candidates.resize_with(nodes.cells(), Vec::new);
         candidates.truncate(nodes.cells());
         near.clear();
+        reserve_len(&mut near, nodes.len());
         near.resize(nodes.len(), false);
         self.verlet.build_checks = candidates
             .par_iter_mut()
@@ -308,6 +312,7 @@ impl ContactSearch {
         self.verlet.candidates = candidates;
         self.verlet.near_static = near;
         self.verlet.reference.clear();
+        reserve_len(&mut self.verlet.reference, nodes.len());
         self.verlet.reference.extend(
             (0..nodes.len()).map(|i| [nodes.x[i] as f32, nodes.y[i] as f32, nodes.z[i] as f32]),
         );
@@ -321,6 +326,7 @@ impl ContactSearch {
         self.verlet.builds += 1;
         self.verlet.uses = 0;
         self.verlet.recent.clear();
+        reserve_len(&mut self.verlet.recent, nodes.cells());
         self.verlet.recent.resize(nodes.cells(), false);
     }
 }
