@@ -1,9 +1,12 @@
 //! One full time step of a confluent monolayer in the slab (every term of the model on), for
-//! 100, 1,000 and 10,000 cells; throughput in node-steps per second.
+//! 100, 1,000 and 10,000 cells; throughput in node-steps per second. And the step's random
+//! force alone (one thread): the Gaussian draws of 1,000 cells, in nodes per second.
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use cellsim_benches::{bytes_per_node, settled_monolayer};
+use cellsim_integrator::{CounterNoise, NoiseSource};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
 
 fn step(c: &mut Criterion) {
     let mut g = c.benchmark_group("monolayer_step");
@@ -26,5 +29,29 @@ fn step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, step);
+fn noise(c: &mut Criterion) {
+    const CELLS: u64 = 1000;
+    const NODES: usize = 180;
+    let noise = CounterNoise {
+        sigma: 1e-3,
+        seed: 7,
+    };
+    let mut f = [[0.0; NODES]; 3];
+    let mut g = c.benchmark_group("node_noise");
+    g.throughput(Throughput::Elements(CELLS * NODES as u64));
+    let mut step = 0;
+    g.bench_function(format!("{CELLS}_cells"), |b| {
+        b.iter(|| {
+            step += 1;
+            for id in 0..CELLS {
+                let [fx, fy, fz] = &mut f;
+                noise.fill(step, id, fx, fy, fz);
+                black_box(&f);
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, step, noise);
 criterion_main!(benches);
