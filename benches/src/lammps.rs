@@ -167,7 +167,7 @@ pub fn relax_block(mesh: &Arc<CellMesh>, drag: f64, steps: usize) -> (Nodes, Rel
         d.step(&mut f, &sp);
     }
     let n = d.nodes();
-    let [conservative, _, _] = d.stored_forces();
+    let [conservative, _] = d.stored_forces();
     let max_force = (0..n.len())
         .map(|i| norm([conservative.fx[i], conservative.fy[i], conservative.fz[i]]))
         .fold(0.0, f64::max);

@@ -115,15 +115,45 @@ impl Nodes {
     }
 }
 
-/// A force per node, structure of arrays.
+/// A force per node, structure of arrays: `f64` components, or `f32` where a force is held in
+/// single precision (the integrator's random forces, drawn in single precision).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct ForceBuffer {
+pub struct ForceBuffer<T = f64> {
     /// x components.
-    pub fx: Vec<f64>,
+    pub fx: Vec<T>,
     /// y components.
-    pub fy: Vec<f64>,
+    pub fy: Vec<T>,
     /// z components.
-    pub fz: Vec<f64>,
+    pub fz: Vec<T>,
+}
+
+impl<T: Copy + Default> ForceBuffer<T> {
+    /// Resizes to `n` nodes; components kept keep their values, new ones are zero.
+    pub fn resize(&mut self, n: usize) {
+        for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
+            reserve_len(v, n);
+            v.resize(n, T::default());
+        }
+    }
+
+    /// Resizes to `n` nodes and sets every component to zero.
+    pub fn reset(&mut self, n: usize) {
+        for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
+            v.clear();
+            reserve_len(v, n);
+            v.resize(n, T::default());
+        }
+    }
+
+    /// The components converted by `f`, component by component.
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> ForceBuffer<U> {
+        let conv = |v: &Vec<T>| v.iter().map(|&x| f(x)).collect();
+        ForceBuffer {
+            fx: conv(&self.fx),
+            fy: conv(&self.fy),
+            fz: conv(&self.fz),
+        }
+    }
 }
 
 impl ForceBuffer {
@@ -133,23 +163,6 @@ impl ForceBuffer {
             fx: vec![0.0; n],
             fy: vec![0.0; n],
             fz: vec![0.0; n],
-        }
-    }
-
-    /// Resizes to `n` nodes; components kept keep their values, new ones are zero.
-    pub fn resize(&mut self, n: usize) {
-        for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
-            reserve_len(v, n);
-            v.resize(n, 0.0);
-        }
-    }
-
-    /// Resizes to `n` nodes and sets every component to zero.
-    pub fn reset(&mut self, n: usize) {
-        for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
-            v.clear();
-            reserve_len(v, n);
-            v.resize(n, 0.0);
         }
     }
 

@@ -47,8 +47,10 @@ pub trait NoiseSource: Send + Sync {
     /// True when every force is zero (the integrator then zeroes the buffers itself).
     fn is_silent(&self) -> bool;
     /// Writes the random force on each node of the cell with stable id `cell_id` at `step`
-    /// (one slice per component, one entry per node).
-    fn fill(&self, step: u64, cell_id: u64, fx: &mut [f64], fy: &mut [f64], fz: &mut [f64]);
+    /// (one slice per component, one entry per node), in single precision: the integrator
+    /// holds the random forces as `f32` (the precision of CellSim3D's `curand_normal` and of
+    /// [`CounterNoise`]'s draws) and widens them exactly in the kicks.
+    fn fill(&self, step: u64, cell_id: u64, fx: &mut [f32], fy: &mut [f32], fz: &mut [f32]);
 }
 
 /// CellSim3D's random force, `sigma N(0,1)` per component, from the counter-based stream of
@@ -77,7 +79,7 @@ impl NoiseSource for CounterNoise {
         self.sigma == 0.0
     }
 
-    fn fill(&self, step: u64, cell_id: u64, fx: &mut [f64], fy: &mut [f64], fz: &mut [f64]) {
+    fn fill(&self, step: u64, cell_id: u64, fx: &mut [f32], fy: &mut [f32], fz: &mut [f32]) {
         simd_dispatch!(
             cellsim_random::node_noise,
             self.seed,
@@ -189,7 +191,7 @@ pub struct Dynamics {
     ids: Vec<u64>,
     conservative: ForceBuffer,
     dissipative: ForceBuffer,
-    random: ForceBuffer,
+    random: ForceBuffer<f32>,
     step: u64,
     /// Per cell: a bound on how far any of its nodes has moved since
     /// [`Dynamics::clear_moved`] (infinite: unknown). Not part of the state: it only lets a
@@ -215,7 +217,8 @@ pub struct DynamicsParts {
     pub conservative: ForceBuffer,
     /// Stored dissipative forces.
     pub dissipative: ForceBuffer,
-    /// Stored random forces.
+    /// Stored random forces (held in single precision by [`Dynamics`]: values given here are
+    /// rounded to the nearest `f32`, and [`Dynamics::parts`] gives them widened, exactly).
     pub random: ForceBuffer,
     /// Steps taken so far.
     pub step: u64,
@@ -271,7 +274,7 @@ impl Dynamics {
             ids: p.ids,
             conservative: p.conservative,
             dissipative: p.dissipative,
-            random: p.random,
+            random: p.random.map(|v| v as f32),
             step: p.step,
             moved: vec![f64::INFINITY; cells],
             track_moved: false,
@@ -287,7 +290,7 @@ impl Dynamics {
             ids: self.ids.clone(),
             conservative: self.conservative.clone(),
             dissipative: self.dissipative.clone(),
-            random: self.random.clone(),
+            random: self.random.map(f64::from),
             step: self.step,
         }
     }
@@ -312,10 +315,14 @@ impl Dynamics {
         &self.ids
     }
 
-    /// The stored forces of the last evaluation: conservative (and driving), dissipative,
-    /// random.
-    pub fn stored_forces(&self) -> [&ForceBuffer; 3] {
-        [&self.conservative, &self.dissipative, &self.random]
+    /// The stored forces of the last evaluation: conservative (and driving), dissipative.
+    pub fn stored_forces(&self) -> [&ForceBuffer; 2] {
+        [&self.conservative, &self.dissipative]
+    }
+
+    /// The stored random forces of the last step, in single precision.
+    pub fn random_forces(&self) -> &ForceBuffer<f32> {
+        &self.random
     }
 
     /// Steps taken so far.
@@ -390,14 +397,14 @@ impl Dynamics {
         ] {
             v.reserve_exact(n);
         }
-        for b in [
-            &mut self.conservative,
-            &mut self.dissipative,
-            &mut self.random,
-        ] {
+        for b in [&mut self.conservative, &mut self.dissipative] {
             for v in [&mut b.fx, &mut b.fy, &mut b.fz] {
                 v.reserve_exact(n);
             }
+        }
+        let r = &mut self.random;
+        for v in [&mut r.fx, &mut r.fy, &mut r.fz] {
+            v.reserve_exact(n);
         }
         self.centres.reserve_exact(cells);
         self.pressures.reserve_exact(cells);
@@ -410,13 +417,9 @@ impl Dynamics {
         self.ids.push(id);
         self.moved.push(f64::INFINITY);
         let n = self.nodes.len();
-        for b in [
-            &mut self.conservative,
-            &mut self.dissipative,
-            &mut self.random,
-        ] {
-            b.resize(n);
-        }
+        self.conservative.resize(n);
+        self.dissipative.resize(n);
+        self.random.resize(n);
     }
 
     /// Appends a cell with given node positions and velocities (180 each, structure of arrays).
@@ -584,8 +587,9 @@ impl Dynamics {
                         .into_iter()
                         .enumerate()
                     {
-                        let f = [axis(fc, k), axis(fd, k), axis(fr, k)].map(|f| &f[r.clone()]);
-                        simd_dispatch!(kick_drift, x, v, f[0], f[1], f[2], dt, sdt, half);
+                        let f = [axis(fc, k), axis(fd, k)].map(|f| &f[r.clone()]);
+                        let fr = &axis(fr, k)[r.clone()];
+                        simd_dispatch!(kick_drift, x, v, f[0], f[1], fr, dt, sdt, half);
                         if track {
                             largest[k] = simd_dispatch!(largest_magnitudes, v, x);
                         }
@@ -631,12 +635,12 @@ impl Dynamics {
             r.resize(self.nodes.len());
             let n = &mut self.nodes;
             let field = &*field;
-            per_cell_mut(
+            per_cell_mut2(
                 [
-                    &mut n.vx, &mut n.vy, &mut n.vz, &mut r.fx, &mut r.fy, &mut r.fz, &mut fd.fx,
-                    &mut fd.fy, &mut fd.fz,
+                    &mut n.vx, &mut n.vy, &mut n.vz, &mut fd.fx, &mut fd.fy, &mut fd.fz,
                 ],
-                |c, [vx, vy, vz, rx, ry, rz, dx, dy, dz]| {
+                [&mut r.fx, &mut r.fy, &mut r.fz],
+                |c, [vx, vy, vz, dx, dy, dz], [rx, ry, rz]| {
                     if silent {
                         for v in [&mut *rx, &mut *ry, &mut *rz] {
                             v.fill(0.0);
@@ -676,8 +680,8 @@ impl Dynamics {
     pub fn heap_bytes(&self) -> usize {
         8 * (self.nodes.x.capacity() * 6
             + self.conservative.fx.capacity() * 3
-            + self.dissipative.fx.capacity() * 3
-            + self.random.fx.capacity() * 3)
+            + self.dissipative.fx.capacity() * 3)
+            + 4 * self.random.fx.capacity() * 3
             + self.centres.capacity() * 24
             + self.pressures.capacity() * 8
             + self.ids.capacity() * 8
@@ -686,7 +690,7 @@ impl Dynamics {
 
 /// Component `k` (0 = x, 1 = y, 2 = z) of a force buffer.
 #[inline(always)]
-fn axis(f: &ForceBuffer, k: usize) -> &[f64] {
+fn axis<T>(f: &ForceBuffer<T>, k: usize) -> &[T] {
     match k {
         0 => &f.fx,
         1 => &f.fy,
@@ -701,13 +705,14 @@ fn kick_drift(
     v: &mut [f64],
     fc: &[f64],
     fd: &[f64],
-    fr: &[f64],
+    fr: &[f32],
     dt: f64,
     sdt: f64,
     half: f64,
 ) {
     for i in 0..x.len() {
-        v[i] = half.mul_add(sdt.mul_add(fr[i], dt.mul_add(fd[i], dt * fc[i])), v[i]);
+        let fr = f64::from(fr[i]);
+        v[i] = half.mul_add(sdt.mul_add(fr, dt.mul_add(fd[i], dt * fc[i])), v[i]);
         x[i] = dt.mul_add(v[i], x[i]);
     }
 }
@@ -737,9 +742,9 @@ fn drift_bound(largest: [[f64; 2]; 3], dt: f64) -> f64 {
 
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn kick(v: &mut [f64], fc: &[f64], fd: &[f64], fr: &[f64], dt: f64, sdt: f64, half: f64) {
+fn kick(v: &mut [f64], fc: &[f64], fd: &[f64], fr: &[f32], dt: f64, sdt: f64, half: f64) {
     for i in 0..v.len() {
-        v[i] = half.mul_add(sdt.mul_add(fr[i], dt * fc[i]), v[i]);
+        v[i] = half.mul_add(sdt.mul_add(f64::from(fr[i]), dt * fc[i]), v[i]);
         v[i] = (dt * fd[i]).mul_add(half, v[i]);
     }
 }
@@ -750,15 +755,34 @@ fn per_cell_mut<const N: usize, T: Send>(
     arrays: [&mut Vec<f64>; N],
     f: impl Fn(usize, [&mut [f64]; N]) -> T + Sync,
 ) -> Vec<T> {
+    per_cell_mut2(arrays, [], |c, a, []| f(c, a))
+}
+
+/// One cell's slices of `N` arrays of `f64` and `M` of `f32`.
+type CellSlices<'a, const N: usize, const M: usize> = ([&'a mut [f64]; N], [&'a mut [f32]; M]);
+
+/// [`per_cell_mut`] over `N` arrays of `f64` and `M` of `f32` (all of the same length).
+fn per_cell_mut2<const N: usize, const M: usize, T: Send>(
+    arrays: [&mut Vec<f64>; N],
+    singles: [&mut Vec<f32>; M],
+    f: impl Fn(usize, [&mut [f64]; N], [&mut [f32]; M]) -> T + Sync,
+) -> Vec<T> {
     let cells = arrays[0].len() / NODES;
     debug_assert!(arrays.iter().all(|a| a.len() == cells * NODES));
+    debug_assert!(singles.iter().all(|a| a.len() == cells * NODES));
     let mut chunks = arrays.map(|a| a.chunks_exact_mut(NODES));
-    let slices: Vec<[&mut [f64]; N]> = (0..cells)
-        .map(|_| std::array::from_fn(|k| chunks[k].next().unwrap_or_default()))
+    let mut single_chunks = singles.map(|a| a.chunks_exact_mut(NODES));
+    let slices: Vec<CellSlices<'_, N, M>> = (0..cells)
+        .map(|_| {
+            (
+                std::array::from_fn(|k| chunks[k].next().unwrap_or_default()),
+                std::array::from_fn(|k| single_chunks[k].next().unwrap_or_default()),
+            )
+        })
         .collect();
     slices
         .into_par_iter()
         .enumerate()
-        .map(|(k, s)| f(k, s))
+        .map(|(k, (s, t))| f(k, s, t))
         .collect()
 }

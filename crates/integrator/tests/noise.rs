@@ -18,7 +18,7 @@ fn dispatched_noise_has_the_baseline_bits() {
         let [x, y, z] = &mut base;
         cellsim_random::node_noise(11, step, id, 1e-3, x, y, z);
         let bits =
-            |f: &[[f64; 180]; 3]| -> Vec<u64> { f.iter().flatten().map(|v| v.to_bits()).collect() };
+            |f: &[[f32; 180]; 3]| -> Vec<u32> { f.iter().flatten().map(|v| v.to_bits()).collect() };
         assert_eq!(bits(&wide), bits(&base), "step {step}, cell {id}");
         assert!(wide[0].iter().any(|v| *v != 0.0));
     }

@@ -137,7 +137,7 @@ fn vtp_frame_reads_back_in_vtk_with_counts_connectivity_and_values() {
         assert_eq!(xyz[3 * k + 1] as f32, d.nodes().y[k] as f32);
         assert_eq!(xyz[3 * k + 2] as f32, d.nodes().z[k] as f32);
         assert_eq!(vel[3 * k + 2] as f32, d.nodes().vz[k] as f32);
-        let [conservative, dissipative, _] = d.stored_forces();
+        let [conservative, dissipative] = d.stored_forces();
         let fx = conservative.fx[k] + dissipative.fx[k];
         assert_eq!(force[3 * k] as f32, fx as f32);
     }

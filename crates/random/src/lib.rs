@@ -8,7 +8,7 @@
 //! let b = uniform(&mut stream(7, Purpose::Placement, 0, 0));
 //! assert_eq!(a, b);
 //! // sigma N(0,1) for the 180 nodes of the cell with stable id 3 at step 12
-//! let (mut fx, mut fy, mut fz) = (vec![0.0; 180], vec![0.0; 180], vec![0.0; 180]);
+//! let (mut fx, mut fy, mut fz) = (vec![0.0f32; 180], vec![0.0; 180], vec![0.0; 180]);
 //! node_noise(1, 12, 3, 0.001, &mut fx, &mut fy, &mut fz);
 //! assert!(fx.iter().all(|v| v.abs() < 0.01));
 //! ```
@@ -175,7 +175,7 @@ pub fn gaussian_pair_f32(w1: u32, w2: u32) -> (f32, f32) {
 /// from the first `3 n` of the words `[cell_id * n * 8, (cell_id + 1) * n * 8)` of the step's
 /// stream (`n` = nodes per cell), so they depend only on (seed, step, cell id). The transform is
 /// [`gaussian_pair_f32`], in single precision as CellSim3D's `curand_normal`; each normal is
-/// widened to `f64` and multiplied by `sigma`.
+/// multiplied by `sigma` in double precision and the product rounded to the nearest `f32`.
 ///
 /// `#[inline(always)]`, and free of calls, so that a caller compiling it for a wider
 /// instruction set (the integrator's run-time AVX2 dispatch) gets the whole loop in that build;
@@ -186,9 +186,9 @@ pub fn node_noise(
     step: u64,
     cell_id: u64,
     sigma: f64,
-    fx: &mut [f64],
-    fy: &mut [f64],
-    fz: &mut [f64],
+    fx: &mut [f32],
+    fy: &mut [f32],
+    fz: &mut [f32],
 ) {
     let nodes = fx.len();
     let mut rng = stream(
@@ -220,9 +220,9 @@ pub fn node_noise(
         // Blocks hold whole nodes: 2 * BLOCK and the total 3 n are multiples of 3.
         let first = k0 / 3;
         for (i, v) in normals[..n].chunks_exact(3).enumerate() {
-            fx[first + i] = sigma * f64::from(v[0]);
-            fy[first + i] = sigma * f64::from(v[1]);
-            fz[first + i] = sigma * f64::from(v[2]);
+            fx[first + i] = (sigma * f64::from(v[0])) as f32;
+            fy[first + i] = (sigma * f64::from(v[1])) as f32;
+            fz[first + i] = (sigma * f64::from(v[2])) as f32;
         }
         k0 += n;
     }

@@ -13,7 +13,7 @@ fn node_noise_is_standard_normal_times_sigma() {
     for step in 0..200 {
         node_noise(9, step, 3, sigma, &mut fx, &mut fy, &mut fz);
         for v in fx.iter().chain(&fy).chain(&fz) {
-            let u = v / sigma;
+            let u = f64::from(*v) / sigma;
             s1 += u;
             s2 += u * u;
             s4 += u * u * u * u;
@@ -79,8 +79,8 @@ fn golden_first_noise_values() {
     node_noise(1, 1, 0, 1.0, &mut a, &mut b, &mut c);
     let w = cell_words(1, 1, 0);
     let (g1, g2) = gaussian_pair_f32(w[0], w[1]);
-    assert_eq!((a[0], b[0]), (f64::from(g1), f64::from(g2)));
-    let golden = [g1.to_bits(), g2.to_bits(), (c[179] as f32).to_bits()];
+    assert_eq!((a[0], b[0]), (g1, g2));
+    let golden = [g1.to_bits(), g2.to_bits(), c[179].to_bits()];
     assert_eq!(golden, GOLDEN, "first values {g1} {g2}, last {}", c[179]);
 }
 
@@ -164,8 +164,12 @@ fn node_noise_matches_reference_box_muller() {
         for i in 0..180 {
             for (k, got) in [a[i], b[i], c[i]].into_iter().enumerate() {
                 let (w, f) = (want[3 * i + k], fast[3 * i + k]);
-                assert_eq!(got, sigma * f64::from(f), "step {step} id {id} node {i}");
-                let err = (got / sigma - w).abs() / w.abs().max(1.0);
+                assert_eq!(
+                    got,
+                    (sigma * f64::from(f)) as f32,
+                    "step {step} id {id} node {i}"
+                );
+                let err = (f64::from(got) / sigma - w).abs() / w.abs().max(1.0);
                 worst = worst.max(err);
             }
         }

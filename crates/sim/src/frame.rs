@@ -73,7 +73,7 @@ impl<'a> Frame<'a> {
         let nodes = d.nodes();
         let n = nodes.len();
         let mut f = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        let [c, di, _] = d.stored_forces();
+        let [c, di] = d.stored_forces();
         for i in 0..n.min(c.fx.len()).min(di.fx.len()) {
             f[0][i] = c.fx[i] + di.fx[i];
             f[1][i] = c.fy[i] + di.fy[i];
