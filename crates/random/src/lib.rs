@@ -156,9 +156,9 @@ pub fn sin_cos_turns_f32(u: f32) -> (f32, f32) {
 
 /// Two independent standard normal numbers in single precision (Box–Muller, as CellSim3D's
 /// `curand_normal`) from two 32-bit words, free of calls and branches so that a block of pairs
-/// vectorises: the radius from `u1 = (floor(w1 / 2) + 1/2) 2^-31`
-/// in `(0, 1]` (the smallest `2^-32`, so the radius reaches 6.66), the angle from the top 24 bits
-/// of `w2`, `u2 = floor(w2 / 2^8) 2^-24` in `[0, 1)`.
+/// vectorises: the radius from `u1 = (floor(w1 / 2) + 1/2) 2^-31` in `(0, 1]` (the smallest
+/// `2^-32`, so the radius reaches 6.66; `curand_normal`'s reaches 6.76), the angle from the top
+/// 24 bits of `w2`, `u2 = floor(w2 / 2^8) 2^-24` in `[0, 1)`.
 #[inline(always)]
 pub fn gaussian_pair_f32(w1: u32, w2: u32) -> (f32, f32) {
     const SCALE: f32 = 1.0 / (1u64 << 31) as f32;

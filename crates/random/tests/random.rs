@@ -178,7 +178,7 @@ fn node_noise_matches_reference_box_muller() {
 }
 
 /// The extremes of the pair's uniforms: the largest word gives `u1 = 1` and a radius of 0, the
-/// smallest the largest radius, `sqrt(64 ln 2) = 6.66`, as `curand_normal`'s.
+/// smallest the largest radius, `sqrt(64 ln 2) = 6.66` (`curand_normal`'s, from `2^-33`, is 6.76).
 #[test]
 fn fast_pair_extremes() {
     assert_eq!(gaussian_pair_f32(u32::MAX, 0), (0.0, 0.0));
