@@ -49,24 +49,26 @@ impl ContactSearch {
     }
 }
 
+/// The values [`keep_where`] buffers between appends.
+pub(super) const KEEP_CHUNK: usize = 64;
+
 /// Appends to `out` the values `f` makes of `items` that it says to keep, in order, without a
 /// branch per item (where about as many are kept as not, a branch would be mispredicted
-/// often): every value goes into a small buffer and the count advances only for kept ones.
+/// often): every value goes into the buffer `kept` (the caller's, so that it is not zeroed
+/// at every call) and the count advances only for kept ones.
 #[inline(always)]
 pub(super) fn keep_where<I: Copy, T: Copy>(
     items: &[I],
     out: &mut Vec<T>,
-    zero: T,
+    kept: &mut [T; KEEP_CHUNK],
     mut f: impl FnMut(I) -> (T, bool),
 ) {
-    const CHUNK: usize = 64;
-    let mut kept = [zero; CHUNK];
-    for chunk in items.chunks(CHUNK) {
+    for chunk in items.chunks(KEEP_CHUNK) {
         let mut n = 0;
         for &item in chunk {
             let (value, keep) = f(item);
-            // n < CHUNK: it counts the kept items of this chunk before this one.
-            kept[n % CHUNK] = value;
+            // n < KEEP_CHUNK: it counts the kept items of this chunk before this one.
+            kept[n % KEEP_CHUNK] = value;
             n += usize::from(keep);
         }
         out.extend_from_slice(&kept[..n]);

@@ -4,13 +4,19 @@
 use cellsim_mesh::NODES;
 use rayon::prelude::*;
 
-use super::filter::keep_where;
+use super::filter::{KEEP_CHUNK, keep_where};
 use super::{CandidateList, ContactSearch, Staleness, bounding_sphere};
 use crate::{Nodes, minimum_image, reserve_len, trim_slack};
 
 impl ContactSearch {
     /// Candidates of cell `c` within `cut`: partner nodes of other cells, sorted by (node,
     /// partner), and for each node whether a pinned partner is within `cut`.
+    ///
+    /// The cell's nodes are taken bucket by bucket: the nodes of other cells around a bucket
+    /// are gathered once, with their coordinates side by side, for all of the cell's nodes in
+    /// it (some five), and the cell's own nodes (two thirds of those around) are left out
+    /// before any distance is computed. The count returned is the one a search node by node
+    /// would make (every node around each node), which sets the skin (see `adapt_skin`).
     fn find_candidates(
         &self,
         c: usize,
@@ -24,31 +30,49 @@ impl ContactSearch {
         let periods = self.domain.periods();
         let cut2 = cut * cut;
         let own = Nodes::range(c);
-        let mut scratch = Vec::new();
-        for i in own.clone() {
-            let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
-            let local = (i - own.start) as u16;
-            let first = out.len();
-            self.grid.for_each_near(self.grid.bucket_of(i), |items| {
-                checks += items.len() as u64;
-                keep_where(items, out, (0, 0), |j| {
+        let (lo, hi) = (own.start as u32, own.end as u32);
+        let mut by_bucket: Vec<(u32, u16)> = own
+            .clone()
+            .map(|i| (self.grid.bucket_of(i) as u32, (i - own.start) as u16))
+            .collect();
+        by_bucket.sort_unstable();
+        let mut around: Vec<(u32, [f64; 3])> = Vec::new();
+        let mut kept = [(0, 0); KEEP_CHUNK];
+        for group in by_bucket.chunk_by(|a, b| a.0 == b.0) {
+            around.clear();
+            let mut seen = 0;
+            self.grid.for_each_near(group[0].0 as usize, |items| {
+                seen += items.len() as u64;
+                around.extend(items.iter().filter(|&&j| j < lo || j >= hi).map(|&j| {
                     let k = j as usize;
-                    let dx = minimum_image(xi - nodes.x[k], periods[0]);
-                    let dy = minimum_image(yi - nodes.y[k], periods[1]);
-                    let dz = minimum_image(zi - nodes.z[k], periods[2]);
-                    let other = k < own.start || k >= own.end;
-                    ((local, j), other && dx * dx + dy * dy + dz * dz < cut2)
-                });
+                    (j, [nodes.x[k], nodes.y[k], nodes.z[k]])
+                }));
             });
-            out[first..].sort_unstable();
-            near_static[local as usize] = match &self.static_contacts {
-                Some(s) => {
-                    scratch.clear();
-                    s.pairs_near(local, [xi, yi, zi], cut, &self.domain, &mut scratch);
-                    !scratch.is_empty()
-                }
-                None => false,
-            };
+            checks += seen * group.len() as u64;
+            for &(_, local) in group {
+                let i = own.start + local as usize;
+                let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
+                keep_where(&around, out, &mut kept, |(j, p)| {
+                    let dx = minimum_image(xi - p[0], periods[0]);
+                    let dy = minimum_image(yi - p[1], periods[1]);
+                    let dz = minimum_image(zi - p[2], periods[2]);
+                    ((local, j), dx * dx + dy * dy + dz * dz < cut2)
+                });
+            }
+        }
+        // The same set a search node by node finds, in the same order.
+        out.sort_unstable();
+        if let Some(s) = &self.static_contacts {
+            let mut scratch = Vec::new();
+            for (local, flag) in near_static[..NODES].iter_mut().enumerate() {
+                let i = own.start + local;
+                scratch.clear();
+                let p = [nodes.x[i], nodes.y[i], nodes.z[i]];
+                s.pairs_near(local as u16, p, cut, &self.domain, &mut scratch);
+                *flag = !scratch.is_empty();
+            }
+        } else {
+            near_static[..NODES].fill(false);
         }
         // A list that once held more (a squeezed start, a wider skin) gives the slack back.
         trim_slack(out);
