@@ -54,6 +54,25 @@ const UNKNOWN_VOLUME: VolumeBound = VolumeBound {
     triangles: 0.0,
 };
 
+/// Whether a node's position is finite and its velocity finite with a squared speed of at most
+/// `max2`.
+#[inline(always)]
+fn node_is_sound(x: [f64; 3], v: [f64; 3], max2: f64) -> bool {
+    let v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    x[0].is_finite() & x[1].is_finite() & x[2].is_finite() & v2.is_finite() & (v2 <= max2)
+}
+
+/// [`node_is_sound`] for every node of a cell (`[x, y, z, vx, vy, vz]`), folded without a branch.
+#[inline(always)]
+fn cell_is_sound(a: [&[f64]; 6], max2: f64) -> bool {
+    let [x, y, z, vx, vy, vz] = a.map(|s| &s[..NODES]);
+    let mut sound = true;
+    for i in 0..NODES {
+        sound &= node_is_sound([x[i], y[i], z[i]], [vx[i], vy[i], vz[i]], max2);
+    }
+    sound
+}
+
 impl Simulation {
     /// Builds the simulation: the generated C180 mesh, the initial layout, and the first force
     /// evaluation.
@@ -341,16 +360,19 @@ impl Simulation {
 impl Simulation {
     /// The first node whose position or velocity is not finite or whose speed exceeds
     /// `max_speed`, as (cell index, node index, description).
+    ///
+    /// Each cell is tested whole by a fold without branches; only the first cell that fails is
+    /// searched node by node, with the same test.
     pub fn find_blow_up(&self, max_speed: f64) -> Option<(usize, usize, String)> {
         let n = self.dynamics.nodes();
-        let bad = (0..n.len()).into_par_iter().find_first(|&i| {
-            let v2 = n.vx[i] * n.vx[i] + n.vy[i] * n.vy[i] + n.vz[i] * n.vz[i];
-            let ok = n.x[i].is_finite()
-                && n.y[i].is_finite()
-                && n.z[i].is_finite()
-                && v2.is_finite()
-                && v2 <= max_speed * max_speed;
-            !ok
+        let max2 = max_speed * max_speed;
+        let cell = (0..n.cells()).into_par_iter().find_first(|&c| {
+            let r = Nodes::range(c);
+            let v = [&n.x, &n.y, &n.z, &n.vx, &n.vy, &n.vz].map(|a| &a[r.clone()]);
+            !cellsim_forces::simd_dispatch!(cell_is_sound, v, max2)
+        })?;
+        let bad = Nodes::range(cell).find(|&i| {
+            !node_is_sound([n.x[i], n.y[i], n.z[i]], [n.vx[i], n.vy[i], n.vz[i]], max2)
         })?;
         let what = if !(n.x[bad].is_finite() && n.y[bad].is_finite() && n.z[bad].is_finite()) {
             format!(

@@ -137,3 +137,59 @@ fn a_blow_up_ends_the_run_before_the_outputs_of_that_step() {
     .run(&mut sim, &mut ());
     assert_eq!((run.ended, sim.step_count()), (Ended::Completed, 3));
 }
+
+/// The first node, in node order, that a plain search finds not finite or too fast.
+fn first_unsound(sim: &Simulation, max_speed: f64) -> Option<(usize, usize)> {
+    let n = sim.nodes();
+    (0..n.len())
+        .find(|&i| {
+            let v2 = n.vx[i] * n.vx[i] + n.vy[i] * n.vy[i] + n.vz[i] * n.vz[i];
+            !(n.x[i].is_finite()
+                && n.y[i].is_finite()
+                && n.z[i].is_finite()
+                && v2.is_finite()
+                && v2 <= max_speed * max_speed)
+        })
+        .map(|i| (i / 180, i % 180))
+}
+
+#[test]
+fn the_blow_up_check_names_the_first_unsound_node_of_many_cells() {
+    let mut config = Config::default();
+    config.layout.kind = cellsim_sim::config::LayoutKind::Grid;
+    config.layout.nx = 4;
+    config.layout.ny = 3;
+    let clean = Simulation::new(config).state();
+    // (node, which coordinate: 0-2 position, 3-5 velocity, value), several per case, so that
+    // the first in node order is not the first written.
+    let cases: &[&[(usize, usize, f64)]] = &[
+        &[],
+        &[(7 * 180 + 100, 4, 101.0)],
+        &[(11 * 180 + 179, 0, f64::NAN), (3 * 180 + 2, 5, -200.0)],
+        &[(9 * 180, 1, f64::INFINITY), (9 * 180 + 1, 3, 1e300)],
+        &[
+            (5 * 180 + 30, 3, 1e200),
+            (5 * 180 + 29, 2, f64::NEG_INFINITY),
+        ],
+        &[(2 * 180 + 17, 5, f64::NAN), (10 * 180, 4, 150.0)],
+    ];
+    for (k, case) in cases.iter().enumerate() {
+        let mut state = clean.clone();
+        for &(i, which, value) in *case {
+            let n = &mut state.nodes;
+            let a = [
+                &mut n.x, &mut n.y, &mut n.z, &mut n.vx, &mut n.vy, &mut n.vz,
+            ];
+            a.into_iter().nth(which).unwrap()[i] = value;
+        }
+        let sim = Simulation::restore(&state, "faults").unwrap();
+        for max_speed in [100.0, f64::INFINITY] {
+            let found = sim.find_blow_up(max_speed).map(|(c, i, _)| (c, i));
+            assert_eq!(
+                found,
+                first_unsound(&sim, max_speed),
+                "case {k}, bound {max_speed}"
+            );
+        }
+    }
+}
