@@ -1,10 +1,12 @@
 //! Checkpoints (bit-identical continuation, corruption detection and fallback) and the import
 //! of CellSim3D input files.
 
+mod scratch;
 use cellsim_io::checkpoint::{self, Checkpoint};
 use cellsim_io::import::{ImportError, import_cellsim3d};
 use cellsim_sim::config::{Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneChoice};
 use cellsim_sim::{Config, Simulation};
+use scratch::Scratch;
 
 /// The whole state of a simulation as bytes, every number by its bits (the checkpoint codec):
 /// two simulations agree bit for bit exactly where these agree.
@@ -12,11 +14,8 @@ fn bits(sim: &Simulation) -> Vec<u8> {
     Checkpoint::of(sim).encode()
 }
 
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("cellsim-ckpt-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(name: &str) -> Scratch {
+    Scratch::new("cellsim-ckpt", name)
 }
 
 /// A cell that divides near step 6700 (pressure 50 -> 63.4 at 0.002 per step).

@@ -6,9 +6,11 @@
 
 mod readers;
 
+mod scratch;
 use cellsim_sim::config::{Boundary, LayoutKind, PlaneAxis};
+use scratch::Scratch;
 use std::borrow::Cow;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use cellsim_io::cellsim3d_traj::{TrajError, TrajHeader, TrajReader, TrajWriter, to_bytes};
@@ -18,11 +20,8 @@ use cellsim_mesh::{CellMesh, NODES};
 use cellsim_sim::frame::Frame;
 use cellsim_sim::{Config, Simulation};
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cellsim-formats-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn temp_dir(name: &str) -> Scratch {
+    Scratch::new("cellsim-formats", name)
 }
 
 /// Runs a Python script with arguments on `interpreter` (one from [`readers`]); returns

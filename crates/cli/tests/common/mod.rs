@@ -1,7 +1,7 @@
 //! Helpers shared by the CLI integration tests.
 #![allow(dead_code)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
@@ -10,12 +10,13 @@ pub fn cellsim() -> Command {
     Command::new(env!("CARGO_BIN_EXE_cellsim"))
 }
 
-/// A fresh, empty directory for one test (unique per process and name).
-pub fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cellsim-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+#[path = "../../../io/tests/scratch/mod.rs"]
+mod scratch;
+pub use scratch::Scratch;
+
+/// A fresh, empty directory for one test, removed when it passes (see [`Scratch`]).
+pub fn temp_dir(name: &str) -> Scratch {
+    Scratch::new("cellsim-test", name)
 }
 
 /// Asserts that a command failed with exit code 2 (bad input) and returns its standard error.
