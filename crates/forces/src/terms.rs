@@ -632,21 +632,33 @@ impl ConservativeTerm for Contact {
 
     /// Blocks of 64 pairs: the factors `magnitude(r) / r` side by side (the square roots and
     /// divisions four at a time, the repulsion's range by a select instead of a branch), then
-    /// added to the nodes pair after pair.
+    /// added to the nodes pair after pair, each node's sums kept in registers over its run.
     #[inline(always)]
     fn add_forces(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
         const PAIR_BLOCK: usize = 64;
         let mut s = [0.0; PAIR_BLOCK];
+        let (fx, fy, fz) = (&mut *f.fx, &mut *f.fy, &mut *f.fz);
         for pairs in c.pairs.chunks(PAIR_BLOCK) {
             for (s, p) in s.iter_mut().zip(pairs) {
                 let r = p.r();
                 *s = self.magnitude_branch_free(r) / r;
             }
-            for (s, p) in s.iter().zip(pairs) {
-                let i = p.node as usize;
-                f.fx[i] = s.mul_add(p.d[0], f.fx[i]);
-                f.fy[i] = s.mul_add(p.d[1], f.fy[i]);
-                f.fz[i] = s.mul_add(p.d[2], f.fz[i]);
+            // Each node's run of pairs summed in registers and stored once (the same additions
+            // in the same order as a read-modify-write per pair).
+            let mut k = 0;
+            while k < pairs.len() {
+                let node = pairs[k].node;
+                let i = node as usize;
+                let (mut sx, mut sy, mut sz) = (fx[i], fy[i], fz[i]);
+                while let Some(p) = pairs.get(k).filter(|p| p.node == node) {
+                    sx = s[k].mul_add(p.d[0], sx);
+                    sy = s[k].mul_add(p.d[1], sy);
+                    sz = s[k].mul_add(p.d[2], sz);
+                    k += 1;
+                }
+                fx[i] = sx;
+                fy[i] = sy;
+                fz[i] = sz;
             }
         }
     }
@@ -861,30 +873,44 @@ impl DissipativeTerm for MembraneFriction {
         } else {
             c.normals
         };
-        let mut last = usize::MAX;
+        // Slices and the partners' velocities taken out of the structs once, so that the
+        // stores to the forces are not taken to move them; each node's three sums are kept in
+        // registers over its run of pairs and stored once (the same additions in the same
+        // order as one read-modify-write per pair).
+        let (fx, fy, fz) = (&mut *f.fx, &mut *f.fy, &mut *f.fz);
+        let (own_x, own_y, own_z) = (c.vx, c.vy, c.vz);
+        let (all_x, all_y, all_z) = (c.all_vx, c.all_vy, c.all_vz);
         let mut normals = normals.iter();
-        let mut n = [0.0; 3];
-        for p in c.pairs {
-            let i = p.node as usize;
-            let j = p.other as usize;
-            let (wx, wy, wz) = if p.other == crate::PINNED {
-                (0.0, 0.0, 0.0)
-            } else {
-                (c.all_vx[j], c.all_vy[j], c.all_vz[j])
-            };
-            let vx = c.vx[i] - wx;
-            let vy = c.vy[i] - wy;
-            let vz = c.vz[i] - wz;
-            if i != last {
-                n = *normals
-                    .next()
-                    .expect("one normal per group of pairs (CellContext::normals)");
-                last = i;
+        let mut rest = c.pairs;
+        while let Some(first) = rest.first() {
+            let node = first.node;
+            let run = rest.iter().take_while(|p| p.node == node).count();
+            let (group, tail) = rest.split_at(run);
+            rest = tail;
+            let n = *normals
+                .next()
+                .expect("one normal per group of pairs (CellContext::normals)");
+            let i = node as usize;
+            let (ui, vi, wi) = (own_x[i], own_y[i], own_z[i]);
+            let (mut sx, mut sy, mut sz) = (fx[i], fy[i], fz[i]);
+            for p in group {
+                let j = p.other as usize;
+                let (wx, wy, wz) = if p.other == crate::PINNED {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    (all_x[j], all_y[j], all_z[j])
+                };
+                let vx = ui - wx;
+                let vy = vi - wy;
+                let vz = wi - wz;
+                let vn = vz.mul_add(n[2], vy.mul_add(n[1], vx * n[0]));
+                sx = (-g).mul_add((-vn).mul_add(n[0], vx), sx);
+                sy = (-g).mul_add((-vn).mul_add(n[1], vy), sy);
+                sz = (-g).mul_add((-vn).mul_add(n[2], vz), sz);
             }
-            let vn = vz.mul_add(n[2], vy.mul_add(n[1], vx * n[0]));
-            f.fx[i] = (-g).mul_add((-vn).mul_add(n[0], vx), f.fx[i]);
-            f.fy[i] = (-g).mul_add((-vn).mul_add(n[1], vy), f.fy[i]);
-            f.fz[i] = (-g).mul_add((-vn).mul_add(n[2], vz), f.fz[i]);
+            fx[i] = sx;
+            fy[i] = sy;
+            fz[i] = sz;
         }
     }
 }
