@@ -104,6 +104,28 @@ pub trait ForceField: Send + Sync {
         self.conservative(nodes, centres, pressures, conservative);
         self.dissipative(nodes, centres, dissipative);
     }
+    /// How far cell `c`'s nodes, now at `xyz`, have moved in the measure the field's caches go
+    /// stale by (for [`CellSim3dField`], the largest squared move from the contact list's
+    /// reference positions), for an integrator to compute while it has the positions in cache
+    /// and hand to [`ForceField::prepare_and_forces_with_motions`]. `None` (the default): the
+    /// field takes none.
+    fn cell_motion(&self, _c: usize, _xyz: [&[f64]; 3]) -> Option<f64> {
+        None
+    }
+    /// [`ForceField::prepare_and_forces`] given every cell's [`ForceField::cell_motion`] at the
+    /// present positions (the same numbers; the field need not read the positions again to
+    /// know whether its caches are stale). Default: the motions are ignored.
+    fn prepare_and_forces_with_motions(
+        &mut self,
+        _motions: &[f64],
+        nodes: &Nodes,
+        centres: &[Vec3],
+        pressures: &[f64],
+        conservative: &mut ForceBuffer,
+        dissipative: &mut ForceBuffer,
+    ) {
+        self.prepare_and_forces(nodes, centres, pressures, conservative, dissipative);
+    }
     /// Recomputes both forces for the listed cells only (after a local change such as a division),
     /// leaving other cells' entries as they are.
     fn refresh_cells(

@@ -570,11 +570,12 @@ impl Dynamics {
         let half = 0.5 / params.mass;
         let sdt = dt.sqrt();
         self.step += 1;
-        // 1. Kick with stored forces, drift, and the new centre of mass of each cell while its
-        //    positions are in cache.
-        {
+        // 1. Kick with stored forces, drift, and the new centre of mass of each cell and its
+        //    motion in the field's measure of staleness while its positions are in cache.
+        let motions = {
             let (fc, fd, fr) = (&self.conservative, &self.dissipative, &self.random);
             let track = self.track_moved;
+            let field = &*field;
             let n = &mut self.nodes;
             let moved = per_cell_mut(
                 [
@@ -599,15 +600,20 @@ impl Dynamics {
                     } else {
                         f64::INFINITY
                     };
-                    (cellsim_mesh::geometry::centre_of_mass(x, y, z), moved)
+                    let motion = field.cell_motion(c, [x, y, z]);
+                    let centre = cellsim_mesh::geometry::centre_of_mass(x, y, z);
+                    (centre, moved, motion)
                 },
             );
             self.centres.clear();
-            for (m, (centre, d)) in self.moved.iter_mut().zip(moved) {
+            let mut motions = Vec::with_capacity(moved.len());
+            for (m, (centre, d, motion)) in self.moved.iter_mut().zip(moved) {
                 self.centres.push(centre);
                 *m += d;
+                motions.extend(motion);
             }
-        }
+            motions
+        };
         // 2. Pressure growth.
         for p in &mut self.pressures {
             if *p < params.pressure_max {
@@ -616,13 +622,24 @@ impl Dynamics {
         }
         // 3. Contact caches and the forces at x_{n+1}: conservative, and dissipative with v_half
         //    (into the dissipative buffer, whose Fd(x_n, v_n) the kick of 1. has consumed).
-        field.prepare_and_forces(
-            &self.nodes,
-            &self.centres,
-            &self.pressures,
-            &mut self.conservative,
-            &mut self.dissipative,
-        );
+        if motions.len() == self.centres.len() {
+            field.prepare_and_forces_with_motions(
+                &motions,
+                &self.nodes,
+                &self.centres,
+                &self.pressures,
+                &mut self.conservative,
+                &mut self.dissipative,
+            );
+        } else {
+            field.prepare_and_forces(
+                &self.nodes,
+                &self.centres,
+                &self.pressures,
+                &mut self.conservative,
+                &mut self.dissipative,
+            );
+        }
         // 4. Per cell: fresh noise (while the kick needs it in cache), the conservative +
         //    random kick, then the dissipative kick with Fd(x, v_half); where the field allows,
         //    also the part of Fd(x, v_{n+1}) that needs only the cell's own new velocities.

@@ -197,7 +197,7 @@ impl ContactSearch {
     /// Finds every cell's contact pairs at the present positions (rebuilding or updating the
     /// candidate list where it has gone stale).
     pub fn prepare(&mut self, nodes: &Nodes) {
-        let (mut pairs, mut normals) = self.take_pairs(nodes);
+        let (mut pairs, mut normals) = self.take_pairs(nodes, None);
         pairs
             .par_iter_mut()
             .zip(normals.par_iter_mut())
@@ -285,9 +285,17 @@ impl ContactSearch {
     /// instead, as after a division ([`ContactSearch::update_candidates`]): in a growing colony
     /// a handful of fast cells (the daughters of recent divisions, the rim) would otherwise force
     /// a build of the whole list every few steps. The pairs are the same either way.
-    pub(crate) fn take_pairs(&mut self, nodes: &Nodes) -> (Vec<Vec<Pair>>, Vec<Vec<Vec3>>) {
+    ///
+    /// `moves`, where given, holds every cell's largest squared move from the list's reference
+    /// positions at the present positions ([`ContactSearch::largest_move_of`]), so that they
+    /// are not read again here.
+    pub(crate) fn take_pairs(
+        &mut self,
+        nodes: &Nodes,
+        moves: Option<&[f64]>,
+    ) -> (Vec<Vec<Pair>>, Vec<Vec<Vec3>>) {
         let cells = nodes.cells();
-        match self.list_is_stale(nodes) {
+        match self.list_is_stale(nodes, moves) {
             Staleness::Fresh => {}
             Staleness::Moved(moved, largest) => {
                 let recent = self.verlet.recent.iter().filter(|&&r| r).count();

@@ -80,7 +80,10 @@ impl ContactSearch {
     }
 
     /// Whether the candidate list still covers every pair within r_A, and if not, why.
-    pub(super) fn list_is_stale(&self, nodes: &Nodes) -> Staleness {
+    /// `moves`, where given for every cell, holds each cell's [`ContactSearch::largest_move`]
+    /// at the present positions (computed by the caller while they were in cache); otherwise
+    /// they are computed here.
+    pub(super) fn list_is_stale(&self, nodes: &Nodes, moves: Option<&[f64]>) -> Staleness {
         let v = &self.verlet;
         if v.reference.len() != nodes.len() || v.candidates.len() != nodes.cells() {
             return Staleness::Resized;
@@ -88,10 +91,13 @@ impl ContactSearch {
         if 0.5 * v.skin - v.reference_slack <= 0.0 {
             return Staleness::Moved(Vec::new(), Vec::new());
         }
-        let largest: Vec<f64> = (0..nodes.cells())
-            .into_par_iter()
-            .map(|c| self.largest_move(c, nodes))
-            .collect();
+        let largest: Vec<f64> = match moves {
+            Some(m) if m.len() == nodes.cells() => m.to_vec(),
+            _ => (0..nodes.cells())
+                .into_par_iter()
+                .map(|c| self.largest_move(c, nodes))
+                .collect(),
+        };
         self.staleness_of(largest)
     }
 
@@ -117,13 +123,20 @@ impl ContactSearch {
     /// nearest image (to within a tie at half a period, where either is as far).
     fn largest_move(&self, c: usize, nodes: &Nodes) -> f64 {
         let r = Nodes::range(c);
-        let xyz = [
-            &nodes.x[r.clone()],
-            &nodes.y[r.clone()],
-            &nodes.z[r.clone()],
-        ];
-        let periods = self.domain.periods();
-        crate::simd_dispatch!(largest_move_body, xyz, &self.verlet.reference[r], periods)
+        self.largest_move_of(c, [&nodes.x[r.clone()], &nodes.y[r.clone()], &nodes.z[r]])
+    }
+
+    /// [`ContactSearch::largest_move`] of cell `c` with its nodes at `xyz` (NaN where the list
+    /// holds no reference for the cell).
+    pub(crate) fn largest_move_of(&self, c: usize, xyz: [&[f64]; 3]) -> f64 {
+        let r = Nodes::range(c);
+        match self.verlet.reference.get(r) {
+            Some(reference) if xyz.iter().all(|a| a.len() == NODES) => {
+                let periods = self.domain.periods();
+                crate::simd_dispatch!(largest_move_body, xyz, reference, periods)
+            }
+            _ => f64::NAN,
+        }
     }
 
     /// Updates the candidate list in place after the cells `changed` got new nodes (see
@@ -190,7 +203,7 @@ impl ContactSearch {
                 }
                 self.staleness_of(moves)
             }
-            _ => self.list_is_stale(nodes),
+            _ => self.list_is_stale(nodes, None),
         };
         if !matches!(staleness, Staleness::Fresh) {
             return None;
