@@ -1,5 +1,6 @@
 //! The one-pass `prepare_and_forces` gives bit for bit what `prepare`, `conservative` and
-//! `dissipative` give in turn, and so do the two parts of the split dissipative force.
+//! `dissipative` give in turn, and so do the two parts of the split dissipative force and the
+//! pass that takes each cell's motion from the caller.
 
 use std::sync::Arc;
 
@@ -45,7 +46,8 @@ fn one_pass_equals_the_three_calls_bit_for_bit() {
     let pressures: Vec<f64> = (0..nodes.cells()).map(|c| 50.0 + c as f64).collect();
     let mut three = CellSim3dField::new(mesh.clone(), ForceParams::default(), domain);
     let mut one = three.clone();
-    let mut contacts = 0;
+    let mut given = three.clone();
+    let (mut contacts, mut stale_rounds) = (0, 0);
     // Small moves keep the candidate list, larger ones make it stale.
     for (round, step) in [0.0, 0.002, 0.002, 0.08, 0.002].into_iter().enumerate() {
         for i in 0..nodes.len() {
@@ -68,6 +70,49 @@ fn one_pass_equals_the_three_calls_bit_for_bit() {
         assert_eq!(bits(&d1), bits(&d3), "dissipative, round {round}");
         assert_eq!(one.pairs(), three.pairs(), "pairs, round {round}");
         assert_eq!(one.list_builds(), three.list_builds());
+        // Each cell's motion computed from its own slices, as the integrator does in its
+        // kick-drift, then the pass that takes them for its staleness test.
+        let motions: Vec<f64> = (0..nodes.cells())
+            .map(|c| {
+                let r = Nodes::range(c);
+                let xyz = [&nodes.x[r.clone()], &nodes.y[r.clone()], &nodes.z[r]];
+                given.cell_motion(c, xyz).expect("the field takes motions")
+            })
+            .collect();
+        let (mut cg, mut dg) = (ForceBuffer::zeros(n), ForceBuffer::zeros(n));
+        // The motions given are the staleness test: told that nothing moved, the field keeps
+        // a list that its own test finds stale.
+        let mut told_still = given.clone();
+        let list_changes =
+            |f: &CellSim3dField| (f.list_builds(), f.list_updates(), f.list_motion_updates());
+        let before = list_changes(&given);
+        given.prepare_and_forces_with_motions(
+            &motions, &nodes, &centres, &pressures, &mut cg, &mut dg,
+        );
+        assert_eq!(
+            bits(&cg),
+            bits(&c3),
+            "conservative with motions, round {round}"
+        );
+        assert_eq!(
+            bits(&dg),
+            bits(&d3),
+            "dissipative with motions, round {round}"
+        );
+        assert_eq!(
+            given.pairs(),
+            three.pairs(),
+            "pairs with motions, round {round}"
+        );
+        assert_eq!(given.list_builds(), three.list_builds());
+        if round > 0 && list_changes(&given) != before {
+            stale_rounds += 1;
+            let still = vec![0.0; motions.len()];
+            told_still.prepare_and_forces_with_motions(
+                &still, &nodes, &centres, &pressures, &mut cg, &mut dg,
+            );
+            assert_eq!(list_changes(&told_still), before, "round {round}");
+        }
         // The split the integrator uses: each cell's own part over stale contents, then the
         // pair part added.
         assert!(one.splits_dissipative());
@@ -93,5 +138,6 @@ fn one_pass_equals_the_three_calls_bit_for_bit() {
         contacts += one.pairs().iter().map(Vec::len).sum::<usize>();
     }
     assert!(one.list_builds() >= 2, "the list was rebuilt on the way");
+    assert!(stale_rounds >= 1, "a round's moves made the list stale");
     assert!(contacts > 100, "the cells touch ({contacts} pairs)");
 }
