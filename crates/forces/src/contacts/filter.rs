@@ -93,16 +93,11 @@ fn candidate_pairs_body(
     // Slices of equal lengths, so that one bounds check covers the three axes.
     let own = own.map(|a| &a[..NODES]);
     let all = all.map(|a| &a[..all[0].len()]);
-    let zero = Pair {
-        node: 0,
-        other: 0,
-        d: [0.0; 3],
-    };
     // The buffers serve every block; lanes a short last block does not fill keep earlier
     // values (minimum images already), which only the rare test for a periodic image reads.
     let mut d = [[0.0f64; BLOCK]; 3];
     let mut keep = [0usize; BLOCK];
-    let mut kept = [zero; BLOCK];
+    let mut kept = [0u8; BLOCK];
     for chunk in candidates.chunks(BLOCK) {
         for (l, &(i, j)) in chunk.iter().enumerate() {
             let (i, j) = (usize::from(i), j as usize);
@@ -124,16 +119,23 @@ fn candidate_pairs_body(
             let r2 = d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l];
             *k = usize::from(r2 < cut2);
         }
+        // The places in the block of the kept candidates (a byte each, written for every
+        // candidate), then only their pairs written, straight into `out`.
         let mut n = 0;
-        for (l, &(node, other)) in chunk.iter().enumerate() {
+        for l in 0..chunk.len() {
             // n <= l < BLOCK: it counts the kept candidates before this one.
-            kept[n.min(l)] = Pair {
+            kept[n.min(l)] = l as u8;
+            n += keep[l];
+        }
+        out.reserve(n);
+        for &l in &kept[..n] {
+            let l = usize::from(l);
+            let (node, other) = chunk[l];
+            out.push(Pair {
                 node,
                 other,
                 d: [d[0][l], d[1][l], d[2][l]],
-            };
-            n += keep[l];
+            });
         }
-        out.extend_from_slice(&kept[..n]);
     }
 }
