@@ -399,18 +399,31 @@ fn pair_dissipative_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut Ce
     }
 }
 
-impl CellSim3dField {
-    /// [`ForceField::prepare_and_forces`], with every cell's motion where the caller has it.
-    fn forces_in_one_pass(
+impl ForceField for CellSim3dField {
+    fn prepare(&mut self, nodes: &Nodes, _centres: &[Vec3]) {
+        self.contacts.prepare(nodes);
+    }
+
+    /// The largest squared move of the cell's nodes from the contact list's reference
+    /// positions (NaN where the list has none for the cell): what the list's staleness test
+    /// computes.
+    fn cell_motion(&self, c: usize, xyz: [&[f64]; 3]) -> Option<f64> {
+        Some(self.contacts.largest_move_of(c, xyz))
+    }
+
+    /// One pass over the cells: each cell's contact pairs, then its conservative and its
+    /// dissipative forces (each cell's forces read only its own pairs). The motions, where
+    /// given for every cell, are the contact list's staleness test.
+    fn prepare_and_forces_with_motions(
         &mut self,
-        motions: Option<&[f64]>,
+        motions: &[f64],
         nodes: &Nodes,
         centres: &[Vec3],
         pressures: &[f64],
         conservative: &mut ForceBuffer,
         dissipative: &mut ForceBuffer,
     ) {
-        let (mut pairs, mut normals) = self.contacts.take_pairs(nodes, motions);
+        let (mut pairs, mut normals) = self.contacts.take_pairs(nodes, Some(motions));
         conservative.resize(nodes.len());
         dissipative.resize(nodes.len());
         let this = &*self;
@@ -450,45 +463,6 @@ impl CellSim3dField {
                 );
             });
         self.contacts.put_back(pairs, normals);
-    }
-}
-
-impl ForceField for CellSim3dField {
-    fn prepare(&mut self, nodes: &Nodes, _centres: &[Vec3]) {
-        self.contacts.prepare(nodes);
-    }
-
-    /// One pass over the cells: each cell's contact pairs, then its conservative and its
-    /// dissipative forces (each cell's forces read only its own pairs).
-    fn prepare_and_forces(
-        &mut self,
-        nodes: &Nodes,
-        centres: &[Vec3],
-        pressures: &[f64],
-        conservative: &mut ForceBuffer,
-        dissipative: &mut ForceBuffer,
-    ) {
-        self.forces_in_one_pass(None, nodes, centres, pressures, conservative, dissipative);
-    }
-
-    /// The largest squared move of the cell's nodes from the contact list's reference
-    /// positions (NaN where the list has none for the cell): what the list's staleness test
-    /// computes.
-    fn cell_motion(&self, c: usize, xyz: [&[f64]; 3]) -> Option<f64> {
-        Some(self.contacts.largest_move_of(c, xyz))
-    }
-
-    fn prepare_and_forces_with_motions(
-        &mut self,
-        motions: &[f64],
-        nodes: &Nodes,
-        centres: &[Vec3],
-        pressures: &[f64],
-        conservative: &mut ForceBuffer,
-        dissipative: &mut ForceBuffer,
-    ) {
-        let m = Some(motions);
-        self.forces_in_one_pass(m, nodes, centres, pressures, conservative, dissipative);
     }
 
     fn conservative(

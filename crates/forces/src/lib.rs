@@ -91,7 +91,9 @@ pub trait ForceField: Send + Sync {
     fn add_pair_dissipative(&self, _nodes: &Nodes, _centres: &[Vec3], _out: &mut ForceBuffer) {}
     /// [`ForceField::prepare`], then [`ForceField::conservative`] into `conservative` and
     /// [`ForceField::dissipative`] into `dissipative`: the same numbers, which a field may
-    /// compute in one pass over the cells while each cell's data is in cache.
+    /// compute in one pass over the cells while each cell's data is in cache. It is
+    /// [`ForceField::prepare_and_forces_with_motions`] with no motions given, which is the one
+    /// to override.
     fn prepare_and_forces(
         &mut self,
         nodes: &Nodes,
@@ -100,9 +102,14 @@ pub trait ForceField: Send + Sync {
         conservative: &mut ForceBuffer,
         dissipative: &mut ForceBuffer,
     ) {
-        self.prepare(nodes, centres);
-        self.conservative(nodes, centres, pressures, conservative);
-        self.dissipative(nodes, centres, dissipative);
+        self.prepare_and_forces_with_motions(
+            &[],
+            nodes,
+            centres,
+            pressures,
+            conservative,
+            dissipative,
+        );
     }
     /// How far cell `c`'s nodes, now at `xyz`, have moved in the measure the field's caches go
     /// stale by (for [`CellSim3dField`], the largest squared move from the contact list's
@@ -114,7 +121,10 @@ pub trait ForceField: Send + Sync {
     }
     /// [`ForceField::prepare_and_forces`] given every cell's [`ForceField::cell_motion`] at the
     /// present positions (the same numbers; the field need not read the positions again to
-    /// know whether its caches are stale). Default: the motions are ignored.
+    /// know whether its caches are stale). `motions` of another length than the number of
+    /// cells (an empty slice) give none. Default: [`ForceField::prepare`],
+    /// [`ForceField::conservative`] and [`ForceField::dissipative`] in turn, the motions
+    /// ignored.
     fn prepare_and_forces_with_motions(
         &mut self,
         _motions: &[f64],
@@ -124,7 +134,9 @@ pub trait ForceField: Send + Sync {
         conservative: &mut ForceBuffer,
         dissipative: &mut ForceBuffer,
     ) {
-        self.prepare_and_forces(nodes, centres, pressures, conservative, dissipative);
+        self.prepare(nodes, centres);
+        self.conservative(nodes, centres, pressures, conservative);
+        self.dissipative(nodes, centres, dissipative);
     }
     /// Recomputes both forces for the listed cells only (after a local change such as a division),
     /// leaving other cells' entries as they are.

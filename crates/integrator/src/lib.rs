@@ -622,24 +622,15 @@ impl Dynamics {
         }
         // 3. Contact caches and the forces at x_{n+1}: conservative, and dissipative with v_half
         //    (into the dissipative buffer, whose Fd(x_n, v_n) the kick of 1. has consumed).
-        if motions.len() == self.centres.len() {
-            field.prepare_and_forces_with_motions(
-                &motions,
-                &self.nodes,
-                &self.centres,
-                &self.pressures,
-                &mut self.conservative,
-                &mut self.dissipative,
-            );
-        } else {
-            field.prepare_and_forces(
-                &self.nodes,
-                &self.centres,
-                &self.pressures,
-                &mut self.conservative,
-                &mut self.dissipative,
-            );
-        }
+        //    (`motions` is empty where the field takes none, and then gives none.)
+        field.prepare_and_forces_with_motions(
+            &motions,
+            &self.nodes,
+            &self.centres,
+            &self.pressures,
+            &mut self.conservative,
+            &mut self.dissipative,
+        );
         // 4. Per cell: fresh noise (while the kick needs it in cache), the conservative +
         //    random kick, then the dissipative kick with Fd(x, v_half); where the field allows,
         //    also the part of Fd(x, v_{n+1}) that needs only the cell's own new velocities.
