@@ -3,12 +3,15 @@
 //! the wall time, the steps and the node-steps per second, with progress on the way.
 //!
 //! `cargo run --release -p cellsim-benches --bin growth -- [CELLS] [THREADS] [--checkpoint DIR]
-//! [--every SECONDS]`
+//! [--every SECONDS] [--steps N]`
 //!
 //! With `--checkpoint DIR` the state is saved into DIR every ten minutes (`--every`) of wall time together
 //! with the wall time and node-steps so far, and a later invocation with the same DIR continues
 //! from the newest checkpoint (bit for bit the run an uninterrupted invocation makes); the wall
 //! time reported is then the sum over the segments, each of which is listed.
+//!
+//! With `--steps N` as well it times N steps from DIR's newest checkpoint and stops, writing
+//! nothing: the cost of a step of a grown colony, for comparing two builds on the same state.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -20,7 +23,9 @@ use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
 const CHECKPOINT_EVERY_S: f64 = 600.0;
 
 fn usage(msg: &str) -> ! {
-    eprintln!("{msg}\nusage: growth [CELLS >= 2] [THREADS] [--checkpoint DIR] [--every SECONDS]");
+    eprintln!(
+        "{msg}\nusage: growth [CELLS >= 2] [THREADS] [--checkpoint DIR] [--every SECONDS] [--steps N]"
+    );
     std::process::exit(2);
 }
 
@@ -28,9 +33,15 @@ fn main() {
     let mut positional = Vec::new();
     let mut dir: Option<PathBuf> = None;
     let mut every = CHECKPOINT_EVERY_S;
+    let mut steps: Option<u64> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
-        if a == "--every" {
+        if a == "--steps" {
+            steps = match args.next().map(|v| v.parse::<u64>()) {
+                Some(Ok(n)) if n > 0 => Some(n),
+                _ => usage("--steps needs a positive number of steps"),
+            };
+        } else if a == "--every" {
             every = match args.next().map(|v| v.parse::<f64>()) {
                 Some(Ok(v)) if v > 0.0 => v,
                 _ => usage("--every needs a positive number of seconds"),
@@ -113,6 +124,13 @@ fn main() {
             sim = Some(s);
         }
     }
+    if let Some(n) = steps {
+        let Some(sim) = sim else {
+            usage("--steps needs --checkpoint DIR holding a checkpoint to start from");
+        };
+        time_steps(sim, n);
+        return;
+    }
     let mut sim = sim.unwrap_or_else(|| Simulation::new(config));
     let threads = rayon::current_num_threads();
     eprintln!("growing one cell to {target} cells on {threads} threads");
@@ -165,6 +183,27 @@ fn main() {
         sim.field().list_builds(),
         sim.field().list_updates(),
         sim.field().list_motion_updates()
+    );
+}
+
+/// Times `n` steps of `sim` (with its divisions and the blow-up check, as the growth takes
+/// them) and prints what they did; writes nothing.
+fn time_steps(mut sim: Simulation, n: u64) {
+    let (step, cells) = (sim.step_count(), sim.cells());
+    let builds = sim.field().list_builds();
+    let started = Instant::now();
+    let outcome = Runner::until_step(step + n).run(&mut sim, &mut ());
+    let wall = started.elapsed().as_secs_f64();
+    if outcome.ended != Ended::Completed {
+        eprintln!("stopped at step {}: {:?}", sim.step_count(), outcome.ended);
+        std::process::exit(1);
+    }
+    println!(
+        "{n} steps from step {step} ({cells} to {} cells) on {} threads: {wall:.2} s, {:.2} M node-steps/s, {} contact-list builds",
+        sim.cells(),
+        rayon::current_num_threads(),
+        outcome.node_steps as f64 / wall / 1e6,
+        sim.field().list_builds() - builds
     );
 }
 
