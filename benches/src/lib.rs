@@ -36,3 +36,16 @@ pub fn settled_monolayer(n: usize, settle: u64) -> Simulation {
 pub fn bytes_per_node(sim: &Simulation) -> f64 {
     (sim.dynamics().heap_bytes() + sim.field().heap_bytes()) as f64 / sim.nodes().len() as f64
 }
+
+/// Total and steal jiffies of all CPUs so far (`/proc/stat`), where the system reports them.
+pub fn cpu_jiffies() -> Option<(u64, u64)> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let fields: Vec<u64> = stat
+        .lines()
+        .next()?
+        .split_whitespace()
+        .skip(1)
+        .map(|v| v.parse().ok())
+        .collect::<Option<_>>()?;
+    Some((fields.iter().sum(), *fields.get(7)?))
+}

@@ -146,6 +146,7 @@ fn main() {
         started,
         last: Instant::now(),
         last_checkpoint: Instant::now(),
+        last_jiffies: cellsim_benches::cpu_jiffies(),
     };
     let runner = Runner {
         until_step: u64::MAX,
@@ -220,6 +221,8 @@ struct Growth {
     started: Instant,
     last: Instant,
     last_checkpoint: Instant,
+    /// Total and steal jiffies at the last progress line (`/proc/stat`, where there is one).
+    last_jiffies: Option<(u64, u64)>,
 }
 
 impl Growth {
@@ -250,8 +253,19 @@ impl Hooks for Growth {
         let wall = self.earlier_wall + self.started.elapsed().as_secs_f64();
         if self.last.elapsed().as_secs_f64() >= 30.0 {
             self.last = Instant::now();
+            // The hypervisor's share of the CPU time since the last line: a large one makes
+            // the interval slow for reasons outside the run.
+            let jiffies = cellsim_benches::cpu_jiffies();
+            let steal = match (self.last_jiffies, jiffies) {
+                (Some((t0, s0)), Some((t1, s1))) => format!(
+                    "  steal {:.0} %",
+                    100.0 * (s1 - s0) as f64 / (t1 - t0).max(1) as f64
+                ),
+                _ => String::new(),
+            };
+            self.last_jiffies = jiffies;
             eprintln!(
-                "step {:>7}  t = {:6.2}  {:>6} cells  {:>7.0} s  {:.2} M node-steps/s",
+                "step {:>7}  t = {:6.2}  {:>6} cells  {:>7.0} s  {:.2} M node-steps/s{steal}",
                 sim.step_count(),
                 sim.time(),
                 sim.cells(),

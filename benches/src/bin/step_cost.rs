@@ -16,7 +16,7 @@
 
 use std::time::Instant;
 
-use cellsim_benches::{bytes_per_node, settled_monolayer};
+use cellsim_benches::{bytes_per_node, cpu_jiffies, settled_monolayer};
 use cellsim_sim::Simulation;
 
 /// Steps before timing (the monolayer settles into contact).
@@ -118,19 +118,6 @@ fn interleaved(sides: &[usize], rounds: usize, pools: [&rayon::ThreadPool; 2]) {
             median(&within)
         );
     }
-}
-
-/// Total and steal jiffies of all CPUs so far (`/proc/stat`), where the system reports them.
-fn cpu_jiffies() -> Option<(u64, u64)> {
-    let stat = std::fs::read_to_string("/proc/stat").ok()?;
-    let fields: Vec<u64> = stat
-        .lines()
-        .next()?
-        .split_whitespace()
-        .skip(1)
-        .map(|v| v.parse().ok())
-        .collect::<Option<_>>()?;
-    Some((fields.iter().sum(), *fields.get(7)?))
 }
 
 fn main() {
