@@ -49,3 +49,12 @@ pub fn cpu_jiffies() -> Option<(u64, u64)> {
         .collect::<Option<_>>()?;
     Some((fields.iter().sum(), *fields.get(7)?))
 }
+
+/// The value given after a command-line flag, parsed as a positive number: `None` when it is
+/// missing, not a number of type `T`, or not above zero (NaN included).
+pub fn positive_value<T>(value: Option<String>) -> Option<T>
+where
+    T: std::str::FromStr + PartialOrd + Default,
+{
+    value?.parse::<T>().ok().filter(|v| *v > T::default())
+}

@@ -37,15 +37,15 @@ fn main() {
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--steps" {
-            steps = match args.next().map(|v| v.parse::<u64>()) {
-                Some(Ok(n)) if n > 0 => Some(n),
-                _ => usage("--steps needs a positive number of steps"),
+            let Some(n) = cellsim_benches::positive_value::<u64>(args.next()) else {
+                usage("--steps needs a positive number of steps");
             };
+            steps = Some(n);
         } else if a == "--every" {
-            every = match args.next().map(|v| v.parse::<f64>()) {
-                Some(Ok(v)) if v > 0.0 => v,
-                _ => usage("--every needs a positive number of seconds"),
+            let Some(v) = cellsim_benches::positive_value::<f64>(args.next()) else {
+                usage("--every needs a positive number of seconds");
             };
+            every = v;
         } else if a == "--checkpoint" {
             let Some(d) = args.next() else {
                 usage("--checkpoint needs a directory");

@@ -133,10 +133,10 @@ fn main() {
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--rounds" {
-            rounds = match args.next().map(|v| v.parse::<usize>()) {
-                Some(Ok(r)) if r > 0 => Some(r),
-                _ => usage("--rounds needs a positive integer"),
+            let Some(r) = cellsim_benches::positive_value::<usize>(args.next()) else {
+                usage("--rounds needs a positive integer");
             };
+            rounds = Some(r);
         } else {
             match a.parse::<usize>() {
                 Ok(side) if side > 0 => given.push(side),
