@@ -219,6 +219,13 @@ impl CellSim3dField {
         self.contacts.cells_changed(nodes, changed)
     }
 
+    /// After the cells were put in another order (every per-node array permuted by whole
+    /// cells): rebuilds the contact pairs, which name their partners by index
+    /// ([`ContactSearch::cells_reordered`]).
+    pub fn cells_reordered(&mut self, nodes: &Nodes) {
+        self.contacts.cells_reordered(nodes);
+    }
+
     /// Adds immobile contact partners (pinned cells).
     pub fn with_static_contacts(mut self, s: Arc<dyn StaticContacts>) -> CellSim3dField {
         self.contacts.set_static_contacts(s);

@@ -52,7 +52,8 @@ pub use contacts::{ContactSearch, DEFAULT_SKIN, StaticContacts, contact_normals,
 pub use field::CellSim3dField;
 pub use params::{ForceParams, ParamError, PressureModel};
 pub use state::{
-    CellContext, CellForces, ForceBuffer, Nodes, PINNED, Pair, reserve_len, trim_slack,
+    CellContext, CellForces, ForceBuffer, Nodes, PINNED, Pair, permute_blocks, reserve_len,
+    trim_slack,
 };
 pub use terms::{
     AngleSpring, BondSpring, ConservativeTerm, Contact, DissipativeTerm, DrivingTerm,

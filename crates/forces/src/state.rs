@@ -34,6 +34,25 @@ pub fn trim_slack<T>(v: &mut Vec<T>) {
     }
 }
 
+/// Puts the blocks of `block` consecutive entries of `v` in the order `order`: block `k` of the
+/// result is block `order[k]` of `v`. `v` keeps its capacity (through one temporary copy).
+///
+/// # Panics
+/// When `v` does not hold `order.len()` blocks or `order` names a block outside them.
+pub fn permute_blocks<T: Copy>(v: &mut [T], order: &[usize], block: usize) {
+    assert_eq!(
+        v.len(),
+        order.len() * block,
+        "one block per entry of the order"
+    );
+    let gathered: Vec<T> = order
+        .iter()
+        .flat_map(|&b| &v[b * block..(b + 1) * block])
+        .copied()
+        .collect();
+    v.copy_from_slice(&gathered);
+}
+
 /// Positions and velocities of all nodes, structure of arrays, cell after cell.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Nodes {
@@ -100,6 +119,21 @@ impl Nodes {
         c * NODES..(c + 1) * NODES
     }
 
+    /// Puts the cells in the order `order` (cell `k` afterwards is cell `order[k]` before;
+    /// [`permute_blocks`]).
+    pub fn permute_cells(&mut self, order: &[usize]) {
+        for v in [
+            &mut self.x,
+            &mut self.y,
+            &mut self.z,
+            &mut self.vx,
+            &mut self.vy,
+            &mut self.vz,
+        ] {
+            permute_blocks(v, order, NODES);
+        }
+    }
+
     /// Centre of mass of every cell.
     pub fn centres(&self) -> Vec<Vec3> {
         (0..self.cells())
@@ -142,6 +176,13 @@ impl<T: Copy + Default> ForceBuffer<T> {
             v.clear();
             reserve_len(v, n);
             v.resize(n, T::default());
+        }
+    }
+
+    /// Puts the cells' forces in the order `order` (as [`Nodes::permute_cells`]).
+    pub fn permute_cells(&mut self, order: &[usize]) {
+        for v in [&mut self.fx, &mut self.fy, &mut self.fz] {
+            permute_blocks(v, order, NODES);
         }
     }
 

@@ -349,6 +349,34 @@ impl Dynamics {
         self.moved[c] += 2.0 * f64::EPSILON * (largest + shift.abs());
     }
 
+    /// Puts the cells in the order `order`: cell `k` afterwards is cell `order[k]` before, with
+    /// its nodes, stored forces, centre, pressure, id and displacement bound. No value changes;
+    /// a force field that names nodes by index must be told (for [`cellsim_forces::CellSim3dField`],
+    /// `cells_reordered`). The next evaluation sums each node's contacts in the partners' new
+    /// order, so results differ at rounding from the next step on.
+    ///
+    /// # Panics
+    /// When `order` is not a permutation of `0..self.cells()`.
+    pub fn permute_cells(&mut self, order: &[usize]) {
+        let mut seen = vec![false; self.cells()];
+        assert!(
+            order.len() == seen.len()
+                && order
+                    .iter()
+                    .all(|&c| c < seen.len() && !std::mem::replace(&mut seen[c], true)),
+            "the order is not a permutation of the {} cells",
+            seen.len()
+        );
+        self.nodes.permute_cells(order);
+        self.conservative.permute_cells(order);
+        self.dissipative.permute_cells(order);
+        self.random.permute_cells(order);
+        cellsim_forces::permute_blocks(&mut self.centres, order, 1);
+        cellsim_forces::permute_blocks(&mut self.pressures, order, 1);
+        cellsim_forces::permute_blocks(&mut self.ids, order, 1);
+        cellsim_forces::permute_blocks(&mut self.moved, order, 1);
+    }
+
     /// A bound on how far any node of cell `c` has moved since [`Dynamics::clear_moved`] was
     /// last called for it, by the steps' drifts and by rigid shifts (up to their roundings); a
     /// cell appended, replaced or restored since has an infinite bound.

@@ -23,6 +23,7 @@ pub mod config;
 pub mod disorder;
 pub mod ensemble;
 pub mod frame;
+pub mod order;
 pub mod presets;
 pub mod runner;
 pub mod simulation;

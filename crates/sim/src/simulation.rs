@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use cellsim_division::{DivisionParams, split};
-use cellsim_forces::{Axis, CellSim3dField, Nodes};
+use cellsim_forces::{Axis, CellSim3dField, Nodes, permute_blocks};
 use cellsim_integrator::{Dynamics, StepParams};
 use cellsim_mesh::geometry::{Shape, VOLUME_LANES, VolumeBound, shape, volume_bounds_about};
 use cellsim_mesh::{CellMesh, NODES, Vec3};
@@ -186,12 +186,48 @@ impl Simulation {
         // On a thread of the pool, so that the parallel loops of the step and of the divisions
         // run without a round trip from the caller's thread each (see `Dynamics::step`).
         rayon::scope(|_| {
+            let before = self.cells();
             self.dynamics.step(&mut self.field, &self.step_params);
             if self.config.division.enabled {
                 self.divide();
             }
             self.wrap_periodic();
+            if crate::order::reorder_due(before, self.cells()) {
+                self.reorder_cells();
+            }
         });
+    }
+
+    /// Puts the cells in memory in spatial order: the Morton order of their centres in boxes
+    /// of one rest diameter ([`crate::order::spatial_order`]), so that cells in contact lie
+    /// near each other in the arrays. Every per-cell and per-node array moves with its cell;
+    /// the contact pairs are rebuilt. [`Simulation::step`] does it whenever its divisions take
+    /// the colony past a size of the sequence of [`crate::order::reorder_due`]. No value
+    /// changes; from the next step on, results differ from those of the old order at rounding
+    /// (each node's contacts are summed in the order of the partners' indices). Cells are
+    /// known by their stable ids ([`Simulation::ids`]), not by their places.
+    pub fn reorder_cells(&mut self) {
+        let radius = self
+            .mesh
+            .rest()
+            .positions()
+            .iter()
+            .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
+            .fold(0.0, f64::max);
+        let bin = 2.0 * radius * self.config.layout.scale.abs();
+        let order = crate::order::spatial_order(
+            self.dynamics.centres(),
+            self.dynamics.ids(),
+            if bin > 0.0 { bin } else { 1.0 },
+        );
+        if order.iter().enumerate().all(|(k, &c)| k == c) {
+            return;
+        }
+        self.dynamics.permute_cells(&order);
+        permute_blocks(&mut self.parents, &order, 1);
+        self.volume_bounds.resize(self.cells(), UNKNOWN_VOLUME);
+        permute_blocks(&mut self.volume_bounds, &order, 1);
+        self.field.cells_reordered(self.dynamics.nodes());
     }
 
     /// Divides every cell that meets the trigger, in increasing order of stable id, then refreshes

@@ -206,6 +206,14 @@ impl ContactSearch {
         self.put_back(pairs, normals);
     }
 
+    /// After the cells were put in another order (the same nodes at other indices): drops the
+    /// candidate list, which names partners by index, and finds every cell's pairs afresh
+    /// (a build, as [`ContactSearch::prepare`] after a change of the node count).
+    pub fn cells_reordered(&mut self, nodes: &Nodes) {
+        self.verlet.reference.clear();
+        self.prepare(nodes);
+    }
+
     /// Puts back the lists [`ContactSearch::take_pairs`] handed out, refilled.
     pub(crate) fn put_back(&mut self, pairs: Vec<Vec<Pair>>, normals: Vec<Vec<Vec3>>) {
         self.pairs = pairs;
