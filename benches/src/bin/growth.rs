@@ -3,7 +3,7 @@
 //! the wall time, the steps and the node-steps per second, with progress on the way.
 //!
 //! `cargo run --release -p cellsim-benches --bin growth -- [CELLS] [THREADS] [--checkpoint DIR]
-//! [--every SECONDS] [--steps N]`
+//! [--every SECONDS] [--steps N [--reorder]]`
 //!
 //! With `--checkpoint DIR` the state is saved into DIR every ten minutes (`--every`) of wall time together
 //! with the wall time and node-steps so far, and a later invocation with the same DIR continues
@@ -12,6 +12,9 @@
 //!
 //! With `--steps N` as well it times N steps from DIR's newest checkpoint and stops, writing
 //! nothing: the cost of a step of a grown colony, for comparing two builds on the same state.
+//! `--reorder` puts the restored colony's cells in spatial order first
+//! (`Simulation::reorder_cells`), for comparing the order a checkpoint holds with the sorted one
+//! on the same build.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -24,7 +27,7 @@ const CHECKPOINT_EVERY_S: f64 = 600.0;
 
 fn usage(msg: &str) -> ! {
     eprintln!(
-        "{msg}\nusage: growth [CELLS >= 2] [THREADS] [--checkpoint DIR] [--every SECONDS] [--steps N]"
+        "{msg}\nusage: growth [CELLS >= 2] [THREADS] [--checkpoint DIR] [--every SECONDS] [--steps N [--reorder]]"
     );
     std::process::exit(2);
 }
@@ -34,6 +37,7 @@ fn main() {
     let mut dir: Option<PathBuf> = None;
     let mut every = CHECKPOINT_EVERY_S;
     let mut steps: Option<u64> = None;
+    let mut reorder = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--steps" {
@@ -41,6 +45,8 @@ fn main() {
                 usage("--steps needs a positive number of steps");
             };
             steps = Some(n);
+        } else if a == "--reorder" {
+            reorder = true;
         } else if a == "--every" {
             let Some(v) = cellsim_benches::positive_value::<f64>(args.next()) else {
                 usage("--every needs a positive number of seconds");
@@ -128,8 +134,11 @@ fn main() {
         let Some(sim) = sim else {
             usage("--steps needs --checkpoint DIR holding a checkpoint to start from");
         };
-        time_steps(sim, n);
+        time_steps(sim, n, reorder);
         return;
+    }
+    if reorder {
+        usage("--reorder goes with --steps");
     }
     let mut sim = sim.unwrap_or_else(|| Simulation::new(config));
     let threads = rayon::current_num_threads();
@@ -189,7 +198,16 @@ fn main() {
 
 /// Times `n` steps of `sim` (with its divisions and the blow-up check, as the growth takes
 /// them) and prints what they did; writes nothing.
-fn time_steps(mut sim: Simulation, n: u64) {
+fn time_steps(mut sim: Simulation, n: u64, reorder: bool) {
+    if reorder {
+        let started = Instant::now();
+        sim.reorder_cells();
+        eprintln!(
+            "reordered {} cells in {:.3} s",
+            sim.cells(),
+            started.elapsed().as_secs_f64()
+        );
+    }
     let (step, cells) = (sim.step_count(), sim.cells());
     let builds = sim.field().list_builds();
     let started = Instant::now();

@@ -263,7 +263,8 @@ impl Simulation {
         self.sim.config().to_toml()
     }
 
-    /// Every node's position, shape (cells, 180, 3), float64.
+    /// Every node's position, shape (cells, 180, 3), float64, the cells in the order of
+    /// `cells()["id"]` (which changes as the colony grows: know a cell by its id).
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let n = self.sim.nodes();
         xyz_array(py, &n.x, &n.y, &n.z, cellsim_mesh::NODES)
