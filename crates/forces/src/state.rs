@@ -101,16 +101,21 @@ impl Nodes {
 
     /// Makes room for `len` nodes in every array ([`reserve_len`]).
     pub fn reserve_len(&mut self, len: usize) {
-        for v in [
+        for v in self.arrays_mut() {
+            reserve_len(v, len);
+        }
+    }
+
+    /// The six arrays: positions, then velocities.
+    fn arrays_mut(&mut self) -> [&mut Vec<f64>; 6] {
+        [
             &mut self.x,
             &mut self.y,
             &mut self.z,
             &mut self.vx,
             &mut self.vy,
             &mut self.vz,
-        ] {
-            reserve_len(v, len);
-        }
+        ]
     }
 
     /// The node range of cell `c`.
@@ -122,14 +127,7 @@ impl Nodes {
     /// Puts the cells in the order `order` (cell `k` afterwards is cell `order[k]` before;
     /// [`permute_blocks`]).
     pub fn permute_cells(&mut self, order: &[usize]) {
-        for v in [
-            &mut self.x,
-            &mut self.y,
-            &mut self.z,
-            &mut self.vx,
-            &mut self.vy,
-            &mut self.vz,
-        ] {
+        for v in self.arrays_mut() {
             permute_blocks(v, order, NODES);
         }
     }
