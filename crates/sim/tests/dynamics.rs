@@ -1,5 +1,7 @@
 //! Dynamics: rest, determinism, thread-count independence, confinement, epithelial division.
 
+mod common;
+
 use cellsim_sim::config::{Boundary, LayoutKind, NoiseKind, PinPlacement};
 use cellsim_sim::{Config, Simulation};
 
@@ -95,11 +97,7 @@ fn dividing_grid_on_a_seam_with_pins() -> Config {
 #[test]
 fn with_noise_one_two_and_eight_threads_give_identical_bits() {
     let run = |config: &Config, threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        common::on_threads(threads, || {
             let mut s = Simulation::new(config.clone());
             for _ in 0..300 {
                 s.step();

@@ -2,6 +2,8 @@
 //! rounding; the reorders of a growing colony happen at the same steps on any number of threads
 //! and in a run resumed from its state.
 
+mod common;
+
 use std::collections::HashMap;
 
 use cellsim_sim::config::LayoutKind;
@@ -131,11 +133,7 @@ fn a_growing_colony_reorders_at_the_same_steps_on_any_threads_and_when_resumed()
     // every size up to 31 and is reordered.
     let config = grid(2.0, 1.56);
     let run = |threads: usize, resume_at: Option<u64>| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        common::on_threads(threads, || {
             let mut s = Simulation::new(config.clone());
             while s.step_count() < 300 {
                 s.step();
