@@ -32,6 +32,22 @@ VARIANTS = {
     # The paper's no-disorder baselines of the linear colony (beta 0.28 weak, 0.25 strong).
     "lw-nodis": ("linear-weak-low-reduced", {"disorder.placement": "none"}),
     "ls-nodis": ("linear-strong-reduced", {"disorder.placement": "none"}),
+    # Second campaign. Noise: the paper configurations at strong adhesion (and linear weak) at
+    # the two noise amplitudes, sigma 0.001 and 0.1, with the presets' master seed, so replicate
+    # K has the same seed, the same pins and the same normal numbers (scaled by sigma) in both.
+    "ls-s0001": ("linear-strong-reduced", {"medium.noise_sigma": 0.001}),
+    "ls-s01": ("linear-strong-reduced", {"medium.noise_sigma": 0.1}),
+    "rs-s0001": ("radial-strong-reduced", {"medium.noise_sigma": 0.001}),
+    "rs-s01": ("radial-strong-reduced", {"medium.noise_sigma": 0.1}),
+    "lwl-s01": ("linear-weak-low-reduced", {"medium.noise_sigma": 0.1}),
+    # Density and geometry apart (sigma 0.1): the linear colony at the circular configuration's
+    # weak-adhesion density 0.08, and the circular colony at its own 0.08 and at the linear's 0.10.
+    "lwl-d008-s01": ("linear-weak-low-reduced", {"medium.noise_sigma": 0.1, "disorder.density": 0.08}),
+    "rw-s01": ("radial-weak-reduced", {"medium.noise_sigma": 0.1}),
+    "rw-d010-s01": ("radial-weak-reduced", {"medium.noise_sigma": 0.1, "disorder.density": 0.10}),
+    # Fronts three times wider and longer (150 wide, t = 30), sigma 0.1.
+    "lwl-node-s01": ("linear-weak-low-node", {"medium.noise_sigma": 0.1}),
+    "ls-node-s01": ("linear-strong-node", {"medium.noise_sigma": 0.1}),
 }
 
 
