@@ -149,7 +149,7 @@ impl Default for StepParams {
             mass: 0.04,
             pressure_growth: 0.002,
             pressure_max: 65.0,
-            noise: Noise::Gaussian { sigma: 1e-3 },
+            noise: Noise::Gaussian { sigma: 0.1 },
             seed: 1,
         }
     }

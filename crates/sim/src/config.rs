@@ -318,7 +318,10 @@ pub struct MediumSection {
     /// "gaussian" (CellSim3D's sigma N(0,1) per component), "thermal" (Langevin, sigma from the
     /// temperature and the drag) or "none".
     pub noise: NoiseKind,
-    /// sigma of the gaussian noise (force sqrt(time)). The paper does not state it; CellSim3D's 0.001.
+    /// sigma of the gaussian noise (force sqrt(time)). Default 0.1: the paper's equation of motion
+    /// has a Gaussian noise term without its amplitude, and every input file of CellSim3D's
+    /// branches that turns the noise on sets 0.1 (the paper authors' branch from 2022 on); 0.001
+    /// appears only in files with the noise off. docs/decisions.md gives the evidence.
     pub noise_sigma: f64,
     /// k_B T of the thermal noise (energy).
     pub temperature: f64,
@@ -329,7 +332,7 @@ impl Default for MediumSection {
         MediumSection {
             drag: 0.4,
             noise: NoiseKind::Gaussian,
-            noise_sigma: 1e-3,
+            noise_sigma: 0.1,
             temperature: 0.0,
         }
     }

@@ -186,9 +186,12 @@ fn colony_from_one_cell_in_the_slab_reaches_sixteen_cells_side_by_side() {
         zmin > -0.05 && zmax < 1.85,
         "nodes left the slab: [{zmin}, {zmax}]"
     );
+    // A monolayer: every centre near the mid-plane. The smallest cells (just divided, V about
+    // 1.45, radius about 0.70) have 0.2 of room on either side in the 1.8 slab, which the
+    // noise (sigma 0.1) explores; a cell on top of another would be a diameter off.
     for c in sim.centres() {
         assert!(
-            (c[2] - 0.9).abs() < 0.05,
+            (c[2] - 0.9).abs() < 0.25,
             "cell centre off the mid-plane: {c:?}"
         );
     }
