@@ -82,9 +82,13 @@ pub struct AnalyzeArgs {
     /// Lateral domain A:B for linear extraction (default: the points' x range).
     #[arg(long, value_parser = parse_window)]
     pub x_range: Option<(f64, f64)>,
-    /// Number of angular bins for radial extraction (default: per time, a power of two near 2 sqrt(points)).
+    /// A fixed number of angular bins for radial extraction (default: bins of the arc length
+    /// --arc-length, or without it round(sqrt(pi n)) bins, n the fewest points of a run).
     #[arg(long)]
     pub bins: Option<usize>,
+    /// Arc length of the angular bins at the front's mean radius, for radial extraction.
+    #[arg(long)]
+    pub arc_length: Option<f64>,
     /// Largest allowed fraction of empty columns/bins in one extracted front.
     #[arg(long, default_value_t = 0.1)]
     pub max_empty: f64,
@@ -169,6 +173,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
         x_range: args.x_range,
         periodic: !args.open,
         bins: args.bins,
+        arc_length: args.arc_length,
         max_empty_fraction: args.max_empty,
     };
     let geometry = args.geometry.map(|g| match g {

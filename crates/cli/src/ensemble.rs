@@ -598,7 +598,8 @@ pub fn emit_slurm(
         )
     } else {
         // The extraction `cellsim study` uses: columns of the initial line's spacing over the
-        // box for a linear colony (periodic or open as the box), the defaults for a radial one.
+        // box for a linear colony (periodic or open as the box), angular bins of that arc
+        // length for a radial one.
         let extraction = match presets::Geometry::of(master) {
             presets::Geometry::Linear => format!(
                 " --dx {} --x-range {}:{}{}",
@@ -611,7 +612,9 @@ pub fn emit_slurm(
                     " --open"
                 }
             ),
-            presets::Geometry::Radial => String::new(),
+            presets::Geometry::Radial => {
+                format!(" --arc-length {}", master.layout.spacing.max(0.5))
+            }
         };
         format!(
             "\"$CELLSIM\" ensemble \"$CONFIG\" --runs {runs} --out \"$OUT\" -j \"${{SLURM_CPUS_PER_TASK:-1}}\" && \"$CELLSIM\" analyze \"$OUT/{CENTRES}\" --geometry {}{extraction} --out \"$OUT/analysis\"",

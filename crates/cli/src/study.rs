@@ -40,7 +40,9 @@ pub struct StudyArgs {
     /// Overrides of the configuration's `[run]` section.
     #[command(flatten)]
     pub overrides: RunOverrides,
-    /// Column width of linear front extraction (default: the initial line's spacing).
+    /// Column width of linear front extraction, and the arc length of the angular bins of a
+    /// radial one at the front's mean radius (default: the initial line's spacing, 2.5 in the
+    /// paper's configurations, so that both geometries' fronts have the same lateral step).
     #[arg(long)]
     pub dx: Option<f64>,
     /// Largest fraction of empty columns/bins allowed in one extracted front (they are filled
@@ -465,6 +467,7 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
             ..ExtractOptions::default()
         },
         presets::Geometry::Radial => ExtractOptions {
+            arc_length: Some(args.dx.unwrap_or(master.layout.spacing.max(0.5))),
             max_empty_fraction: args.max_empty,
             ..ExtractOptions::default()
         },

@@ -22,6 +22,7 @@ const OPTIONS: &[&str] = &[
     "dx",
     "x_range",
     "bins",
+    "arc_length",
     "max_empty",
     "open",
     "velocity_window",
@@ -111,6 +112,7 @@ impl<'py> Options<'py> {
             x_range: self.window("x_range")?,
             periodic: !self.open()?,
             bins: self.get("bins", "a number of angular bins")?,
+            arc_length: self.get("arc_length", "an arc length > 0")?,
             max_empty_fraction: max_empty,
         })
     }

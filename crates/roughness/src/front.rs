@@ -3,7 +3,7 @@
 
 use crate::error::{Result, RoughnessError, invalid};
 use serde::Serialize;
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
 /// Geometry of the growth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -225,10 +225,17 @@ pub struct ExtractOptions {
     pub x_range: Option<(f64, f64)>,
     /// Linear: whether the lateral domain is periodic (default true).
     pub periodic: bool,
-    /// Radial: number of angular bins; default: per time, the largest power
-    /// of two not above 2 sqrt(n), n the smallest point count over runs
-    /// (at least 8).
+    /// Radial: a fixed number of angular bins at every time (at least 8). Takes precedence
+    /// over `arc_length`.
     pub bins: Option<usize>,
+    /// Radial: the arc length of the angular bins at the front's mean radius R (mean over
+    /// runs): at each time max(8, round(2 pi R / arc_length)) bins. Default (neither this nor
+    /// `bins`): round(sqrt(pi n)) bins (at least 8), n the smallest point count over runs,
+    /// which for a compact colony is an arc of about two point spacings. Either way a bin
+    /// covers the same stretch of front at every time, so the bias of taking the outermost
+    /// point of a bin does not change as the colony grows; a number of bins that jumped with
+    /// the point count (a power of two, say) would shift the mean radius at each jump.
+    pub arc_length: Option<f64>,
     /// Largest allowed fraction of empty columns/bins in any front (default 0.1).
     pub max_empty_fraction: f64,
 }
@@ -240,6 +247,7 @@ impl Default for ExtractOptions {
             x_range: None,
             periodic: true,
             bins: None,
+            arc_length: None,
             max_empty_fraction: 0.1,
         }
     }
@@ -321,6 +329,24 @@ pub fn centre_of_mass(points: &[[f64; 2]]) -> [f64; 2] {
         .iter()
         .fold((0.0, 0.0), |(a, b), p| (a + p[0], b + p[1]));
     [sx / n, sy / n]
+}
+
+/// The outermost distance from the points' centre of mass in each of `nb` equal angular bins
+/// (NaN where a bin holds no point).
+fn radial_front(pts: &[[f64; 2]], nb: usize) -> Vec<f64> {
+    let c = centre_of_mass(pts);
+    let dtheta = TAU / nb as f64;
+    let mut bins = vec![f64::NAN; nb];
+    for p in pts {
+        let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+        let rr = dx.hypot(dy);
+        let th = dy.atan2(dx).rem_euclid(TAU);
+        let b = ((th / dtheta) as usize).min(nb - 1);
+        if bins[b].is_nan() || rr > bins[b] {
+            bins[b] = rr;
+        }
+    }
+    bins
 }
 
 /// Extracts overhang-corrected fronts from point sets.
@@ -437,35 +463,53 @@ pub fn extract_fronts(
             }
         }
         Geometry::Radial => {
+            if let Some(b) = opts.bins.filter(|&b| b < 8) {
+                return Err(invalid(
+                    "bins",
+                    format!("{b} angular bins; need at least 8"),
+                ));
+            }
+            if let Some(a) = opts.arc_length.filter(|a| !(a.is_finite() && *a > 0.0)) {
+                return Err(invalid(
+                    "arc length",
+                    format!("{a}; the angular bins' arc length must be a positive finite number"),
+                ));
+            }
             for s in &points.snapshots {
                 let nmin = s.points.iter().map(Vec::len).min().unwrap_or(0);
-                let nb = match opts.bins {
-                    Some(b) if b >= 8 => b,
-                    Some(b) => {
-                        return Err(invalid(
-                            "bins",
-                            format!("{b} angular bins; need at least 8"),
-                        ));
+                let by_count = ((PI * nmin as f64).sqrt().round() as usize).max(8);
+                let nb = match (opts.bins, opts.arc_length) {
+                    (Some(b), _) => b,
+                    (None, Some(arc)) => {
+                        // the front's mean radius, from the fronts of the default binning
+                        let r = s
+                            .points
+                            .iter()
+                            .map(|pts| {
+                                let f = radial_front(pts, by_count);
+                                let known: Vec<f64> =
+                                    f.into_iter().filter(|v| !v.is_nan()).collect();
+                                known.iter().sum::<f64>() / known.len().max(1) as f64
+                            })
+                            .sum::<f64>()
+                            / s.points.len() as f64;
+                        let nb = (TAU * r / arc).round();
+                        if nb > 1e7 {
+                            return Err(invalid(
+                                "arc length",
+                                format!(
+                                    "{arc} gives {nb} angular bins at radius {r}; choose a larger one"
+                                ),
+                            ));
+                        }
+                        (nb as usize).max(8)
                     }
-                    None => {
-                        let target = (2.0 * (nmin as f64).sqrt()).max(8.0);
-                        1usize << (target.log2().floor() as u32)
-                    }
+                    (None, None) => by_count,
                 };
                 let dtheta = TAU / nb as f64;
                 let mut fronts = Vec::with_capacity(s.points.len());
                 for (r, pts) in s.points.iter().enumerate() {
-                    let c = centre_of_mass(pts);
-                    let mut bins = vec![f64::NAN; nb];
-                    for p in pts {
-                        let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
-                        let rr = dx.hypot(dy);
-                        let th = dy.atan2(dx).rem_euclid(TAU);
-                        let b = ((th / dtheta) as usize).min(nb - 1);
-                        if bins[b].is_nan() || rr > bins[b] {
-                            bins[b] = rr;
-                        }
-                    }
+                    let mut bins = radial_front(pts, nb);
                     let empty = bins.iter().filter(|v| v.is_nan()).count();
                     worst = worst.max(check(&points.runs[r], s.t, empty, nb, "angular bins")?);
                     filled_total += fill_empty(&mut bins, true);

@@ -457,3 +457,118 @@ fn outputs_are_written() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A colony-like disk of radius `r`: a triangular lattice of spacing 1.7 (cell centres in a
+/// packed colony), turned and shifted at random, each point moved by up to 0.3 in each
+/// direction.
+fn jittered_disk(r: f64, g: &mut rand_chacha::ChaCha8Rng) -> Vec<[f64; 2]> {
+    let a = 1.7;
+    let (turn, sx, sy) = (
+        TAU * common::uniform(g),
+        a * common::uniform(g),
+        a * common::uniform(g),
+    );
+    let (c, s) = (turn.cos(), turn.sin());
+    let k = (r / a).ceil() as i64 + 2;
+    let mut pts = Vec::new();
+    for i in -k..=k {
+        for j in -k..=k {
+            let (u, v) = (
+                sx + a * (i as f64 + 0.5 * j as f64),
+                sy + a * 0.75f64.sqrt() * j as f64,
+            );
+            let (x, y) = (c * u - s * v, s * u + c * v);
+            if x.hypot(y) <= r {
+                pts.push([
+                    x + 0.6 * (common::uniform(g) - 0.5),
+                    y + 0.6 * (common::uniform(g) - 0.5),
+                ]);
+            }
+        }
+    }
+    pts
+}
+
+/// Four runs of a disk growing at dR/dt = 1.5 from R = 6 to 28.5 (45 to 1,000 points), drawn
+/// anew at every time.
+fn growing_disks() -> PointEnsemble {
+    let mut g = common::rng(97);
+    let times: Vec<f64> = (0..=15).map(f64::from).collect();
+    let mut snaps: Vec<PointSnapshot> = times
+        .iter()
+        .map(|&t| PointSnapshot {
+            t,
+            points: Vec::new(),
+        })
+        .collect();
+    for _ in 0..4 {
+        for s in &mut snaps {
+            s.points.push(jittered_disk(6.0 + 1.5 * s.t, &mut g));
+        }
+    }
+    PointEnsemble {
+        runs: (0..4).map(|r| r.to_string()).collect(),
+        snapshots: snaps,
+    }
+}
+
+#[test]
+fn radial_fronts_of_a_disk_growing_at_a_known_rate_give_its_velocity() {
+    let pe = growing_disks();
+    for (what, opts) in [
+        ("default bins", ExtractOptions::default()),
+        (
+            "arc length 2.5",
+            ExtractOptions {
+                arc_length: Some(2.5),
+                ..Default::default()
+            },
+        ),
+    ] {
+        let fe = extract_fronts(&pe, Geometry::Radial, &opts).unwrap();
+        let a = analyze(&fe, Some(&pe), &AnalysisOptions::default()).unwrap();
+        let (v, e) = val(&a.exponents.velocity, "velocity");
+        // dR/dt = 1.5 exactly; the outermost point of a bin lies a bias below R that is the
+        // same at every time when a bin covers the same arc: tolerance 2 % (0.03)
+        assert!((v - 1.5).abs() < 0.03, "{what}: v = {v} ± {e}");
+    }
+    // The bins' arc: 2.5 at the front's radius, so about 2 pi 28 / 2.5 = 70 bins at the end.
+    let fe = extract_fronts(
+        &pe,
+        Geometry::Radial,
+        &ExtractOptions {
+            arc_length: Some(2.5),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let last = fe.snapshots().last().unwrap();
+    let n = last.fronts[0].len();
+    assert!((66..=72).contains(&n), "{n} bins at R = 28.5");
+}
+
+#[test]
+fn doubling_the_bins_lowers_the_mean_radius_of_a_disk() {
+    // The mechanism a bin count that doubles with the point count suffers from: the same
+    // disks (R = 15, about 280 points) give a mean outermost radius lower by 0.15 or more with
+    // 16 bins than with 8 (about 0.25 on these disks); with bins of one arc length the jump
+    // cannot happen.
+    let mut g = common::rng(5);
+    let pe = common::single_time_points((0..8).map(|_| jittered_disk(15.0, &mut g)).collect(), 1.0);
+    let mean_radius = |bins: usize| {
+        let fe = extract_fronts(
+            &pe,
+            Geometry::Radial,
+            &ExtractOptions {
+                bins: Some(bins),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let fronts = &fe.snapshots()[0].fronts;
+        fronts.iter().flatten().sum::<f64>() / (fronts.len() * bins) as f64
+    };
+    let (r8, r16) = (mean_radius(8), mean_radius(16));
+    eprintln!("mean radius: 8 bins {r8:.3}, 16 bins {r16:.3}");
+    assert!(r8 - r16 > 0.15, "8 bins {r8}, 16 bins {r16}");
+}

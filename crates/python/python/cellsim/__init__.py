@@ -137,7 +137,7 @@ def analyze(
 
     The options are those of ``cellsim analyze``, with underscores:
     ``geometry``, ``layout`` ("profiles", "radial", "points"), ``dx``,
-    ``x_range``, ``bins``, ``max_empty``, ``open``, the windows
+    ``x_range``, ``bins``, ``arc_length``, ``max_empty``, ``open``, the windows
     ``velocity_window``, ``beta_window``, ``alpha_loc_window``,
     ``zeta_window``, ``crossover_window``, ``lambda_window``, ``k_window``,
     ``df_window``, ``df_colony_window`` as pairs ``(A, B)``, ``detrend``

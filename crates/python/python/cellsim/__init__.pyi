@@ -34,6 +34,7 @@ def analyze(
     dx: Optional[float] = None,
     x_range: Optional[Window] = None,
     bins: Optional[int] = None,
+    arc_length: Optional[float] = None,
     max_empty: float = 0.1,
     open: bool = False,
     velocity_window: Optional[Window] = None,
