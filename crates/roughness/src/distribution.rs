@@ -9,7 +9,7 @@
 //! skewness that of the nonlinearity lambda; Edwards–Wilkinson fronts are Gaussian.
 
 use crate::estimate::Curve;
-use crate::resample::jackknife_se;
+use crate::resample::{jackknife_error, jackknife_se};
 use crate::stats::Spectral;
 use serde::Serialize;
 
@@ -147,7 +147,7 @@ pub(crate) fn shape_at(fronts: &[Vec<f64>]) -> Option<(ValueError, ValueError)> 
             a.push(x);
             b.push(y);
         }
-        (Some(jackknife_se(&a)), Some(jackknife_se(&b)))
+        (Some(jackknife_error(&a)), Some(jackknife_error(&b)))
     } else {
         (None, None)
     };

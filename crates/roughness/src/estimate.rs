@@ -35,9 +35,10 @@ pub struct Window {
 pub enum ErrorMethod {
     /// Delete-one jackknife over the runs: the whole estimate (ensemble average, transform,
     /// fit) repeated without each run in turn,
-    /// error^2 = (R - 1)/R sum_j (estimate_(-j) - mean of the estimates_(-j))^2.
-    /// For an estimate linear in the runs' data (the velocity) this is exactly the standard
-    /// error of the runs' own fitted values.
+    /// se^2 = (R - 1)/R sum_j (estimate_(-j) - mean of the estimates_(-j))^2, and the error
+    /// se times [`crate::student_factor`]`(R)`, the half-width of the 68 % interval of Student's
+    /// t with R - 1 degrees of freedom. For an estimate linear in the runs' data (the velocity)
+    /// se is exactly the standard error of the runs' own fitted values.
     Jackknife {
         /// Number of runs.
         runs: usize,

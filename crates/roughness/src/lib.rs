@@ -114,6 +114,7 @@ pub use front::{
     ExtractOptions, ExtractionReport, FrontEnsemble, Geometry, MAX_MAGNITUDE, MIN_FRONT_POINTS,
     PointEnsemble, PointSnapshot, Snapshot, extract_fronts,
 };
+pub use resample::student_factor;
 pub use stats::{Detrend, Spectral};
 
 mod report;

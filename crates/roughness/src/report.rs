@@ -32,7 +32,7 @@ fn fmt_est(e: &Estimate) -> [String; 4] {
 pub(crate) fn error_bars_text(a: &Analysis) -> String {
     match a.error_method {
         ErrorMethod::Jackknife { runs } => format!(
-            "the spread between the {runs} runs: delete-one jackknife of the whole estimate (average over runs, fit of the averaged curve); for the velocity this equals the standard error of the runs' own fitted velocities"
+            "the spread between the {runs} runs: delete-one jackknife of the whole estimate (average over runs, fit of the averaged curve), its standard error times {:.3}, Student's t factor for {} degrees of freedom, so that plus or minus one error is a 68 % interval; for the velocity the standard error equals that of the runs' own fitted velocities", crate::student_factor(runs), runs.saturating_sub(1)
         ),
         ErrorMethod::SingleRunResidual => "one run: no spread between runs; each error is the residual scatter of the fit, which treats the curve's points as independent and understates the error".into(),
     }

@@ -4,7 +4,7 @@
 //! height, the squared width, C(l), S(k), the logarithm of a box count). Its exponent is the
 //! slope of the straight line through the transformed ensemble average in the window; the error
 //! of that slope is the delete-one jackknife over runs (the same average, transform and fit
-//! without each run in turn); the goodness of fit is Hotelling's T^2 of the line with the
+//! without each run in turn), widened by [`student_factor`] to a 68 % interval; the goodness of fit is Hotelling's T^2 of the line with the
 //! covariance of the curve's points estimated from the jackknife pseudo-values (for a plain
 //! mean, the runs' own curves); and each run's own curve is fitted alone for the per-run
 //! values.
@@ -195,7 +195,7 @@ impl CurveSpec<'_> {
                 ));
             }
             (
-                self.factor.abs() * jackknife_se(&slopes),
+                self.factor.abs() * jackknife_error(&slopes),
                 ErrorMethod::Jackknife { runs: nr },
             )
         } else {
@@ -228,6 +228,31 @@ impl CurveSpec<'_> {
             points_dropped: p.dropped,
         }))
     }
+}
+
+/// The half-width of the central 68.27 % interval (one normal sigma) of Student's t with
+/// `runs - 1` degrees of freedom, in standard errors: 1.059 for 10 runs, 1.142 for 5, 1.312
+/// for 3, 1 in the limit. An estimate's error is its jackknife standard error times this
+/// factor, so that the one-error interval covers the true value 68 % of the time however few
+/// the runs: the standard error itself comes from the runs' spread, with `runs - 1` degrees of
+/// freedom, and plus or minus one of it covers 66 % with 10 runs and 61 % with 4. 1 for fewer
+/// than 2 runs (no spread).
+pub fn student_factor(runs: usize) -> f64 {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    if runs < 2 {
+        return 1.0;
+    }
+    // the normal distribution's mass within one sigma of the mean
+    const ONE_SIGMA: f64 = 0.682_689_492_137_085_9;
+    StudentsT::new(0.0, 1.0, (runs - 1) as f64)
+        .map(|t| t.inverse_cdf(0.5 + ONE_SIGMA / 2.0))
+        .unwrap_or(1.0)
+}
+
+/// The reported error of an estimate from the R estimates without one run each: the jackknife
+/// standard error times [`student_factor`]`(R)`.
+pub(crate) fn jackknife_error(values: &[f64]) -> f64 {
+    jackknife_se(values) * student_factor(values.len())
 }
 
 /// Standard error of the delete-one jackknife from the R estimates without one run each.
@@ -295,9 +320,9 @@ pub(crate) fn two_regime(p: &Prepared, window: Window, at_time: f64, nr: usize) 
         let s2: Vec<f64> = fits.iter().map(|f| f.slope2).collect();
         let xc: Vec<f64> = fits.iter().map(|f| f.x_cross).collect();
         (
-            jackknife_se(&s1),
-            jackknife_se(&s2),
-            Some(jackknife_se(&xc)),
+            jackknife_error(&s1),
+            jackknife_error(&s2),
+            Some(jackknife_error(&xc)),
             ErrorMethod::Jackknife { runs: nr },
         )
     } else {

@@ -1,7 +1,10 @@
 //! Calibration of the reported errors: hundreds of small ensembles from generators whose
-//! answers are known exactly, each analysed alone. The spread of the estimates from one
-//! ensemble to the next must match the mean reported error, and the one- and two-sigma
-//! intervals must cover the known value about 68 % and 95 % of the time.
+//! answers are known exactly, each analysed alone (10 runs, and 4 for the growth models). The
+//! spread of the estimates from one ensemble to the next must match the mean reported error,
+//! and the one-error intervals must cover the known value 68.3 % of the time whatever the
+//! number of runs (the two-error ones as Student's t says), each within a few binomial standard
+//! deviations. Reported errors are the jackknife's standard error widened by Student's t
+//! factor; without it, one standard error covers 65.7 % with 10 runs and 60.9 % with 4.
 //!
 //! Known values are the large-ensemble limits of the estimators, computed from the exact
 //! expected curves (the expectation of W^2(t), w^2(l), C(l) of each generator) by the same
@@ -12,10 +15,14 @@
 
 mod common;
 
-use cellsim_roughness::{AnalysisOptions, Estimate, FrontEnsemble, Geometry, Snapshot, analyze};
+use cellsim_roughness::{
+    AnalysisOptions, Estimate, FrontEnsemble, Geometry, Snapshot, analyze, student_factor,
+};
 use common::{gauss, rng};
 use rand_chacha::ChaCha8Rng;
 use rustfft::{FftPlanner, num_complex::Complex64};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+use statrs::function::gamma::ln_gamma;
 use std::f64::consts::TAU;
 
 /// Sixteen log-spaced times from 1 to 1000.
@@ -306,7 +313,7 @@ fn p_value(e: &Estimate) -> Option<f64> {
 fn report(name: &str, r: &Record) -> Summary {
     let s = r.summary();
     eprintln!(
-        "{name:<28} spread {:.4}  mean error {:.4}  spread/error {:.2}  1-sigma {:.2}  2-sigma {:.2}  median p {}  bias {:+.4}",
+        "{name:<34} spread {:.4}  mean error {:.4}  spread/error {:.2}  1-sigma {:.2}  2-sigma {:.2}  median p {}  bias {:+.4}",
         s.spread,
         s.mean_error,
         s.ratio,
@@ -321,8 +328,15 @@ fn report(name: &str, r: &Record) -> Summary {
 const ENSEMBLES: usize = 300;
 const RUNS: usize = 10;
 
-/// Random deposition and Edwards–Wilkinson ensembles: velocity and beta.
-fn growth_records(seed: u64) -> Vec<(String, Record)> {
+/// Random deposition and Edwards–Wilkinson ensembles of `runs` runs: velocity and beta.
+fn growth_records(seed: u64, runs: usize) -> Vec<(String, usize, Record)> {
+    // twice the ensembles for the small ones, whose coverage is the one the correction for
+    // few runs changes most
+    let ensembles = if runs < RUNS {
+        2 * ENSEMBLES
+    } else {
+        ENSEMBLES
+    };
     let opts = AnalysisOptions::default();
     let mut g = rng(seed);
     let (mut rd_v, mut rd_beta, mut ew_v, mut ew_beta) = (
@@ -332,26 +346,27 @@ fn growth_records(seed: u64) -> Vec<(String, Record)> {
         Record::default(),
     );
     let l = 256;
-    for _ in 0..ENSEMBLES {
-        let a = analyze(&random_deposition(l, RUNS, &mut g), None, &opts).unwrap();
+    for _ in 0..ensembles {
+        let a = analyze(&random_deposition(l, runs, &mut g), None, &opts).unwrap();
         rd_v.push(&a.exponents.velocity, 1.0);
         rd_beta.push(&a.exponents.beta, 0.5);
-        let a = analyze(&edwards_wilkinson(l, RUNS, &mut g), None, &opts).unwrap();
+        let a = analyze(&edwards_wilkinson(l, runs, &mut g), None, &opts).unwrap();
         let ts = in_window(&a.series.width.x, &a.exponents.beta);
         let w: Vec<f64> = ts.iter().map(|&t| ew_width2(l, t).sqrt()).collect();
         ew_beta.push(&a.exponents.beta, log_slope(&ts, &w));
         ew_v.push(&a.exponents.velocity, 1.0);
     }
+    let name = |q: &str| format!("{q} ({runs} runs)");
     vec![
-        ("random deposition: v".into(), rd_v),
-        ("random deposition: beta".into(), rd_beta),
-        ("Edwards-Wilkinson: v".into(), ew_v),
-        ("Edwards-Wilkinson: beta".into(), ew_beta),
+        (name("random deposition: v"), runs, rd_v),
+        (name("random deposition: beta"), runs, rd_beta),
+        (name("Edwards-Wilkinson: v"), runs, ew_v),
+        (name("Edwards-Wilkinson: beta"), runs, ew_beta),
     ]
 }
 
 /// Spectral profiles of Hurst exponent h: alpha_loc, zeta and alpha.
-fn profile_records(h: f64, seed: u64) -> Vec<(String, Record)> {
+fn profile_records(h: f64, seed: u64) -> Vec<(String, usize, Record)> {
     let opts = AnalysisOptions::default();
     let mut g = rng(seed);
     let lp = 1024;
@@ -389,9 +404,9 @@ fn profile_records(h: f64, seed: u64) -> Vec<(String, Record)> {
     }
     let name = |q: &str| format!("spectral H = {h}: {q}");
     vec![
-        (name("alpha_loc"), aloc),
-        (name("zeta"), zeta),
-        (name("alpha"), alpha),
+        (name("alpha_loc"), RUNS, aloc),
+        (name("zeta"), RUNS, zeta),
+        (name("alpha"), RUNS, alpha),
     ]
 }
 
@@ -404,25 +419,55 @@ fn reported_errors_match_the_spread_between_ensembles() {
             v.extend(profile_records(0.7, 12));
             v
         });
-        (growth_records(2026), p.join().unwrap())
+        let mut g = growth_records(2026, RUNS);
+        g.extend(growth_records(2027, 4));
+        (g, p.join().unwrap())
     });
     let mut all = growth;
     all.append(&mut profiles);
     let mut failures = Vec::new();
-    for (name, r) in &all {
+    for (name, runs, r) in &all {
         let s = report(name, r);
-        // spread between ensembles and mean reported error agree within 25 %
-        if !(0.75..=1.25).contains(&(1.0 / s.ratio)) || !(0.75..=1.25).contains(&s.ratio) {
-            failures.push(format!("{name}: spread / error = {:.2}", s.ratio));
+        let ensembles = r.values.len() as f64;
+        // Each error is the jackknife standard error times Student's t factor for runs - 1
+        // degrees of freedom (the half-width of the 68.27 % interval), so for estimates that
+        // are normal: one error covers 68.27 %, two errors cover P(|T| < 2 factor), and the mean
+        // error is c4 * factor times the true spread, c4 the bias of a sample standard
+        // deviation (0.973 for 10 runs, 0.921 for 4).
+        let factor = student_factor(*runs);
+        let t = StudentsT::new(0.0, 1.0, (*runs - 1) as f64).unwrap();
+        let want1 = 0.682_689_492_137_085_9;
+        let want2 = 2.0 * t.cdf(2.0 * factor) - 1.0;
+        let n = *runs as f64;
+        let c4 = (2.0 / (n - 1.0)).sqrt() * (ln_gamma(n / 2.0) - ln_gamma((n - 1.0) / 2.0)).exp();
+        let want_ratio = 1.0 / (c4 * factor);
+        // the spread between ensembles over the mean error: within 15 % of that (3.5 standard
+        // deviations of the ratio over 300 ensembles, about 4.3 % each; the growth window that
+        // the automatic rule chooses on the data jumps in a few ensembles of 4 runs of
+        // Edwards–Wilkinson near saturation, which widens the spread by such outliers, +14 %,
+        // but not the coverage below)
+        if !((s.ratio / want_ratio - 1.0).abs() <= 0.15) {
+            failures.push(format!(
+                "{name}: spread / error = {:.2}, expected {want_ratio:.2}",
+                s.ratio
+            ));
         }
-        // coverage of the known value: 68 % and 95 % for normal estimates; with 10 runs the
-        // jackknife error has 9 degrees of freedom (Student t: 65.7 % and 92.4 %); 300 ensembles
-        // give a binomial standard deviation of 2.7 % and 1.5 %: bounds 3.5 of them
-        if !(0.56..=0.76).contains(&s.cover1) {
-            failures.push(format!("{name}: one-sigma coverage {:.2}", s.cover1));
+        // coverage within 3.3 binomial standard deviations of the expected fractions (300
+        // ensembles: 2.7 % and 1.4 % at 10 runs; 600 at 4 runs)
+        let band = |p: f64| 3.3 * (p * (1.0 - p) / ensembles).sqrt();
+        if (s.cover1 - want1).abs() > band(want1) {
+            failures.push(format!(
+                "{name}: one-sigma coverage {:.3}, expected {want1:.3} ± {:.3}",
+                s.cover1,
+                band(want1)
+            ));
         }
-        if !(0.87..=0.98).contains(&s.cover2) {
-            failures.push(format!("{name}: two-sigma coverage {:.2}", s.cover2));
+        if (s.cover2 - want2).abs() > band(want2) {
+            failures.push(format!(
+                "{name}: two-sigma coverage {:.3}, expected {want2:.3} ± {:.3}",
+                s.cover2,
+                band(want2)
+            ));
         }
         // p-values of curves whose mean is a straight line are uniform: median 0.5 (bounds
         // 0.35-0.65 for 300 values; sd of the median 0.03): <h>(t) and the random-deposition
