@@ -19,7 +19,8 @@ fronts (colony-end.png, fronts.png).
 `cellsim analyze` (the binary given, or `cellsim` on the PATH) exactly as `cellsim study` does:
 linear colonies in columns of the initial line's spacing across the box, radial ones in
 angular bins of that arc length, leaving out radial replicates that never reach 32 cells and
-the times at which a kept one has fewer. It writes docs/fidelity/NAME/replicates.csv (every
+the times at which a kept one has fewer; up to a quarter of a front's columns or bins may be
+empty (half for the strong-adhesion circular colonies, see MAX_EMPTY_BY_ENSEMBLE). It writes docs/fidelity/NAME/replicates.csv (every
 replicate: seed, cells, divisions, mean cell cycle, velocity and exponents, empty where a
 replicate was left out or a value is undefined), docs/fidelity/NAME/table.md, and the row of
 docs/fidelity/ensembles.csv. Errors of the ensemble's exponents are the jackknife over
@@ -43,7 +44,41 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 REFERENCE = "v-base"
 MIN_RADIAL_CELLS = 32
+# The largest fraction of a front's columns or bins that may be empty (filled from their
+# neighbours): `cellsim study`'s default, and half for the branched circular colonies of strong
+# adhesion, whose arms leave whole sectors without a cell.
+MAX_EMPTY = 0.25
+MAX_EMPTY_BY_ENSEMBLE = {"rs-s0001": 0.5, "rs-s01": 0.5}
 EXPONENTS = ["velocity", "d_f", "alpha_loc", "zeta", "alpha", "beta", "lambda"]
+
+
+def student_factor(runs):
+    """The half-width of the central 68.27 % interval of Student's t with runs - 1 degrees of
+    freedom, in standard errors (the factor cellsim's analysis widens its errors by)."""
+    nu = runs - 1
+    if nu < 1:
+        return float("nan")
+    c = math.exp(math.lgamma((nu + 1) / 2) - math.lgamma(nu / 2)) / math.sqrt(nu * math.pi)
+
+    def cdf(x, steps=4000):  # Simpson's rule from 0 to x of the density
+        h = x / steps
+        f = lambda u: c * (1 + u * u / nu) ** (-(nu + 1) / 2)
+        total = f(0) + f(x) + sum((4 if i % 2 else 2) * f(i * h) for i in range(1, steps))
+        return 0.5 + total * h / 3
+
+    lo, hi = 0.0, 20.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if cdf(mid) < 0.5 + 0.6826894921370859 / 2 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def mean_err(xs):
+    """Mean and error over replicates: the standard error times Student's factor, as cellsim's
+    analysis reports errors (one error is a 68 % interval)."""
+    m, se = mean_sem(xs)
+    n = len([x for x in xs if x is not None and math.isfinite(x)])
+    return m, se * student_factor(n) if n >= 2 else float("nan")
 
 
 def mean_sem(xs):
@@ -184,18 +219,19 @@ def analyse(name, cellsim):
     else:
         kept = labels
         times = sorted(set.intersection(*(set(by_run[k]) for k in kept)))
-    analysis = None
-    if len(kept) >= 2 and len(times) >= 3:
+    def run_analysis(replicates, times_of):
+        """exponents.json of `cellsim analyze` on the centres of `replicates` at `times_of(k)`."""
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "centres.csv")
             with open(path, "w", newline="") as f:
                 w = csv.writer(f, lineterminator="\n")
                 w.writerow(["run", "t", "x", "y"])
-                for k in kept:
-                    for t in times:
+                for k in replicates:
+                    for t in times_of(k):
                         for r in by_run[k][t]:
                             w.writerow([k, r["t"], r["x"], r["y"]])
-            cmd = [cellsim, "analyze", path, "--out", os.path.join(tmp, "a"), "--no-plots"]
+            cmd = [cellsim, "analyze", path, "--out", os.path.join(tmp, "a"), "--no-plots",
+                   "--max-empty", str(MAX_EMPTY_BY_ENSEMBLE.get(name, MAX_EMPTY))]
             if radial:
                 cmd += ["--geometry", "radial", "--arc-length", str(spacing)]
             else:
@@ -204,9 +240,26 @@ def analyse(name, cellsim):
                         "--x-range", f"{x['lo']}:{x['hi']}"]
                 if x["boundary"] != "periodic":
                     cmd.append("--open")
-            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-            analysis = json.load(open(os.path.join(tmp, "a", "exponents.json")))
-    return cfg, runs, divisions, labels, kept, left_out, times, analysis
+            done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            if done.returncode != 0:
+                print(f"{name}: cellsim analyze: {done.stderr.strip()}", file=sys.stderr)
+                return None
+            return json.load(open(os.path.join(tmp, "a", "exponents.json")))
+
+    analysis = None
+    if len(kept) >= 2 and len(times) >= 3:
+        analysis = run_analysis(kept, lambda k: times)
+    # Each replicate's own velocity over its own times (for a radial colony those at which it
+    # has at least 32 cells), so that a slow replicate does not shorten the others' window.
+    own_velocity = {}
+    for k in kept:
+        own = sorted(t for t, v in by_run[k].items() if not radial or len(v) >= MIN_RADIAL_CELLS)
+        if len(own) >= 3:
+            a = run_analysis([k], lambda _k, own=own: own)
+            m = measured(a["exponents"].get("velocity")) if a else None
+            if m:
+                own_velocity[k] = m[0]
+    return cfg, runs, divisions, labels, kept, left_out, times, analysis, own_velocity
 
 
 def estimates(analysis):
@@ -242,19 +295,20 @@ def fmt(v, e=None, p=None):
 def tables(names, cellsim):
     rows = []
     for name in names:
-        cfg, runs, divisions, labels, kept, left_out, times, analysis = analyse(name, cellsim)
+        cfg, runs, divisions, labels, kept, left_out, times, analysis, own_v = analyse(name, cellsim)
         ensemble, per_run = estimates(analysis)
         folder = os.path.join(HERE, name)
         reps = []
         for r in runs:
             k = int(r["run"])
             cyc, ncyc = mean_cycle([d for d in divisions if int(d["run"]) == k])
-            v = per_run.get("velocity", {}).get(k)
+            v = own_v.get(k)
             reps.append({
                 "replicate": k, "seed": r["seed"], "time": r["time"], "cells": r["cells"],
                 "divisions": r["divisions"], "mean_cycle": cyc, "cycles": ncyc,
                 "velocity_per_cycle": v * cyc if v is not None and cyc is not None else None,
                 **{x: per_run.get(x, {}).get(k) for x in EXPONENTS},
+                "velocity_own_times": own_v.get(k),
                 "analysed": "yes" if k in kept else "no (fewer than 32 cells)",
             })
         with open(os.path.join(folder, "replicates.csv"), "w", newline="") as f:
@@ -266,6 +320,7 @@ def tables(names, cellsim):
         cyc = mean_sem([r["mean_cycle"] for r in reps])
         vpc = mean_sem([r["velocity_per_cycle"] for r in reps])
         v = ensemble.get("velocity")
+        vown = mean_err([r["velocity_own_times"] for r in reps])
         n = len(kept)
         with open(os.path.join(folder, "table.md"), "w") as f:
             f.write(f"# {name}: {len(runs)} replicates, {n} analysed"
@@ -273,6 +328,8 @@ def tables(names, cellsim):
                     + f"; t = {times[0] if times else '–'} to {times[-1] if times else '–'}\n\n")
             f.write("| " + " | ".join(EXPONENTS) + " |\n|" + "---|" * len(EXPONENTS) + "\n")
             f.write("| " + " | ".join(fmt(*ensemble[x]) if ensemble.get(x) else "–" for x in EXPONENTS) + " |\n\n")
+            f.write(f"Mean of the replicates' own velocities (each over its own times) {fmt(*vown)} "
+                    f"({len([r for r in reps if r['velocity_own_times'] is not None])} replicates). ")
             f.write(f"Cells at the end {fmt(*cells)}, mean cell cycle {fmt(*cyc)}, v per cell cycle {fmt(*vpc)} "
                     "(standard errors over replicates). Exponent errors: jackknife over the analysed "
                     "replicates; p: goodness of each fit. Recomputed from the raw data in this folder "
@@ -281,6 +338,8 @@ def tables(names, cellsim):
             "ensemble": name, "replicates": len(runs), "analysed": n,
             "t_end": runs[0]["time"] if runs else "",
             "velocity": v[0] if v else "", "velocity_err": v[1] if v else "",
+            "velocity_own_mean": vown[0], "velocity_own_err": vown[1],
+            "never_32_cells": len(left_out) if cfg["layout"]["kind"] == "single" else "",
             "cells_end": cells[0], "cells_end_err": cells[1],
             "mean_cycle": cyc[0], "mean_cycle_err": cyc[1],
             "velocity_per_cycle": vpc[0], "velocity_per_cycle_err": vpc[1],
@@ -295,7 +354,9 @@ def tables(names, cellsim):
             keep[r["ensemble"]] = r
     for r in rows:
         keep[r["ensemble"]] = r
-    fields = list(rows[0].keys()) + ["compared_with", "difference_in_errors"] if rows else None
+    fields = list(rows[0].keys()) + ["compared_with", "difference_in_errors", "paired_velocity_difference",
+                                      "paired_velocity_difference_err", "paired_cells_difference",
+                                      "paired_cells_difference_err", "pairs"] if rows else None
     if fields is None:
         return
     with open(path, "w", newline="") as f:
@@ -315,7 +376,30 @@ def tables(names, cellsim):
                 d = f"{(a - b) / math.hypot(ea, eb):.2f}"
             r["compared_with"] = other or ""
             r["difference_in_errors"] = d
+            r.update(paired(name, other) if other else {})
             w.writerow({k: r.get(k, "") for k in fields})
+
+
+def paired(name, other):
+    """Differences name - other replicate by replicate (the same seeds, hence the same pins and,
+    for the noise pairs, the same normal numbers scaled), mean and error over the pairs: each
+    replicate's own velocity, and its cells at the end."""
+    def load(n):
+        path = os.path.join(HERE, n, "replicates.csv")
+        return {r["replicate"]: r for r in csv.DictReader(open(path))} if os.path.exists(path) else {}
+    a, b = load(name), load(other)
+    if not a or not b:
+        return {}
+    both = sorted(set(a) & set(b), key=int)
+    dv = [num(a[k].get("velocity_own_times")) - num(b[k].get("velocity_own_times")) for k in both
+          if num(a[k].get("velocity_own_times")) is not None
+          and num(b[k].get("velocity_own_times")) is not None]
+    dc = [num(a[k]["cells"]) - num(b[k]["cells"]) for k in both]
+    mv, ev = mean_err(dv)
+    mc, ec = mean_err(dc)
+    return {"paired_velocity_difference": mv, "paired_velocity_difference_err": ev,
+            "paired_cells_difference": mc, "paired_cells_difference_err": ec,
+            "pairs": f"{len(dv)} velocities, {len(dc)} cell counts"}
 
 
 def main():
