@@ -45,6 +45,9 @@ VARIANTS = {
     "lwl-d008-s01": ("linear-weak-low-reduced", {"medium.noise_sigma": 0.1, "disorder.density": 0.08}),
     "rw-s01": ("radial-weak-reduced", {"medium.noise_sigma": 0.1}),
     "rw-d010-s01": ("radial-weak-reduced", {"medium.noise_sigma": 0.1, "disorder.density": 0.10}),
+    # The other paper configurations at sigma 0.1, for the findings table.
+    "lwh-s01": ("linear-weak-high-reduced", {"medium.noise_sigma": 0.1}),
+    "rwh-s01": ("radial-weak-high-reduced", {"medium.noise_sigma": 0.1}),
     # Fronts three times wider and longer (150 wide, t = 30), sigma 0.1.
     "lwl-node-s01": ("linear-weak-low-node", {"medium.noise_sigma": 0.1}),
     "ls-node-s01": ("linear-strong-node", {"medium.noise_sigma": 0.1}),
