@@ -49,6 +49,10 @@ MIN_RADIAL_CELLS = 32
 # adhesion, whose arms leave whole sectors without a cell.
 MAX_EMPTY = 0.25
 MAX_EMPTY_BY_ENSEMBLE = {"rs-s0001": 0.5, "rs-s01": 0.5}
+# The window over which every reduced ensemble's velocity is also fitted, linear and circular
+# alike: the circular colonies have 32 cells from about t = 6, and the reduced runs end at
+# t = 11 (circular) and 12 (linear).
+MATCHED_WINDOW = (6.0, 11.0)
 EXPONENTS = ["velocity", "d_f", "alpha_loc", "zeta", "alpha", "beta", "lambda"]
 
 
@@ -219,7 +223,7 @@ def analyse(name, cellsim):
     else:
         kept = labels
         times = sorted(set.intersection(*(set(by_run[k]) for k in kept)))
-    def run_analysis(replicates, times_of):
+    def run_analysis(replicates, times_of, extra=()):
         """exponents.json of `cellsim analyze` on the centres of `replicates` at `times_of(k)`."""
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "centres.csv")
@@ -231,7 +235,7 @@ def analyse(name, cellsim):
                         for r in by_run[k][t]:
                             w.writerow([k, r["t"], r["x"], r["y"]])
             cmd = [cellsim, "analyze", path, "--out", os.path.join(tmp, "a"), "--no-plots",
-                   "--max-empty", str(MAX_EMPTY_BY_ENSEMBLE.get(name, MAX_EMPTY))]
+                   "--max-empty", str(MAX_EMPTY_BY_ENSEMBLE.get(name, MAX_EMPTY)), *extra]
             if radial:
                 cmd += ["--geometry", "radial", "--arc-length", str(spacing)]
             else:
@@ -247,11 +251,12 @@ def analyse(name, cellsim):
             return json.load(open(os.path.join(tmp, "a", "exponents.json")))
 
     analysis = None
-    if len(kept) >= 2 and len(times) >= 3:
+    if len(kept) >= 2 and times:
         analysis = run_analysis(kept, lambda k: times)
     # Each replicate's own velocity over its own times (for a radial colony those at which it
     # has at least 32 cells), so that a slow replicate does not shorten the others' window.
-    own_velocity = {}
+    own_velocity, matched_velocity = {}, {}
+    lo, hi = MATCHED_WINDOW
     for k in kept:
         own = sorted(t for t, v in by_run[k].items() if not radial or len(v) >= MIN_RADIAL_CELLS)
         if len(own) >= 3:
@@ -259,7 +264,14 @@ def analyse(name, cellsim):
             m = measured(a["exponents"].get("velocity")) if a else None
             if m:
                 own_velocity[k] = m[0]
-    return cfg, runs, divisions, labels, kept, left_out, times, analysis, own_velocity
+        inside = [t for t in own if lo - 1e-9 <= t <= hi + 1e-9]
+        if len(inside) >= 3 and inside[0] <= lo + 0.5 and inside[-1] >= hi - 1e-9:
+            a = run_analysis([k], lambda _k, own=own: own, ["--velocity-window", f"{lo}:{hi}"])
+            m = measured(a["exponents"].get("velocity")) if a else None
+            if m:
+                matched_velocity[k] = m[0]
+    return (cfg, runs, divisions, labels, kept, left_out, times, analysis, own_velocity,
+            matched_velocity)
 
 
 def estimates(analysis):
@@ -295,7 +307,8 @@ def fmt(v, e=None, p=None):
 def tables(names, cellsim):
     rows = []
     for name in names:
-        cfg, runs, divisions, labels, kept, left_out, times, analysis, own_v = analyse(name, cellsim)
+        (cfg, runs, divisions, labels, kept, left_out, times, analysis, own_v,
+         matched_v) = analyse(name, cellsim)
         ensemble, per_run = estimates(analysis)
         folder = os.path.join(HERE, name)
         reps = []
@@ -309,6 +322,7 @@ def tables(names, cellsim):
                 "velocity_per_cycle": v * cyc if v is not None and cyc is not None else None,
                 **{x: per_run.get(x, {}).get(k) for x in EXPONENTS},
                 "velocity_own_times": own_v.get(k),
+                "velocity_matched_window": matched_v.get(k),
                 "analysed": "yes" if k in kept else "no (fewer than 32 cells)",
             })
         with open(os.path.join(folder, "replicates.csv"), "w", newline="") as f:
@@ -321,6 +335,7 @@ def tables(names, cellsim):
         vpc = mean_sem([r["velocity_per_cycle"] for r in reps])
         v = ensemble.get("velocity")
         vown = mean_err([r["velocity_own_times"] for r in reps])
+        vmatched = mean_err([r["velocity_matched_window"] for r in reps])
         n = len(kept)
         with open(os.path.join(folder, "table.md"), "w") as f:
             f.write(f"# {name}: {len(runs)} replicates, {n} analysed"
@@ -329,7 +344,9 @@ def tables(names, cellsim):
             f.write("| " + " | ".join(EXPONENTS) + " |\n|" + "---|" * len(EXPONENTS) + "\n")
             f.write("| " + " | ".join(fmt(*ensemble[x]) if ensemble.get(x) else "–" for x in EXPONENTS) + " |\n\n")
             f.write(f"Mean of the replicates' own velocities (each over its own times) {fmt(*vown)} "
-                    f"({len([r for r in reps if r['velocity_own_times'] is not None])} replicates). ")
+                    f"({len([r for r in reps if r['velocity_own_times'] is not None])} replicates); over "
+                    f"t = {MATCHED_WINDOW[0]:g}-{MATCHED_WINDOW[1]:g}, the window common to every reduced ensemble, {fmt(*vmatched)} "
+                    f"({len([r for r in reps if r['velocity_matched_window'] is not None])} replicates). ")
             f.write(f"Cells at the end {fmt(*cells)}, mean cell cycle {fmt(*cyc)}, v per cell cycle {fmt(*vpc)} "
                     "(standard errors over replicates). Exponent errors: jackknife over the analysed "
                     "replicates; p: goodness of each fit. Recomputed from the raw data in this folder "
@@ -339,6 +356,7 @@ def tables(names, cellsim):
             "t_end": runs[0]["time"] if runs else "",
             "velocity": v[0] if v else "", "velocity_err": v[1] if v else "",
             "velocity_own_mean": vown[0], "velocity_own_err": vown[1],
+            "velocity_matched_mean": vmatched[0], "velocity_matched_err": vmatched[1],
             "never_32_cells": len(left_out) if cfg["layout"]["kind"] == "single" else "",
             "cells_end": cells[0], "cells_end_err": cells[1],
             "mean_cycle": cyc[0], "mean_cycle_err": cyc[1],

@@ -163,7 +163,14 @@ fn table(
             paper_cell(p.zeta),
             paper_cell(p.alpha),
             paper_cell(p.beta),
-            paper_cell(p.velocity)
+            match p.velocity_late {
+                Some(late) => format!(
+                    "{} (short times), {} (late)",
+                    paper_cell(p.velocity),
+                    paper_cell(Some(late))
+                ),
+                None => paper_cell(p.velocity),
+            }
         ));
     }
     let mut classes = Vec::new();
@@ -189,7 +196,7 @@ fn table(
     md.push('\n');
     let paper_json = paper.map(|p| {
         serde_json::json!({
-            "velocity": p.velocity, "d_f": p.df, "alpha_loc": p.alpha_loc,
+            "velocity": p.velocity, "velocity_late": p.velocity_late, "d_f": p.df, "alpha_loc": p.alpha_loc,
             "zeta": p.zeta, "alpha": p.alpha, "beta": p.beta,
         })
     });

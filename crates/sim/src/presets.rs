@@ -57,8 +57,11 @@ impl Geometry {
 /// comparison beside a study's results. `None` where the paper gives none.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperValues {
-    /// Front velocity and error.
+    /// Front velocity and error (at short times where the paper gives a crossover).
     pub velocity: Option<(f64, f64)>,
+    /// The late-time front velocity where the paper reports a crossover (linear, weak adhesion,
+    /// high disorder: 1.06 at short times, 0.73 late).
+    pub velocity_late: Option<(f64, f64)>,
     /// Fractal dimension of the front (colony for the chiral case).
     pub df: Option<(f64, f64)>,
     /// alpha_loc.
@@ -214,6 +217,7 @@ fn m(v: f64, e: f64) -> Option<(f64, f64)> {
 fn paper_linear_weak_low() -> PaperValues {
     PaperValues {
         velocity: m(1.82, 0.02),
+        velocity_late: None,
         df: m(1.34, 0.03),
         alpha: m(0.52, 0.04),
         alpha_loc: m(0.53, 0.02),
@@ -224,7 +228,8 @@ fn paper_linear_weak_low() -> PaperValues {
 
 fn paper_linear_weak_high() -> PaperValues {
     PaperValues {
-        velocity: None,
+        velocity: m(1.06, 0.03),
+        velocity_late: m(0.73, 0.07),
         df: m(1.33, 0.06),
         alpha: m(0.50, 0.03),
         alpha_loc: m(0.53, 0.05),
@@ -236,6 +241,7 @@ fn paper_linear_weak_high() -> PaperValues {
 fn paper_linear_strong() -> PaperValues {
     PaperValues {
         velocity: m(0.74, 0.02),
+        velocity_late: None,
         df: m(1.28, 0.07),
         alpha: m(0.47, 0.07),
         alpha_loc: m(0.55, 0.05),
@@ -247,6 +253,7 @@ fn paper_linear_strong() -> PaperValues {
 fn paper_radial_weak() -> PaperValues {
     PaperValues {
         velocity: m(2.19, 0.03),
+        velocity_late: None,
         df: m(1.23, 0.02),
         alpha: m(0.64, 0.04),
         alpha_loc: m(0.60, 0.02),
@@ -258,6 +265,7 @@ fn paper_radial_weak() -> PaperValues {
 fn paper_radial_strong() -> PaperValues {
     PaperValues {
         velocity: m(1.86, 0.02),
+        velocity_late: None,
         df: m(1.23, 0.01),
         alpha: m(0.63, 0.04),
         alpha_loc: m(0.62, 0.02),
@@ -278,6 +286,7 @@ impl PaperValues {
     pub fn none() -> PaperValues {
         PaperValues {
             velocity: None,
+            velocity_late: None,
             df: None,
             alpha_loc: None,
             zeta: None,
