@@ -231,7 +231,7 @@ impl CurveSpec<'_> {
 }
 
 /// The half-width of the central 68.27 % interval (one normal sigma) of Student's t with
-/// `runs - 1` degrees of freedom, in standard errors: 1.059 for 10 runs, 1.142 for 5, 1.312
+/// `runs - 1` degrees of freedom, in standard errors: 1.059 for 10 runs, 1.142 for 5, 1.321
 /// for 3, 1 in the limit. An estimate's error is its jackknife standard error times this
 /// factor, so that the one-error interval covers the true value 68 % of the time however few
 /// the runs: the standard error itself comes from the runs' spread, with `runs - 1` degrees of
