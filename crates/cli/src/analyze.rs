@@ -6,6 +6,9 @@ use cellsim_roughness::{
     analyze,
 };
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::exit::{Failure, print_out};
 
 /// Geometry of the fronts.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -145,8 +148,9 @@ pub struct AnalyzeArgs {
     pub no_plots: bool,
 }
 
-/// Runs the analysis; the error is the full message for the user.
-pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
+/// Runs the analysis. A stop (Ctrl-C, SIGTERM) ends it at the next point between reading,
+/// analysing and writing, with nothing more written.
+pub fn run(args: &AnalyzeArgs, stop: &AtomicBool) -> Result<(), Failure> {
     let layout = args.layout.map(|l| match l {
         LayoutArg::Profiles => Layout::Profiles,
         LayoutArg::Radial => Layout::Radial,
@@ -156,8 +160,23 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
         return Err(format!(
             "--max-empty {} is not a fraction; expected a number in [0, 1]",
             args.max_empty
-        ));
+        )
+        .into());
     }
+    if args.out.exists() && !args.out.is_dir() {
+        return Err(format!(
+            "--out {}: that path is a file, not a directory; give the directory to write \
+             exponents.json, the curves and the plots into (it is created if missing)",
+            args.out.display()
+        )
+        .into());
+    }
+    let stopped = |what: &str| {
+        Failure::interrupted(format!(
+            "stopped {what}; nothing was written to {}",
+            args.out.display()
+        ))
+    };
     let input = io::read_csv_path(
         &args.input,
         &CsvOptions {
@@ -168,6 +187,9 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
         },
     )
     .map_err(|e| e.to_string())?;
+    if stop.load(Ordering::SeqCst) {
+        return Err(stopped("after reading the input"));
+    }
     let extract = ExtractOptions {
         dx: args.dx,
         x_range: args.x_range,
@@ -211,14 +233,24 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), String> {
         },
     };
     let analysis = analyze(&fronts, points.as_ref(), &opts).map_err(|e| e.to_string())?;
-    let name = args.input.display().to_string();
-    let mut files =
-        vec![io::write_exponents_json(&analysis, &name, &args.out).map_err(|e| e.to_string())?];
-    files.extend(io::write_curves(&analysis, &args.out).map_err(|e| e.to_string())?);
-    if !args.no_plots {
-        files.extend(io::write_plots(&analysis, &args.out).map_err(|e| e.to_string())?);
+    if stop.load(Ordering::SeqCst) {
+        return Err(stopped("after the analysis"));
     }
-    print!("{}", analysis.summary_table());
-    println!("wrote {} files to {}", files.len(), args.out.display());
-    Ok(())
+    let name = args.input.display().to_string();
+    let failed = |e: cellsim_roughness::RoughnessError| Failure::failed(e.to_string());
+    crate::run::create_out_dir(&args.out, "--out").map_err(Failure::failed)?;
+    let mut files = vec![io::write_exponents_json(&analysis, &name, &args.out).map_err(failed)?];
+    files.extend(io::write_curves(&analysis, &args.out).map_err(failed)?);
+    if !args.no_plots {
+        files.extend(io::write_plots(&analysis, &args.out).map_err(failed)?);
+    }
+    // The directory holds this analysis alone: an earlier one's files it did not rewrite (its
+    // plots, with --no-plots now) are removed.
+    io::remove_stale(&args.out, &files).map_err(failed)?;
+    print_out(&format!(
+        "{}wrote {} files to {}\n",
+        analysis.summary_table(),
+        files.len(),
+        args.out.display()
+    ))
 }

@@ -6,7 +6,11 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use cellsim_io::cellsim3d_traj::{TrajFrame, TrajHeader, TrajReader, TrajWriter};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use cellsim_io::cellsim3d_traj::{
+    RecordLayout, SLOTS, TrajFrame, TrajHeader, TrajReader, TrajWriter, fitting_layouts,
+};
 use cellsim_io::checkpoint::{Checkpoint, MAGIC};
 use cellsim_io::output::AtomicFile;
 use cellsim_io::vtk::{PvdEntry, VtpOptions, frame_file_name, write_pvd, write_vtp};
@@ -14,6 +18,9 @@ use cellsim_io::xyz::{XyzContent, write_xyz_frame};
 use cellsim_mesh::{CellMesh, NODES};
 use cellsim_sim::NO_PARENT;
 use cellsim_sim::frame::Frame;
+
+use crate::exit::Failure;
+use crate::resume::{describe, describe_io};
 
 /// Arguments of `cellsim convert`.
 #[derive(clap::Args, Debug)]
@@ -85,9 +92,32 @@ impl OwnedFrame {
     }
 }
 
+/// The first line of `bytes` when they look like text (valid UTF-8 without NUL bytes in the
+/// first 4 kB; a binary trajectory's small integers are full of them), for the message that
+/// tells a text file from the binary formats `convert` reads.
+fn text_start(bytes: &[u8]) -> Option<String> {
+    let head = &bytes[..bytes.len().min(4096)];
+    if head.contains(&0) {
+        return None;
+    }
+    let text = match std::str::from_utf8(head) {
+        Ok(t) => t,
+        Err(e) if e.valid_up_to() + 4 > head.len() => {
+            std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or("")
+        }
+        Err(_) => return None,
+    };
+    let line: String = text.lines().next().unwrap_or("").chars().take(60).collect();
+    Some(line)
+}
+
 fn read_input(path: &Path, dt: f64) -> Result<Input, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let shown = path.display().to_string();
+    const READS: &str = "a CellSim3D binary trajectory or a cellsim checkpoint (.ckpt)";
+    if bytes.is_empty() {
+        return Err(format!("{shown} is empty; expected {READS}"));
+    }
     if bytes.len() >= 16 && &bytes[..16] == MAGIC {
         let ck = Checkpoint::decode(&bytes, &shown).map_err(|e| e.to_string())?;
         let sim = cellsim_io::build::simulation_from_checkpoint(&ck)
@@ -108,8 +138,50 @@ fn read_input(path: &Path, dt: f64) -> Result<Input, String> {
             raw: Vec::new(),
         });
     }
-    let mut r = TrajReader::new(&bytes[..]).map_err(|e| format!("{shown}: {e}"))?;
-    let raw = r.read_all().map_err(|e| format!("{shown}: {e}"))?;
+    if let Some(line) = text_start(&bytes) {
+        return Err(format!(
+            "{shown} is a text file (it starts \"{}\"), not {READS}: convert reads those two \
+             binary formats (an extended XYZ, VTP or CSV file is one of its outputs)",
+            line.escape_debug()
+        ));
+    }
+    let is_ckpt = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ckpt"));
+    if is_ckpt {
+        return Err(format!(
+            "{shown} is not a cellsim checkpoint: it does not start with the checkpoint's magic \
+             bytes {:?} (a checkpoint that was cut short or overwritten, or another file named \
+             .ckpt)",
+            String::from_utf8_lossy(MAGIC)
+        ));
+    }
+    let read = || -> Result<(TrajHeader, Vec<TrajFrame>), cellsim_io::cellsim3d_traj::TrajError> {
+        let mut r = TrajReader::new(&bytes[..])?;
+        let frames = r.read_all()?;
+        Ok((r.header(), frames))
+    };
+    let (header, raw) = read().map_err(|e| {
+        let declared = TrajReader::new(&bytes[..]).ok().map(|r| r.header());
+        let fits: Vec<String> = fitting_layouts(&bytes)
+            .into_iter()
+            .map(|l| l.to_string())
+            .collect();
+        let hint = match (declared, fits.is_empty()) {
+            (Some(h), false) => format!(
+                "; the file reads as whole frames with {}, not with the {} its header declares \
+                 (type flag {})",
+                fits.join(" or with "),
+                RecordLayout {
+                    types: h.type_flag != 0,
+                    slots: SLOTS
+                },
+                h.type_flag
+            ),
+            _ => String::new(),
+        };
+        format!("{shown}: {e}{hint}")
+    })?;
     let frames = raw
         .iter()
         .map(|f| {
@@ -127,13 +199,28 @@ fn read_input(path: &Path, dt: f64) -> Result<Input, String> {
         .collect();
     Ok(Input {
         frames,
-        header: Some(r.header()),
+        header: Some(header),
         raw,
     })
 }
 
-/// Runs `cellsim convert`.
-pub fn run(args: &ConvertArgs) -> Result<(), String> {
+/// Runs `cellsim convert`. A stop (Ctrl-C, SIGTERM) ends it before the next file is written;
+/// the files written so far are whole, the collection (`.pvd`) is not written.
+pub fn run(args: &ConvertArgs, stop: &AtomicBool) -> Result<(), Failure> {
+    if !(args.dt.is_finite() && args.dt > 0.0) {
+        return Err(format!(
+            "--dt {}: must be a finite number greater than 0 (the time step that gives the \
+             trajectory's frames their times; 1e-4 by default)",
+            args.dt
+        )
+        .into());
+    }
+    let stopped = |done: usize| {
+        Failure::interrupted(format!(
+            "stopped after {done} of the frames; {} is not complete (run the conversion again)",
+            args.output.display()
+        ))
+    };
     let format = match &args.to {
         Some(f) => f.to_ascii_lowercase(),
         None => match args
@@ -153,20 +240,24 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
                     "{}: cannot tell the output format from the extension {:?}; use .pvd, .vtp, .xyz, .csv or .bin, or --to pvd|vtp|xyz|csv|cellsim3d",
                     args.output.display(),
                     other.unwrap_or("")
-                ));
+                )
+                .into());
             }
         },
     };
     if !["pvd", "vtp", "xyz", "csv", "cellsim3d"].contains(&format.as_str()) {
-        return Err(format!(
-            "--to {format}: unknown format; valid: pvd, vtp, xyz, csv, cellsim3d"
-        ));
+        return Err(
+            format!("--to {format}: unknown format; valid: pvd, vtp, xyz, csv, cellsim3d").into(),
+        );
     }
     let mesh = Arc::new(
         cellsim_io::build::read_cellsim3d_mesh(args.cellsim3d_mesh.as_deref())
             .map_err(|e| e.to_string())?,
     );
     let input = read_input(&args.input, args.dt)?;
+    if stop.load(Ordering::SeqCst) {
+        return Err(stopped(0));
+    }
     for w in input_warnings(&input, &mesh, args) {
         eprintln!("warning: {}: {w}", args.input.display());
     }
@@ -198,13 +289,18 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
             } else {
                 String::new()
             }
-        ));
+        )
+        .into());
     }
     let ioerr = |p: &Path| {
         let p = p.to_path_buf();
-        move |e: std::io::Error| format!("cannot write {}: {e}", p.display())
+        move |e: std::io::Error| Failure::failed(describe_io(&p, &e))
     };
-    let atomic = |p: &Path| AtomicFile::create(p).map_err(|e| e.to_string());
+    let atomic = |p: &Path| AtomicFile::create(p).map_err(|e| Failure::failed(describe(e)));
+    let finish = |a: AtomicFile| a.finish().map_err(|e| Failure::failed(describe(e)));
+    let traj_err = |e: cellsim_io::cellsim3d_traj::TrajError| {
+        Failure::failed(format!("cannot write {}: {e}", out.display()))
+    };
     match format.as_str() {
         "vtp" => {
             let [f] = &input.frames[..] else {
@@ -212,27 +308,35 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
                     "{} holds {} frames; a .vtp file holds one: convert to a .pvd series instead",
                     args.input.display(),
                     input.frames.len()
-                ));
+                )
+                .into());
             };
             let mut a = atomic(out)?;
             write_vtp(a.writer(), &f.view(), &mesh, &VtpOptions::default()).map_err(ioerr(out))?;
-            a.finish().map_err(|e| e.to_string())?;
+            finish(a)?;
         }
         "pvd" => {
             let dir = out
                 .parent()
                 .filter(|p| !p.as_os_str().is_empty())
                 .unwrap_or(Path::new("."));
-            std::fs::create_dir_all(dir.join("frames"))
-                .map_err(|e| format!("cannot create {}: {e}", dir.join("frames").display()))?;
+            std::fs::create_dir_all(dir.join("frames")).map_err(|e| {
+                Failure::failed(format!(
+                    "cannot create {}: {e}",
+                    dir.join("frames").display()
+                ))
+            })?;
             let mut entries = Vec::new();
-            for f in &input.frames {
+            for (done, f) in input.frames.iter().enumerate() {
+                if stop.load(Ordering::SeqCst) {
+                    return Err(stopped(done));
+                }
                 let name = frame_file_name(f.step);
                 let p = dir.join(&name);
                 let mut a = atomic(&p)?;
                 write_vtp(a.writer(), &f.view(), &mesh, &VtpOptions::default())
                     .map_err(ioerr(&p))?;
-                a.finish().map_err(|e| e.to_string())?;
+                finish(a)?;
                 entries.push(PvdEntry {
                     time: f.time,
                     step: f.step,
@@ -241,7 +345,7 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
             }
             let mut a = atomic(out)?;
             write_pvd(a.writer(), &entries).map_err(ioerr(out))?;
-            a.finish().map_err(|e| e.to_string())?;
+            finish(a)?;
         }
         "xyz" => {
             let mut a = atomic(out)?;
@@ -250,16 +354,22 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
             } else {
                 XyzContent::Centres
             };
-            for f in &input.frames {
+            for (done, f) in input.frames.iter().enumerate() {
+                if stop.load(Ordering::SeqCst) {
+                    return Err(stopped(done));
+                }
                 write_xyz_frame(a.writer(), &f.view(), &mesh, content).map_err(ioerr(out))?;
             }
-            a.finish().map_err(|e| e.to_string())?;
+            finish(a)?;
         }
         "csv" => {
             let mut a = atomic(out)?;
             let w = a.writer();
             writeln!(w, "step,t,cell,parent,node,x,y,z").map_err(ioerr(out))?;
-            for f in &input.frames {
+            for (done, f) in input.frames.iter().enumerate() {
+                if stop.load(Ordering::SeqCst) {
+                    return Err(stopped(done));
+                }
                 for (c, &id) in f.ids.iter().enumerate() {
                     let parent = match &f.parents {
                         Some(p) if p[c] != NO_PARENT => p[c].to_string(),
@@ -276,7 +386,7 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
                     }
                 }
             }
-            a.finish().map_err(|e| e.to_string())?;
+            finish(a)?;
         }
         _ => {
             let header = input.header.unwrap_or(TrajHeader {
@@ -284,26 +394,23 @@ pub fn run(args: &ConvertArgs) -> Result<(), String> {
                 type_flag: 0,
                 max_frames: input.frames.len() as i32,
             });
-            let mut tw = TrajWriter::new(std::io::Cursor::new(Vec::new()), header)
-                .map_err(|e| format!("{}: {e}", out.display()))?;
+            let mut tw =
+                TrajWriter::new(std::io::Cursor::new(Vec::new()), header).map_err(traj_err)?;
             if input.raw.is_empty() {
                 for f in &input.frames {
                     tw.write_frame(f.step, &f.ids, None, &f.pos[0], &f.pos[1], &f.pos[2])
-                        .map_err(|e| format!("{}: {e}", out.display()))?;
+                        .map_err(traj_err)?;
                 }
             } else {
                 for f in &input.raw {
-                    tw.write_frame_raw(f)
-                        .map_err(|e| format!("{}: {e}", out.display()))?;
+                    tw.write_frame_raw(f).map_err(traj_err)?;
                 }
             }
-            let bytes = tw
-                .finish()
-                .map_err(|e| format!("{}: {e}", out.display()))?
-                .into_inner();
-            let mut a = atomic(out)?;
-            a.write_all(&bytes).map_err(|e| e.to_string())?;
-            a.finish().map_err(|e| e.to_string())?;
+            let bytes = tw.finish().map_err(traj_err)?.into_inner();
+            if stop.load(Ordering::SeqCst) {
+                return Err(stopped(0));
+            }
+            crate::resume::write_whole(out, &bytes)?;
         }
     }
     eprintln!(
@@ -356,6 +463,40 @@ fn input_warnings(input: &Input, mesh: &CellMesh, args: &ConvertArgs) -> Vec<Str
             "{nonfinite} node coordinate(s) are NaN or infinite and {absurd} beyond ±{ABSURD_COORDINATE:e} \
              (the first at step {step}, cell {id}): the file may be corrupt or not a CellSim3D \
              trajectory; they are written out as they are"
+        ));
+    }
+    // CellSim3D numbers the frames 1, 2, 3, ...; another numbering is a file spliced together
+    // or damaged.
+    let misnumbered: Vec<(usize, i32)> = input
+        .raw
+        .iter()
+        .enumerate()
+        .filter(|(k, f)| i64::from(f.frame) != *k as i64 + 1)
+        .map(|(k, f)| (k + 1, f.frame))
+        .collect();
+    if let Some(&(k, number)) = misnumbered.first() {
+        out.push(format!(
+            "{} of the {} frames are numbered out of sequence (frame {k} is numbered {number}; \
+             CellSim3D numbers them 1, 2, 3, ...): the file may be spliced from several runs or \
+             damaged; the frames are converted in file order",
+            misnumbered.len(),
+            input.raw.len()
+        ));
+    }
+    // A cell id twice in one frame: the cells' identities, which the outputs carry, are lost.
+    let mut duplicated = 0usize;
+    let mut first_duplicate = None;
+    for f in &input.frames {
+        let mut seen = std::collections::HashSet::with_capacity(f.ids.len());
+        if let Some(&id) = f.ids.iter().find(|&&id| !seen.insert(id)) {
+            duplicated += 1;
+            first_duplicate.get_or_insert((f.step, id));
+        }
+    }
+    if let Some((step, id)) = first_duplicate {
+        out.push(format!(
+            "{duplicated} frame(s) hold the same cell id more than once (the first at step {step}: \
+             cell {id}): the file may be corrupt; the cells are converted as they are, ids and all"
         ));
     }
     if let Some(f) = input.frames.iter().find(|f| !f.ids.is_empty()) {

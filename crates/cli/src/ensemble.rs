@@ -9,12 +9,17 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
-use crate::resume::{CHECKPOINTS, describe, reopen};
+use crate::exit::{Exit, Failure};
+use crate::resume::{
+    CHECKPOINTS, blow_up_records, describe, describe_differences, describe_io, reopen, write_json,
+    write_whole,
+};
 use crate::run::RunOverrides;
 use cellsim_io::checkpoint::{self, Checkpoint};
+use cellsim_io::lock::DirLock;
 use cellsim_io::output::AppendFile;
 use cellsim_io::output::{
-    AtomicFile, Outline, TIMESERIES_HEADER, convex_hull, render_top_view, write_png,
+    AtomicFile, Outline, TIMESERIES_HEADER, convex_hull, render_top_view, save_png,
     write_timeseries_rows,
 };
 use cellsim_sim::ensemble::replicate_config;
@@ -65,6 +70,10 @@ pub struct EnsembleArgs {
 pub const MASTER_CONFIG: &str = "ensemble.toml";
 /// Name of the combined cell-centre file.
 pub const CENTRES: &str = "centres.csv";
+/// Most replicates an ensemble may have: each is a folder of its own, and a campaign of more is
+/// better split into several ensembles.
+pub const MAX_RUNS: u64 = 100_000;
+
 /// Fractions of the run at which replicate pictures are drawn.
 pub const PICTURE_FRACTIONS: [(u64, u64); 4] = [(1, 4), (1, 2), (3, 4), (1, 1)];
 
@@ -101,12 +110,14 @@ pub fn replicate_dir(out: &Path, k: u64) -> PathBuf {
     out.join(format!("run-{k:03}"))
 }
 
-fn err(e: cellsim_io::output::OutputError) -> String {
-    e.to_string()
+/// A whole-file write error: a failure while running, naming the file.
+fn err(e: cellsim_io::output::OutputError) -> Failure {
+    Failure::failed(describe(e))
 }
 
-fn ioerr(p: &Path) -> impl Fn(std::io::Error) -> String + '_ {
-    move |e| format!("{}: {e}", p.display())
+/// A write error of `p`: a failure while running, naming the file.
+fn ioerr(p: &Path) -> impl Fn(std::io::Error) -> Failure + '_ {
+    move |e| Failure::failed(describe_io(p, &e))
 }
 
 /// Whether replicate `k` finished with exactly this configuration.
@@ -127,21 +138,28 @@ fn same_config(path: &Path, config: &Config) -> bool {
         .is_some_and(|c| &c == config)
 }
 
-/// Writes the master configuration, refusing a directory that holds another ensemble.
-fn claim_dir(out: &Path, master: &Config) -> Result<PathBuf, String> {
-    std::fs::create_dir_all(out)
-        .map_err(|e| format!("cannot create the output directory {}: {e}", out.display()))?;
+/// Writes the master configuration, refusing a directory that holds another ensemble (naming
+/// the keys that differ).
+fn claim_dir(out: &Path, master: &Config) -> Result<PathBuf, Failure> {
     let path = out.join(MASTER_CONFIG);
-    let theirs = |path: PathBuf| {
+    let theirs = |path: PathBuf| -> Result<PathBuf, Failure> {
         if same_config(&path, master) {
-            Ok(path)
-        } else {
-            Err(format!(
-                "{} holds an ensemble of another configuration ({}); use another --out or remove it",
-                out.display(),
-                path.display()
-            ))
+            return Ok(path);
         }
+        let shown = path.display().to_string();
+        let why = match std::fs::read_to_string(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|t| Config::from_toml(&t, &shown).map_err(|e| e.to_string()))
+        {
+            Ok(c) => describe_differences(&c.differences(master), MASTER_CONFIG, "this command"),
+            Err(e) => format!("{shown} cannot be read as a configuration: {e}"),
+        };
+        Err(format!(
+            "{} holds an ensemble of another configuration ({why}); use another --out, or the \
+             ensemble's own configuration and options",
+            out.display()
+        )
+        .into())
     };
     if path.exists() {
         return theirs(path);
@@ -185,11 +203,9 @@ fn cellsim_forces_range(c: usize) -> std::ops::Range<usize> {
     c * 180..(c + 1) * 180
 }
 
-fn save_picture(sim: &Simulation, path: &Path) -> Result<(), String> {
+fn save_picture(sim: &Simulation, path: &Path) -> Result<(), Failure> {
     let (w, h, img) = render_top_view(&outlines_with_pins(sim), 900);
-    let mut f = AtomicFile::create(path).map_err(err)?;
-    write_png(f.writer(), w, h, &img).map_err(|e| format!("{}: {e}", path.display()))?;
-    f.finish().map_err(err)?;
+    save_png(path, w, h, &img).map_err(err)?;
     Ok(())
 }
 
@@ -201,7 +217,7 @@ pub fn node_snapshot_name(s: u64) -> String {
 /// Name of the divisions file of a replicate.
 pub const DIVISIONS: &str = "divisions.csv";
 
-fn save_node_snapshot(sim: &Simulation, k: u64, path: &Path) -> Result<(), String> {
+fn save_node_snapshot(sim: &Simulation, k: u64, path: &Path) -> Result<(), Failure> {
     let mut f = AtomicFile::create(path).map_err(err)?;
     let w = f.writer();
     let n = sim.nodes();
@@ -244,7 +260,7 @@ pub fn mean_cycle(dir: &Path) -> Option<(f64, usize)> {
 }
 
 /// Writes every division of a run: `step,t,mother,daughter1,daughter2`.
-fn save_divisions(sim: &Simulation, path: &Path) -> Result<(), String> {
+fn save_divisions(sim: &Simulation, path: &Path) -> Result<(), Failure> {
     let mut f = AtomicFile::create(path).map_err(err)?;
     let w = f.writer();
     let dt = sim.config().run.dt;
@@ -290,14 +306,14 @@ fn resumable(dir: &Path, config: &Config) -> Result<(Checkpoint, u64), Option<St
         .meta("len.timeseries")
         .and_then(|v| v.parse().ok())
         .ok_or_else(|| Some(format!("{shown} does not record the time-series length")))?;
-    if Config::from_toml(&ck.state.config_toml, "checkpoint")
-        .ok()
-        .as_ref()
-        != Some(config)
-    {
-        return Err(Some(format!("{shown} belongs to another configuration")));
+    match Config::from_toml(&ck.state.config_toml, &shown.to_string()) {
+        Ok(c) if &c == config => Ok((ck, len)),
+        Ok(c) => Err(Some(format!(
+            "{shown} belongs to another configuration: {}",
+            describe_differences(&c.differences(config), "the checkpoint", "this ensemble")
+        ))),
+        Err(e) => Err(Some(e.to_string())),
     }
-    Ok((ck, len))
 }
 
 /// What a replicate writes at the points of the run loop: time-series rows, pictures and node
@@ -319,13 +335,17 @@ struct ReplicateHooks<'a> {
 impl Hooks for ReplicateHooks<'_> {
     fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
         let s = sim.step_count();
+        let message = |f: Failure| f.message;
         if s.is_multiple_of(self.every) || s == self.steps {
-            write_timeseries_rows(&mut *self.ts, self.k, sim).map_err(ioerr(self.tpath))?;
+            write_timeseries_rows(&mut *self.ts, self.k, sim)
+                .map_err(ioerr(self.tpath))
+                .map_err(message)?;
         }
         if self.pictures.contains(&s) {
-            save_picture(sim, &self.dir.join(picture_name(s)))?;
+            save_picture(sim, &self.dir.join(picture_name(s))).map_err(message)?;
             if self.node_snapshots {
-                save_node_snapshot(sim, self.k, &self.dir.join(node_snapshot_name(s)))?;
+                save_node_snapshot(sim, self.k, &self.dir.join(node_snapshot_name(s)))
+                    .map_err(message)?;
             }
         }
         Ok(())
@@ -348,18 +368,26 @@ impl Hooks for ReplicateHooks<'_> {
 /// Runs replicate `k` of `master` into its directory. A replicate interrupted earlier continues
 /// from its newest checkpoint (saved about 20 times per run; the result is bit-identical to an
 /// uninterrupted run); otherwise it starts from the beginning, replacing partial files. Returns
-/// the wall time of this attempt.
+/// the wall time of this attempt. However it ends, its `run.json` says how (completed,
+/// interrupted, blow-up or error) and its time series is whole; a blow-up also leaves the state
+/// in `blowup-snapshot.csv`.
 pub fn run_replicate(
     master: &Config,
     k: u64,
     out: &Path,
     node_snapshots: bool,
     stop: &AtomicBool,
-) -> Result<f64, String> {
+) -> Result<f64, Failure> {
     let config = replicate_config(master, k);
     let dir = replicate_dir(out, k);
-    std::fs::create_dir_all(&dir).map_err(ioerr(&dir))?;
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| Failure::failed(format!("cannot create {}: {e}", dir.display())))?;
+    // Held while the replicate runs: two tasks given the same replicate cannot both write it.
+    let _lock = DirLock::exclusive(&dir)?;
     let _ = std::fs::remove_file(dir.join("run.json"));
+    let ckdir = dir.join(CHECKPOINTS);
+    checkpoint::remove_stale_temporaries(&ckdir);
+    AtomicFile::remove_stale(&dir, |_| true);
     let started = Instant::now();
     let steps = config.run.steps;
     let every = config.run.output_every;
@@ -377,20 +405,16 @@ pub fn run_replicate(
             if let Some(why) = why {
                 eprintln!("replicate {k}: cannot continue ({why}); starting it over");
             }
-            let _ = std::fs::remove_dir_all(dir.join(CHECKPOINTS));
-            let cpath = dir.join("config.toml");
-            let mut cf = AtomicFile::create(&cpath).map_err(err)?;
-            cf.write_all(config.to_toml().as_bytes()).map_err(err)?;
-            cf.finish().map_err(err)?;
+            let _ = std::fs::remove_dir_all(&ckdir);
+            write_whole(&dir.join("config.toml"), config.to_toml().as_bytes())?;
             let sim = cellsim_io::build::new_simulation(config).map_err(|e| e.to_string())?;
             let ppath = dir.join("pins.csv");
-            let mut pf = AtomicFile::create(&ppath).map_err(err)?;
-            writeln!(pf.writer(), "pin,x,y,z").map_err(ioerr(&ppath))?;
+            let mut pins = String::from("pin,x,y,z\n");
             for (i, c) in sim.pin_centres().iter().enumerate() {
-                writeln!(pf.writer(), "{i},{},{},{}", c[0], c[1], c[2]).map_err(ioerr(&ppath))?;
+                pins.push_str(&format!("{i},{},{},{}\n", c[0], c[1], c[2]));
             }
-            pf.finish().map_err(err)?;
-            let mut ts = AppendFile::create(&tpath).map_err(describe)?;
+            write_whole(&ppath, pins.as_bytes())?;
+            let mut ts = AppendFile::create(&tpath).map_err(err)?;
             writeln!(ts, "{TIMESERIES_HEADER}").map_err(ioerr(&tpath))?;
             write_timeseries_rows(&mut ts, k, &sim).map_err(ioerr(&tpath))?;
             save_picture(&sim, &dir.join(picture_name(0)))?;
@@ -400,8 +424,8 @@ pub fn run_replicate(
             (sim, ts, 0.0)
         }
     };
-    let ckdir = dir.join(CHECKPOINTS);
-    std::fs::create_dir_all(&ckdir).map_err(ioerr(&ckdir))?;
+    std::fs::create_dir_all(&ckdir)
+        .map_err(|e| Failure::failed(format!("cannot create {}: {e}", ckdir.display())))?;
     let pictures: Vec<u64> = PICTURE_FRACTIONS
         .iter()
         .map(|(a, b)| steps * a / b)
@@ -428,55 +452,82 @@ pub fn run_replicate(
         stop: Some(stop),
         prior_node_steps: 0,
     };
-    match runner.run(&mut sim, &mut hooks).ended {
+    let ended = runner.run(&mut sim, &mut hooks).ended;
+    drop(hooks);
+    let wall = prior_wall + started.elapsed().as_secs_f64();
+    let rpath = dir.join("run.json");
+    let summary = |sim: &Simulation, ended: &str, message: &str| {
+        serde_json::json!({
+            "replicate": k,
+            "seed": sim.config().run.seed,
+            "master_seed": master.run.seed,
+            "steps_requested": steps,
+            "steps_done": sim.step_count(),
+            "time": sim.time(),
+            "cells": sim.cells(),
+            "pins": sim.pin_centres().len(),
+            "divisions": sim.events().len(),
+            "wall_seconds": wall,
+            "threads": rayon::current_num_threads(),
+            "ended": ended,
+            "message": message,
+        })
+    };
+    // The run.json of a replicate that did not complete, and the failure to report; the time
+    // series is renamed whole where it could be written to its end.
+    let not_completed = |ts: AppendFile, ended: &str, failure: Failure| -> Failure {
+        let mut message = failure.message;
+        if ended != "error"
+            && let Err(e) = ts.finish()
+        {
+            message.push_str(&format!("; {}", describe(e)));
+        }
+        if let Err(e) = write_json(&rpath, &summary(&sim, ended, &message)) {
+            message.push_str(&format!("; {}", e.message));
+        }
+        Failure::new(failure.exit, message)
+    };
+    match ended {
         Ended::Completed => {}
         Ended::Stopped => {
-            return Err(format!(
-                "interrupted at step {} of replicate {k}; run the same command again to continue it from its last checkpoint",
+            let f = Failure::interrupted(format!(
+                "replicate {k} stopped at step {} of {steps}; run the same command again to \
+                 continue it from its last checkpoint",
                 sim.step_count()
             ));
+            return Err(not_completed(ts, "interrupted", f));
         }
         Ended::BlowUp { cell, node, what } => {
-            return Err(format!(
-                "replicate {k}: numerical blow-up at step {}: cell {} (index {cell}), node {node}: {what}; the last good checkpoint is kept in {}",
-                sim.step_count(),
-                sim.ids()[cell],
-                ckdir.display()
-            ));
+            let f = Failure::new(
+                Exit::BlowUp,
+                format!(
+                    "replicate {k}: numerical blow-up at step {}: cell {} (index {cell}), node \
+                     {node}: {what}{}",
+                    sim.step_count(),
+                    sim.ids()[cell],
+                    blow_up_records(&sim, &dir, &ckdir)
+                ),
+            );
+            return Err(not_completed(ts, "blow-up", f));
         }
-        Ended::Failed(e) => return Err(e),
+        Ended::Failed(e) => {
+            let f = Failure::failed(format!(
+                "replicate {k}: {e}; run the same command again, once there is room, to continue \
+                 it from its last checkpoint"
+            ));
+            return Err(not_completed(ts, "error", f));
+        }
     }
-    ts.finish().map_err(describe)?;
+    ts.finish().map_err(err)?;
     save_divisions(&sim, &dir.join(DIVISIONS))?;
-    let wall = prior_wall + started.elapsed().as_secs_f64();
-    let summary = serde_json::json!({
-        "replicate": k,
-        "seed": sim.config().run.seed,
-        "master_seed": master.run.seed,
-        "steps_done": sim.step_count(),
-        "time": sim.time(),
-        "cells": sim.cells(),
-        "pins": sim.pin_centres().len(),
-        "divisions": sim.events().len(),
-        "wall_seconds": wall,
-        "threads": rayon::current_num_threads(),
-        "ended": "completed",
-    });
-    let rpath = dir.join("run.json");
-    let mut rj = AtomicFile::create(&rpath).map_err(err)?;
-    rj.write_all(
-        serde_json::to_string_pretty(&summary)
-            .expect("json")
-            .as_bytes(),
-    )
-    .map_err(err)?;
-    rj.finish().map_err(err)?;
+    write_json(&rpath, &summary(&sim, "completed", ""))?;
     let _ = std::fs::remove_dir_all(&ckdir);
     Ok(wall)
 }
 
 /// Runs the replicates `todo` of `master`, `parallel` at a time with `threads` threads shared
-/// out between them. Returns the replicates that ran.
+/// out between them. Every replicate that does not complete is reported; the command exits
+/// with the worst of their kinds ([`Exit::worst`]).
 pub fn run_replicates(
     master: &Config,
     todo: &[u64],
@@ -486,21 +537,20 @@ pub fn run_replicates(
     node_snapshots: bool,
     quiet: bool,
     stop: &AtomicBool,
-) -> Result<(), String> {
+) -> Result<(), Failure> {
     let parallel = parallel.clamp(1, todo.len().max(1));
     let per = (threads / parallel).max(1);
     let next = AtomicUsize::new(0);
-    let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    let ran = AtomicUsize::new(0);
+    let errors: Mutex<Vec<Failure>> = Mutex::new(Vec::new());
+    let push = |f: Failure| errors.lock().unwrap_or_else(|p| p.into_inner()).push(f);
     std::thread::scope(|scope| {
         for _ in 0..parallel {
             scope.spawn(|| {
                 let pool = match rayon::ThreadPoolBuilder::new().num_threads(per).build() {
                     Ok(p) => p,
                     Err(e) => {
-                        errors
-                            .lock()
-                            .expect("lock")
-                            .push(format!("cannot start {per} threads: {e}"));
+                        push(Failure::failed(format!("cannot start {per} threads: {e}")));
                         return;
                     }
                 };
@@ -510,6 +560,7 @@ pub fn run_replicates(
                         return;
                     }
                     let k = todo[i];
+                    ran.fetch_add(1, Ordering::SeqCst);
                     match pool.install(|| run_replicate(master, k, out, node_snapshots, stop)) {
                         Ok(wall) => {
                             if !quiet {
@@ -518,47 +569,52 @@ pub fn run_replicates(
                                 );
                             }
                         }
-                        Err(e) => errors.lock().expect("lock").push(e),
+                        Err(e) => push(e),
                     }
                 }
             });
         }
     });
-    let errors = errors.into_inner().expect("lock");
-    if errors.is_empty() {
-        Ok(())
-    } else {
-        Err(errors.join("\n"))
+    let errors = errors.into_inner().unwrap_or_else(|p| p.into_inner());
+    if errors.is_empty() && ran.load(Ordering::SeqCst) < todo.len() {
+        return Err(Failure::interrupted(
+            "stopped before every replicate ran; run the same command again to run the rest",
+        ));
+    }
+    match Exit::worst(errors.iter().map(|f| f.exit)) {
+        None => Ok(()),
+        Some(exit) => {
+            let text: Vec<String> = errors.into_iter().map(|f| f.message).collect();
+            Err(Failure::new(exit, text.join("\n")))
+        }
     }
 }
 
 /// Writes DIR/centres.csv (`run,t,x,y`, cell centres of every replicate at every output time)
 /// from the replicates' time series.
-pub fn combine(out: &Path, runs: u64) -> Result<PathBuf, String> {
+pub fn combine(out: &Path, runs: u64) -> Result<PathBuf, Failure> {
     let path = out.join(CENTRES);
     let mut f = AtomicFile::create(&path).map_err(err)?;
     writeln!(f.writer(), "run,t,x,y").map_err(ioerr(&path))?;
     for k in 0..runs {
         let tpath = replicate_dir(out, k).join("timeseries.csv");
-        let file = std::fs::File::open(&tpath).map_err(ioerr(&tpath))?;
+        let read =
+            |e: std::io::Error| Failure::failed(format!("cannot read {}: {e}", tpath.display()));
+        let file = std::fs::File::open(&tpath).map_err(read)?;
         let mut lines = std::io::BufReader::new(file).lines();
-        let header = lines
-            .next()
-            .transpose()
-            .map_err(ioerr(&tpath))?
-            .unwrap_or_default();
+        let header = lines.next().transpose().map_err(read)?.unwrap_or_default();
         let cols: Vec<&str> = header.split(',').collect();
         let idx = |name: &str| {
             cols.iter().position(|c| *c == name).ok_or_else(|| {
-                format!(
+                Failure::failed(format!(
                     "{}: no column '{name}' in the header '{header}'",
                     tpath.display()
-                )
+                ))
             })
         };
         let (ir, it, ix, iy) = (idx("run")?, idx("t")?, idx("x")?, idx("y")?);
         for line in lines {
-            let line = line.map_err(ioerr(&tpath))?;
+            let line = line.map_err(read)?;
             let v: Vec<&str> = line.split(',').collect();
             if v.len() < cols.len() {
                 continue;
@@ -583,7 +639,7 @@ pub fn emit_slurm(
     runs: u64,
     master: &Config,
     study: bool,
-) -> Result<(), String> {
+) -> Result<(), Failure> {
     let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
     let exe =
         std::env::current_exe().map_err(|e| format!("cannot find the cellsim executable: {e}"))?;
@@ -660,25 +716,40 @@ esac
         outq = shell_quote(&abs(out)),
         last = runs.saturating_sub(1),
     );
-    let mut f = AtomicFile::create(file).map_err(err)?;
-    f.write_all(text.as_bytes()).map_err(err)?;
-    f.finish().map_err(err)?;
+    write_whole(file, text.as_bytes())?;
     Ok(())
 }
 
 /// Runs an ensemble (every replicate, or `--only-run`), then writes the combined centres.
-/// Returns the master configuration and, when all replicates are done, the combined file.
+/// Returns the master configuration and, when all replicates are done, the combined file. A
+/// whole ensemble holds its folder's lock alone; the tasks of a job array (`--only-run`) share
+/// it, and each locks its replicate's folder.
 pub fn run_ensemble(
     args: &EnsembleArgs,
     stop: Arc<AtomicBool>,
     study: bool,
-) -> Result<(Config, Option<PathBuf>), String> {
+) -> Result<(Config, Option<PathBuf>, Option<DirLock>), Failure> {
     if args.runs == 0 {
         return Err("--runs must be at least 1".into());
     }
+    if args.runs > MAX_RUNS {
+        return Err(format!(
+            "--runs {}: at most {MAX_RUNS} replicates in one ensemble (split a larger campaign \
+             into several ensembles, each with its own --out and seed)",
+            args.runs
+        )
+        .into());
+    }
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    crate::exit::check_threads("-j/--threads", threads)?;
+    let parallel = args.parallel.unwrap_or(threads);
+    crate::exit::check_threads("--parallel", parallel)?;
     let (master, _source) = master_config(args)?;
-    let master_path = claim_dir(&args.out, &master)?;
+    crate::run::create_out_dir(&args.out, "--out")?;
     if let Some(file) = &args.emit_slurm {
+        let master_path = claim_dir(&args.out, &master)?;
         emit_slurm(file, &master_path, &args.out, args.runs, &master, study)?;
         if !args.quiet {
             eprintln!(
@@ -688,14 +759,21 @@ pub fn run_ensemble(
                 args.runs
             );
         }
-        return Ok((master, None));
+        return Ok((master, None, None));
     }
+    let lock = if args.only_run.is_some() {
+        DirLock::shared(&args.out)?
+    } else {
+        DirLock::exclusive(&args.out)?
+    };
+    claim_dir(&args.out, &master)?;
     let all: Vec<u64> = match args.only_run {
         Some(k) if k >= args.runs => {
             return Err(format!(
                 "--only-run {k} is not a replicate; expected 0..{}",
                 args.runs - 1
-            ));
+            )
+            .into());
         }
         Some(k) => vec![k],
         None => (0..args.runs).collect(),
@@ -711,16 +789,6 @@ pub fn run_ensemble(
             all.len() - todo.len()
         );
     }
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if threads == 0 {
-        return Err("-j/--threads must be at least 1".into());
-    }
-    let parallel = args.parallel.unwrap_or(threads);
-    if parallel == 0 {
-        return Err("--parallel must be at least 1".into());
-    }
     if !todo.is_empty() {
         run_replicates(
             &master,
@@ -734,16 +802,16 @@ pub fn run_ensemble(
         )?;
     }
     if args.only_run.is_some() {
-        return Ok((master, None));
+        return Ok((master, None, Some(lock)));
     }
     let centres = combine(&args.out, args.runs)?;
     if !args.quiet {
         eprintln!("combined cell centres: {}", centres.display());
     }
-    Ok((master, Some(centres)))
+    Ok((master, Some(centres), Some(lock)))
 }
 
 /// Runs `cellsim ensemble`.
-pub fn run(args: &EnsembleArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
+pub fn run(args: &EnsembleArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     run_ensemble(args, stop, false).map(|_| ())
 }

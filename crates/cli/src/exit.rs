@@ -2,14 +2,16 @@
 //!
 //! | status | meaning |
 //! |---|---|
-//! | 0 | completed |
-//! | 1 | failed while running: an output could not be written (disk full, permissions), a replicate failed |
-//! | 2 | invalid input: arguments, configuration, input files, or an output directory that holds another run |
+//! | 0 | completed (also when the reader of standard output closed it early) |
+//! | 1 | failed while running: an output or standard output could not be written (disk full, the file-size limit, permissions); a replicate failed so |
+//! | 2 | invalid input: arguments, configuration, input files, or an output directory that holds another run or is in use by a running cellsim |
 //! | 3 | numerical blow-up: the state is in `blowup-snapshot.csv`, the last good checkpoint is kept |
 //! | 130 | interrupted by Ctrl-C, SIGTERM or SIGHUP: every output is complete, and a checkpointed run continues with `cellsim resume` |
 //!
-//! The same table is in the README ("Exit statuses").
+//! The same table is in the README ("Exit statuses"), with what each command does on a signal.
+//! An ensemble whose replicates fail in different ways exits with [`Exit::worst`] of them.
 
+use std::io::Write;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -24,17 +26,34 @@ pub enum Exit {
     BlowUp,
     /// Stopped by a signal, outputs complete.
     Interrupted,
+    /// The reader of standard output went away (`cellsim presets | head -1`): it has what it
+    /// wanted, so the command ends quietly, as completed.
+    ReaderGone,
 }
 
 impl Exit {
     /// The process exit status.
     pub fn code(self) -> u8 {
         match self {
+            Exit::ReaderGone => 0,
             Exit::Failed => 1,
             Exit::Invalid => 2,
             Exit::BlowUp => 3,
             Exit::Interrupted => 130,
         }
+    }
+
+    /// Of the kinds of several failures (an ensemble's replicates), the one the command exits
+    /// with: a failure while running before a blow-up, a blow-up before invalid input.
+    pub fn worst(kinds: impl IntoIterator<Item = Exit>) -> Option<Exit> {
+        let rank = |e: &Exit| match e {
+            Exit::Failed => 0,
+            Exit::BlowUp => 1,
+            Exit::Invalid => 2,
+            Exit::Interrupted => 3,
+            Exit::ReaderGone => 4,
+        };
+        kinds.into_iter().min_by_key(rank)
     }
 }
 
@@ -53,6 +72,68 @@ impl Failure {
         Failure {
             exit,
             message: message.into(),
+        }
+    }
+
+    /// A failure while running: an output that could not be written.
+    pub fn failed(message: impl Into<String>) -> Failure {
+        Failure::new(Exit::Failed, message)
+    }
+
+    /// The command stopped on a signal; `message` says what was (not) written.
+    pub fn interrupted(message: impl Into<String>) -> Failure {
+        Failure::new(Exit::Interrupted, message)
+    }
+}
+
+/// Writes `text` to standard output. A reader that went away (a closed pipe) ends the command
+/// quietly ([`Exit::ReaderGone`]); any other error (a full device) is a failure naming standard
+/// output.
+pub fn print_out(text: &str) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            Err(Failure::new(Exit::ReaderGone, ""))
+        }
+        Err(e) => Err(Failure::failed(format!(
+            "cannot write to standard output: {e}"
+        ))),
+    }
+}
+
+/// The most worker threads a command starts: more only cost the time to create them (minutes
+/// for 100,000) and change no result.
+pub fn max_threads() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .max(1024)
+}
+
+/// Checks a thread count given as `option` (`-j/--threads`, `--parallel`).
+pub fn check_threads(option: &str, n: usize) -> Result<(), Failure> {
+    if n == 0 {
+        return Err(format!("{option} 0: give at least 1 (or leave it out for all cores)").into());
+    }
+    let max = max_threads();
+    if n > max {
+        return Err(format!(
+            "{option} {n}: at most {max} threads (this machine has {} cores; results are the same \
+             on any number of threads)",
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        )
+        .into());
+    }
+    Ok(())
+}
+
+impl From<cellsim_io::lock::LockError> for Failure {
+    fn from(e: cellsim_io::lock::LockError) -> Failure {
+        match e {
+            busy @ cellsim_io::lock::LockError::Busy { .. } => {
+                Failure::new(Exit::Invalid, busy.to_string())
+            }
+            other => Failure::failed(other.to_string()),
         }
     }
 }
@@ -76,11 +157,17 @@ pub fn report(result: Result<(), Failure>, stop: &AtomicBool) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(mut f) => {
-            if stop.load(Ordering::SeqCst) && f.exit != Exit::BlowUp {
+            if stop.load(Ordering::SeqCst) && !matches!(f.exit, Exit::BlowUp | Exit::ReaderGone) {
                 f.exit = Exit::Interrupted;
             }
             if !f.message.is_empty() {
-                eprintln!("error: {}", f.message);
+                // Not eprintln!, which panics where standard error cannot be written.
+                let prefix = if f.exit == Exit::Interrupted {
+                    "interrupted"
+                } else {
+                    "error"
+                };
+                let _ = writeln!(std::io::stderr(), "{prefix}: {}", f.message);
             }
             ExitCode::from(f.exit.code())
         }

@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 use cellsim_io::import::{import_cellsim3d, to_commented_toml};
-use cellsim_io::output::AtomicFile;
+
+use crate::exit::{Failure, print_out};
 
 /// Arguments of `cellsim import-cellsim3d`.
 #[derive(clap::Args, Debug)]
@@ -19,7 +20,7 @@ pub struct ImportArgs {
 }
 
 /// Runs `cellsim import-cellsim3d`.
-pub fn run(args: &ImportArgs) -> Result<(), String> {
+pub fn run(args: &ImportArgs) -> Result<(), Failure> {
     let name = args.input.display().to_string();
     let text = std::fs::read_to_string(&args.input)
         .map_err(|e| format!("cannot read the CellSim3D input file {name}: {e}"))?;
@@ -41,15 +42,14 @@ pub fn run(args: &ImportArgs) -> Result<(), String> {
         return Err(format!(
             "{name} turns on {} feature(s) cellsim does not simulate (listed above); without --strict they are listed in the configuration and left out",
             import.unsupported.len()
-        ));
+        )
+        .into());
     }
     let toml = to_commented_toml(&import, &name);
     match &args.out {
-        None => print!("{toml}"),
+        None => print_out(&toml)?,
         Some(p) => {
-            let mut f = AtomicFile::create(p).map_err(|e| e.to_string())?;
-            f.write_all(toml.as_bytes()).map_err(|e| e.to_string())?;
-            f.finish().map_err(|e| e.to_string())?;
+            crate::resume::write_whole(p, toml.as_bytes())?;
             eprintln!("wrote {}", p.display());
         }
     }

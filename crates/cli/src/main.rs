@@ -1,5 +1,6 @@
 //! The `cellsim` command-line tool.
 
+use std::io::Write;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -56,18 +57,44 @@ enum Command {
     },
 }
 
+/// Write failures past the file-size limit (`ulimit -f`) come back as errors (EFBIG) that name
+/// the file, instead of SIGXFSZ ending the process with no word and `run.json` saying
+/// "running": the signal is blocked in every thread (they inherit the mask from this one, so
+/// this runs before any thread starts), which the kernel treats as ignoring it.
+fn block_file_size_signal() {
+    #[cfg(unix)]
+    {
+        use nix::sys::signal::{SigSet, Signal};
+        let mut set = SigSet::empty();
+        set.add(Signal::SIGXFSZ);
+        let _ = set.thread_block();
+    }
+}
+
 fn main() -> ExitCode {
+    block_file_size_signal();
     let cli = Cli::parse();
     let stop = Arc::new(AtomicBool::new(false));
+    // Commands that step a simulation stop after the current step with every output written;
+    // the others stop at the next point where nothing is half done, writing nothing more.
+    let steps = matches!(
+        cli.command,
+        Command::Run(_) | Command::Resume(_) | Command::Ensemble(_) | Command::Study(_)
+    );
     {
         let stop = stop.clone();
-        // Ctrl-C, SIGTERM (what Slurm sends at the time limit) and SIGHUP all stop after the
-        // current step with every output complete; a second one exits at once.
+        // Ctrl-C, SIGTERM (what Slurm sends at the time limit) and SIGHUP; a second one exits
+        // at once.
         let _ = ctrlc::set_handler(move || {
             if stop.swap(true, Ordering::SeqCst) {
                 std::process::exit(i32::from(exit::Exit::Interrupted.code()));
             }
-            eprintln!("\ninterrupted: stopping after this step and writing the output");
+            let what = if steps {
+                "stopping after this step and writing the output"
+            } else {
+                "stopping"
+            };
+            let _ = writeln!(std::io::stderr(), "\ninterrupted: {what}");
         });
     }
     let threads = match &cli.command {
@@ -75,30 +102,34 @@ fn main() -> ExitCode {
         Command::Resume(args) => args.threads,
         _ => None,
     };
-    if threads == Some(0) {
-        eprintln!("error: -j/--threads 0: give at least 1 thread (or leave it out for all cores)");
-        return ExitCode::from(exit::Exit::Invalid.code());
-    }
-    if let Some(t) = threads
-        && let Err(e) = rayon::ThreadPoolBuilder::new()
+    if let Some(t) = threads {
+        if let Err(f) = exit::check_threads("-j/--threads", t) {
+            return exit::report(Err(f), &stop);
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build_global()
-    {
-        eprintln!("error: cannot start {t} threads: {e}");
-        return ExitCode::from(exit::Exit::Invalid.code());
+        {
+            return exit::report(
+                Err(exit::Failure::failed(format!(
+                    "cannot start {t} threads: {e}"
+                ))),
+                &stop,
+            );
+        }
     }
     let result: Result<(), exit::Failure> = match &cli.command {
         Command::Run(args) => run::run(args, stop.clone()),
         Command::Resume(args) => resume::resume(args, stop.clone()),
-        Command::Convert(args) => convert::run(args).map_err(Into::into),
-        Command::ImportCellsim3d(args) => import::run(args).map_err(Into::into),
-        Command::Analyze(args) => analyze::run(args).map_err(Into::into),
-        Command::Presets(args) => presets::run(args).map_err(Into::into),
-        Command::Ensemble(args) => ensemble::run(args, stop.clone()).map_err(Into::into),
-        Command::Study(args) => study::run(args, stop.clone()).map_err(Into::into),
+        Command::Convert(args) => convert::run(args, &stop),
+        Command::ImportCellsim3d(args) => import::run(args),
+        Command::Analyze(args) => analyze::run(args, &stop),
+        Command::Presets(args) => presets::run(args),
+        Command::Ensemble(args) => ensemble::run(args, stop.clone()),
+        Command::Study(args) => study::run(args, stop.clone()),
         Command::Config { config } => run::load_config(config.as_deref())
-            .map(|c| print!("{}", c.to_toml()))
-            .map_err(Into::into),
+            .map_err(exit::Failure::from)
+            .and_then(|c| exit::print_out(&c.to_toml())),
     };
     exit::report(result, &stop)
 }

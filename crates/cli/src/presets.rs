@@ -2,6 +2,8 @@
 
 use cellsim_sim::presets;
 
+use crate::exit::{Failure, print_out};
+
 /// Arguments of `cellsim presets`.
 #[derive(clap::Args, Debug)]
 pub struct PresetsArgs {
@@ -21,25 +23,28 @@ pub enum PresetsAction {
 }
 
 /// Runs `cellsim presets`.
-pub fn run(args: &PresetsArgs) -> Result<(), String> {
+pub fn run(args: &PresetsArgs) -> Result<(), Failure> {
+    let mut text = String::new();
     match &args.action {
         None => {
-            println!("{:<28} {:<8} {:<52} cost", "name", "geometry", "size");
+            text.push_str(&format!(
+                "{:<28} {:<8} {:<52} cost\n",
+                "name", "geometry", "size"
+            ));
             for p in presets::all() {
-                println!(
-                    "{:<28} {:<8} {:<52} {}\n    {}",
+                text.push_str(&format!(
+                    "{:<28} {:<8} {:<52} {}\n    {}\n",
                     p.name,
                     p.geometry.name(),
                     p.size(),
                     p.cost(),
                     p.reproduces
-                );
+                ));
             }
-            println!(
-                "\ncosts: estimated from the paper's front velocity at {:.1e} node-steps per core-second; `cellsim presets show NAME` prints one",
+            text.push_str(&format!(
+                "\ncosts: estimated from the paper's front velocity at {:.1e} node-steps per core-second; `cellsim presets show NAME` prints one\n",
                 presets::NODE_STEPS_PER_CORE_SECOND
-            );
-            Ok(())
+            ));
         }
         Some(PresetsAction::Show { name }) => {
             let p = presets::find(name).ok_or_else(|| {
@@ -48,10 +53,10 @@ pub fn run(args: &PresetsArgs) -> Result<(), String> {
                     presets::names().join(", ")
                 )
             })?;
-            println!("# preset {}: {}", p.name, p.reproduces);
-            println!("# size: {}; cost: {}", p.size(), p.cost());
-            print!("{}", p.config.to_toml());
-            Ok(())
+            text.push_str(&format!("# preset {}: {}\n", p.name, p.reproduces));
+            text.push_str(&format!("# size: {}; cost: {}\n", p.size(), p.cost()));
+            text.push_str(&p.config.to_toml());
         }
     }
+    print_out(&text)
 }

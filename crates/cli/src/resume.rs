@@ -14,6 +14,7 @@ use std::time::Instant;
 
 use cellsim_io::cellsim3d_traj::{TrajHeader, TrajWriter, cellsim3d_max_frames};
 use cellsim_io::checkpoint::{self, Checkpoint, fnv1a64};
+use cellsim_io::lock::DirLock;
 use cellsim_io::output::{
     AppendFile, AtomicFile, OutputError, TIMESERIES_HEADER, save_top_view, write_snapshot,
     write_timeseries_rows,
@@ -101,13 +102,23 @@ impl Plan {
     }
 }
 
+/// A write error as the user reads it: the file, the cause, and what a full disk or the file-size
+/// limit means. What to do next (resume or run again) depends on the command and is said there.
 pub(crate) fn describe_io(path: &Path, e: &std::io::Error) -> String {
-    let hint = if e.raw_os_error() == Some(28) {
-        " (the disk is full: free space, then `cellsim resume` continues from the last checkpoint)"
-    } else {
-        ""
+    let hint = match e.raw_os_error() {
+        Some(28) => " (the disk is full)",
+        Some(27) => " (the file-size limit of this process is reached: `ulimit -f`)",
+        _ => "",
     };
     format!("cannot write {}: {e}{hint}", path.display())
+}
+
+/// Writes `bytes` to `path` as a whole ([`AtomicFile`]): the file has its name only when
+/// complete. An error is a failure while running, naming the file.
+pub(crate) fn write_whole(path: &Path, bytes: &[u8]) -> Result<PathBuf, Failure> {
+    AtomicFile::create(path)
+        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.finish()))
+        .map_err(|e| Failure::failed(describe(e)))
 }
 
 /// [`AppendFile::reopen`], with its errors as the user reads them.
@@ -239,12 +250,33 @@ pub enum Start {
     Resume(Box<Checkpoint>, PathBuf),
 }
 
-fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), String> {
-    let mut f = AtomicFile::create(path).map_err(|e| e.to_string())?;
-    f.write_all(serde_json::to_string_pretty(v).expect("json").as_bytes())
-        .map_err(|e| e.to_string())?;
-    f.finish().map_err(|e| e.to_string())?;
-    Ok(())
+pub(crate) fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), Failure> {
+    let text = serde_json::to_string_pretty(v).unwrap_or_else(|_| v.to_string());
+    write_whole(path, text.as_bytes()).map(|_| ())
+}
+
+/// Writes the state of a run that blew up to `blowup-snapshot.csv` in `dir`, returning the
+/// clause that says where it is and where the last good checkpoint is (if any was written), for
+/// the message.
+pub(crate) fn blow_up_records(sim: &Simulation, dir: &Path, checkpoints: &Path) -> String {
+    let mut clause = String::new();
+    let snap = dir.join("blowup-snapshot.csv");
+    if let Ok(mut f) = AtomicFile::create(&snap)
+        && write_snapshot(f.writer(), sim).is_ok()
+        && f.finish().is_ok()
+    {
+        clause.push_str(&format!("; the state is in {}", snap.display()));
+    }
+    if let Some((step, path)) = checkpoint::list(checkpoints)
+        .ok()
+        .and_then(|l| l.into_iter().next())
+    {
+        clause.push_str(&format!(
+            "; the last good checkpoint, at step {step}, is {}",
+            path.display()
+        ));
+    }
+    clause
 }
 
 /// The key of a checkpoint's meta data, and of `run.json`, that names the run it belongs to.
@@ -266,9 +298,10 @@ fn new_identity(config_toml: &str, seed: u64, run_id: u64) -> String {
 
 /// The identity `run.json` in `dir` records, if any.
 pub fn recorded_identity(dir: &Path) -> Option<String> {
-    let text = std::fs::read_to_string(dir.join("run.json")).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v.get(IDENTITY)?.as_str().map(str::to_owned)
+    recorded_run(dir)?
+        .get(IDENTITY)?
+        .as_str()
+        .map(str::to_owned)
 }
 
 /// How often a progress line is printed where stderr is not a terminal (a batch job's log).
@@ -286,23 +319,20 @@ pub fn execute(
         match start {
             Start::Fresh(config, plan) => {
                 let identity = new_identity(&config.to_toml(), config.run.seed, plan.run_id);
-                let config_path = out.join("config.toml");
-                let mut cf = AtomicFile::create(&config_path).map_err(|e| e.to_string())?;
-                cf.write_all(config.to_toml().as_bytes())
-                    .map_err(|e| e.to_string())?;
-                cf.finish().map_err(|e| e.to_string())?;
+                write_whole(&out.join("config.toml"), config.to_toml().as_bytes())?;
                 let max_cells = config.run.max_cells;
                 let sim = cellsim_io::build::new_simulation(*config).map_err(|e| e.to_string())?;
-                let mut ts = AppendFile::create(&out.join(TIMESERIES)).map_err(describe)?;
+                let failed = |e| Failure::failed(describe(e));
+                let mut ts = AppendFile::create(&out.join(TIMESERIES)).map_err(failed)?;
                 writeln!(ts, "{TIMESERIES_HEADER}")
-                    .map_err(|e| describe_io(ts.partial_path(), &e))?;
+                    .map_err(|e| Failure::failed(describe_io(ts.partial_path(), &e)))?;
                 let xyz = if plan.xyz_every > 0 {
-                    Some(AppendFile::create(&out.join(XYZ)).map_err(describe)?)
+                    Some(AppendFile::create(&out.join(XYZ)).map_err(failed)?)
                 } else {
                     None
                 };
                 let traj = if plan.traj_every > 0 {
-                    let f = AppendFile::create(&out.join(TRAJ)).map_err(describe)?;
+                    let f = AppendFile::create(&out.join(TRAJ)).map_err(failed)?;
                     let header = TrajHeader {
                         cells: i32::try_from(max_cells).unwrap_or(i32::MAX),
                         type_flag: 0,
@@ -329,7 +359,7 @@ pub fn execute(
                     traj,
                     pvd: Vec::new(),
                 };
-                o.record(&sim, &plan, true)?;
+                o.record(&sim, &plan, true).map_err(Failure::failed)?;
                 (sim, plan, o, None, 0.0, 0u64, identity)
             }
             Start::Resume(ck, path) => {
@@ -365,11 +395,13 @@ pub fn execute(
                     let text = std::fs::read_to_string(out.join(PVD)).unwrap_or_default();
                     pvd = read_pvd(&text);
                     pvd.retain(|e| e.step <= sim.step_count());
-                    // Frames after the checkpoint are rewritten; remove the stale ones.
+                    // Frames after the checkpoint are rewritten; remove the stale ones (frames
+                    // only: other files in the folder are not the run's).
                     if let Ok(rd) = std::fs::read_dir(out.join("frames")) {
                         for e in rd.filter_map(Result::ok) {
-                            let name = format!("frames/{}", e.file_name().to_string_lossy());
-                            if !pvd.iter().any(|p| p.file == name) {
+                            let file = e.file_name().to_string_lossy().into_owned();
+                            let name = format!("frames/{file}");
+                            if file.ends_with(".vtp") && !pvd.iter().any(|p| p.file == name) {
                                 let _ = std::fs::remove_file(e.path());
                             }
                         }
@@ -383,7 +415,7 @@ pub fn execute(
                     pvd,
                 };
                 if plan.vtp_every > 0 {
-                    o.write_pvd()?;
+                    o.write_pvd().map_err(Failure::failed)?;
                 }
                 let prior_wall = ck
                     .meta("wall_seconds")
@@ -498,88 +530,86 @@ pub fn execute(
         } => {
             let id = sim.ids()[c];
             message = format!(
-                "numerical blow-up at step {}: cell {id} (index {c}), node {node}: {what}{}",
+                "numerical blow-up at step {}: cell {id} (index {c}), node {node}: {what}{}{}",
                 sim.step_count(),
-                likely_cause(&sim, c)
+                likely_cause(&sim, c),
+                blow_up_records(&sim, out, &out.join(CHECKPOINTS))
             );
             ended = "blow-up";
-            let snap = out.join("blowup-snapshot.csv");
-            if let Ok(mut f) = AtomicFile::create(&snap)
-                && write_snapshot(f.writer(), &sim).is_ok()
-                && f.finish().is_ok()
-            {
-                message.push_str(&format!("; the state is in {}", snap.display()));
-            }
-            if plan.checkpoint_every > 0 {
-                message.push_str(&format!(
-                    "; the last good checkpoint is kept in {}",
-                    out.join(CHECKPOINTS).display()
-                ));
-            }
             failure = Some(Failure::new(Exit::BlowUp, message.clone()));
         }
         Ended::Failed(e) => {
             ended = "error";
-            message = e.clone();
-            failure = Some(Failure::new(Exit::Failed, e));
+            message = e;
         }
     }
     bar.finish_and_clear();
     let wall = prior_wall + started.elapsed().as_secs_f64();
-    if ended == "error" {
-        // An output could not be written (a full disk, a lost mount). Nothing is renamed to
-        // look complete: the appended outputs stay under their .partial names, which `resume`
-        // cuts back to the last good checkpoint and continues.
-        drop(outputs);
-        if plan.checkpoint_every > 0 {
-            message.push_str(&format!(
-                "; the outputs stay as .partial files and the last good checkpoint is kept in {}: \
-                 make room, then continue with `cellsim resume {}`",
-                out.join(CHECKPOINTS).display(),
-                out.display()
-            ));
-        } else {
-            message.push_str("; the outputs stay as .partial files");
-        }
+    // What to do after an output could not be written (a full disk, the file-size limit, a
+    // lost mount): nothing is renamed to look complete, the appended outputs stay under their
+    // .partial names, and a checkpointed run continues (or only writes its final outputs) with
+    // `resume`, which cuts them back to its newest checkpoint.
+    let advice = if plan.checkpoint_every > 0 {
+        format!(
+            "; the outputs stay as .partial files and the checkpoints are kept in {}: make room, \
+             then continue with `cellsim resume {}`",
+            out.join(CHECKPOINTS).display(),
+            out.display()
+        )
+    } else {
+        format!(
+            "; the outputs stay as .partial files and the run, which wrote no checkpoints \
+             (--checkpoint-every), cannot be continued: make room and run it again with \
+             --overwrite into {}",
+            out.display()
+        )
+    };
+    let write_failed = |mut message: String, sim: &Simulation| {
+        message.push_str(&advice);
         if let Err(e) = write_json(
             &run_path,
-            &summary(&sim, "error", &message, wall, node_steps),
+            &summary(sim, "error", &message, wall, node_steps),
         ) {
             message.push_str(&format!(
-                " ({} could not be updated either: {e})",
-                run_path.display()
+                " ({} could not be updated either: {})",
+                run_path.display(),
+                e.message
             ));
         }
-        return Err(Failure::new(Exit::Failed, message));
-    }
-    let failed = |e: String| Failure::new(Exit::Failed, e);
-    let every = sim.config().run.output_every;
-    if failure.is_none() && sim.step_count() % every != 0 {
-        let p = outputs.ts.partial_path().to_path_buf();
-        write_timeseries_rows(&mut outputs.ts, plan.run_id, &sim)
-            .map_err(|e| failed(describe_io(&p, &e)))?;
-    }
-    let done = match outputs.finish() {
-        Ok(d) => d,
-        Err(e) => {
-            let _ = write_json(&run_path, &summary(&sim, "error", &e, wall, node_steps));
-            return Err(Failure::new(Exit::Failed, e));
-        }
+        Failure::failed(message)
     };
-    let mut written = done;
-    if failure.is_none() {
-        let snap_path = out.join("snapshot.csv");
-        let mut snap = AtomicFile::create(&snap_path).map_err(|e| failed(e.to_string()))?;
-        write_snapshot(snap.writer(), &sim).map_err(|e| failed(describe_io(&snap_path, &e)))?;
-        snap.finish().map_err(|e| failed(e.to_string()))?;
-        written.push(snap_path);
-        written.push(
-            save_top_view(&sim, &out.join("colony.png"), 900).map_err(|e| failed(e.to_string()))?,
-        );
+    if ended == "error" {
+        drop(outputs);
+        return Err(write_failed(message, &sim));
     }
+    // The final outputs: the last row of the time series, the snapshot and the picture (each
+    // whole or absent), then the appended files under their final names.
+    let finish = |mut outputs: Outputs, sim: &Simulation| -> Result<Vec<PathBuf>, String> {
+        let every = sim.config().run.output_every;
+        let mut written = Vec::new();
+        if failure.is_none() {
+            if sim.step_count() % every != 0 {
+                let p = outputs.ts.partial_path().to_path_buf();
+                write_timeseries_rows(&mut outputs.ts, plan.run_id, sim)
+                    .map_err(|e| describe_io(&p, &e))?;
+            }
+            let snap_path = out.join("snapshot.csv");
+            let mut snap = AtomicFile::create(&snap_path).map_err(describe)?;
+            write_snapshot(snap.writer(), sim).map_err(|e| describe_io(&snap_path, &e))?;
+            written.push(snap.finish().map_err(describe)?);
+            written.push(save_top_view(sim, &out.join("colony.png"), 900).map_err(describe)?);
+        }
+        let mut done = outputs.finish()?;
+        done.append(&mut written);
+        Ok(done)
+    };
+    let mut written = match finish(outputs, &sim) {
+        Ok(w) => w,
+        Err(e) => return Err(write_failed(e, &sim)),
+    };
     written.push(out.join("config.toml"));
     written.push(run_path.clone());
-    write_json(&run_path, &summary(&sim, ended, &message, wall, node_steps)).map_err(failed)?;
+    write_json(&run_path, &summary(&sim, ended, &message, wall, node_steps))?;
     if let Some(f) = failure {
         return Err(f);
     }
@@ -742,6 +772,85 @@ impl Hooks for CliHooks<'_> {
     }
 }
 
+/// What `run.json` in `dir` records, if it is there and parses.
+pub fn recorded_run(dir: &Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join("run.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// Why `dir` has no checkpoint to continue from, in words, from what its `run.json` says.
+fn no_checkpoint(dir: &Path, ckdir: &Path) -> String {
+    let Some(run) = recorded_run(dir) else {
+        return format!(
+            "{} holds no run to continue (no readable run.json, no checkpoints): give the --out \
+             directory of a run started with --checkpoint-every",
+            dir.display()
+        );
+    };
+    let every = run["outputs"]["checkpoint_every"].as_u64().unwrap_or(0);
+    let (done, ended) = (&run["steps_done"], &run["ended"]);
+    if every == 0 {
+        return format!(
+            "the run in {} (ended {ended} at step {done}) wrote no checkpoints: it was started \
+             without --checkpoint-every, so it cannot be continued; run it again with \
+             --checkpoint-every N (and --overwrite)",
+            dir.display()
+        );
+    }
+    format!(
+        "the run in {} stopped at step {done} (ended {ended}) before its first checkpoint (every \
+         {every} steps), so {} holds none to continue from; run it again with --overwrite",
+        dir.display(),
+        ckdir.display()
+    )
+}
+
+/// Refuses a `config.toml` in `dir` that is not the configuration the checkpoint continues (an
+/// edit after the run started would sit beside a run.json and outputs that say otherwise).
+fn check_config_unchanged(dir: &Path, ck: &Checkpoint, ck_path: &Path) -> Result<(), String> {
+    let path = dir.join("config.toml");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let shown = path.display().to_string();
+    let advice = format!(
+        "`resume` continues the configuration stored in the checkpoint {}: put {shown} back as \
+         it was, or start a new run of the edited file (`cellsim run {shown} --out NEW`)",
+        ck_path.display()
+    );
+    let theirs = Config::from_toml(&text, &shown)
+        .map_err(|e| format!("{shown} was changed after the run started: {e}\n{advice}"))?;
+    let ours = Config::from_toml(&ck.state.config_toml, &ck_path.display().to_string())
+        .map_err(|e| e.to_string())?;
+    let changed = ours.differences(&theirs);
+    if changed.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "{shown} was changed after the run started: {}; {advice}",
+        describe_differences(&changed, "the checkpoint", "config.toml")
+    ))
+}
+
+/// Changed keys as a list for a message: "`run.steps` = 3000 in A, 4000 in B, ...".
+pub(crate) fn describe_differences(
+    changed: &[(String, String, String)],
+    a: &str,
+    b: &str,
+) -> String {
+    let shown: Vec<String> = changed
+        .iter()
+        .take(6)
+        .map(|(k, x, y)| format!("`{k}` = {x} in {a}, {y} in {b}"))
+        .collect();
+    let more = changed.len().saturating_sub(shown.len());
+    if more > 0 {
+        format!("{} and {more} more key(s)", shown.join(", "))
+    } else {
+        shown.join(", ")
+    }
+}
+
 /// Runs `cellsim resume`.
 pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     let ckdir = args.dir.join(CHECKPOINTS);
@@ -752,6 +861,11 @@ pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         )
         .into());
     }
+    if checkpoint::list(&ckdir).map_or(true, |l| l.is_empty()) {
+        return Err(no_checkpoint(&args.dir, &ckdir).into());
+    }
+    // Held until the run ends: no other run or resume may write here meanwhile.
+    let _lock = DirLock::exclusive(&args.dir)?;
     let (ck, path, rejected) = checkpoint::load_latest(&ckdir).map_err(|e| e.to_string())?;
     for r in &rejected {
         eprintln!("warning: {r}");
@@ -770,21 +884,40 @@ pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         )
         .into());
     }
-    if steps.is_some_and(|s| ck.state.step >= s) {
+    check_config_unchanged(&args.dir, &ck, &path)?;
+    let at_end = steps.is_some_and(|s| ck.state.step >= s);
+    let ended = recorded_run(&args.dir).and_then(|r| r["ended"].as_str().map(str::to_owned));
+    if at_end && ended.as_deref() == Some("completed") {
         return Err(format!(
-            "the newest checkpoint {} is at step {}, the end of the run: nothing to resume",
+            "the run in {} completed (run.json) and its newest checkpoint {} is at step {}, the \
+             end of the run: nothing to resume",
+            args.dir.display(),
             path.display(),
             ck.state.step
         )
         .into());
     }
+    // Temporary files of whole-file writes a killed process left behind (checkpoints,
+    // frames, run.json): no live writer has them, since this process holds the lock.
+    checkpoint::remove_stale_temporaries(&ckdir);
+    AtomicFile::remove_stale(&args.dir.join("frames"), |b| b.ends_with(".vtp"));
+    AtomicFile::remove_stale(&args.dir, |b| crate::run::RUN_FILES.contains(&b));
     if !args.quiet {
-        eprintln!(
-            "resuming from {} (step {}, {} cells)",
-            path.display(),
-            ck.state.step,
-            ck.cells()
-        );
+        if at_end {
+            eprintln!(
+                "the run reached its last step (checkpoint {}, {} cells) but did not write all \
+                 of its final outputs; writing them now",
+                path.display(),
+                ck.cells()
+            );
+        } else {
+            eprintln!(
+                "resuming from {} (step {}, {} cells)",
+                path.display(),
+                ck.state.step,
+                ck.cells()
+            );
+        }
     }
     execute(
         &args.dir,

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
+use cellsim_io::lock::DirLock;
 use cellsim_sim::Config;
 
 /// Arguments of `cellsim run`.
@@ -221,6 +222,17 @@ fn check_memory(config: &Config) -> Result<(), String> {
             gb(available)
         ));
     }
+    let pins = config.pin_count() as u64;
+    let pin_bytes = pins.saturating_mul(cellsim_sim::config::BYTES_PER_PIN);
+    if need.saturating_add(pin_bytes) > available && pins > 0 {
+        return Err(format!(
+            "the {pins} pins (disorder) need about {:.1} GB while they are placed, with the \
+             initial cells more than the {:.1} GB this machine has available: ask for fewer pins \
+             (disorder.density or disorder.count) or a smaller box",
+            gb(pin_bytes),
+            gb(available)
+        ));
+    }
     let cap = config.run.max_cells as u64;
     if cap > 0 && cap.saturating_mul(BYTES_PER_CELL) > available {
         eprintln!(
@@ -245,9 +257,22 @@ pub fn load_config(path: Option<&Path>) -> Result<Config, String> {
     }
 }
 
-fn prepare_out_dir(dir: &Path) -> Result<(), String> {
+/// Creates the output directory `dir` (given as `option`, such as `--out`) if it is missing;
+/// a path that exists as something else than a directory is refused by name.
+pub fn create_out_dir(dir: &Path, option: &str) -> Result<(), String> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(format!(
+            "{option} {}: that path is a file, not a directory; give a directory (it is created \
+             if missing)",
+            dir.display()
+        ));
+    }
     std::fs::create_dir_all(dir)
-        .map_err(|e| format!("cannot create the output directory {}: {e}", dir.display()))?;
+        .map_err(|e| format!("cannot create the output directory {}: {e}", dir.display()))
+}
+
+fn prepare_out_dir(dir: &Path) -> Result<(), String> {
+    create_out_dir(dir, "--out")?;
     let probe = dir.join(".cellsim-write-test");
     std::fs::write(&probe, b"")
         .and_then(|_| std::fs::remove_file(&probe))
@@ -269,14 +294,21 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Fai
         .map_or("the command line".to_string(), |p| p.display().to_string());
     config.validate(&source).map_err(|e| e.to_string())?;
     preflight(&config, &source)?;
-    prepare_out_dir(&args.out)?;
-    claim_run_dir(&args.out, args.overwrite)?;
     let max_speed = args
         .max_speed
         .unwrap_or_else(|| cellsim_sim::runner::max_speed_for(&config));
     if !(max_speed.is_finite() && max_speed > 0.0) {
-        return Err(format!("--max-speed {max_speed}: must be a number greater than 0").into());
+        return Err(format!(
+            "--max-speed {max_speed}: must be a finite number greater than 0 (a speed in length \
+             per time; leave it out for half the repulsion range per time step)"
+        )
+        .into());
     }
+    prepare_out_dir(&args.out)?;
+    // Held until the run ends: a second run (even with --overwrite) or a resume of this
+    // directory is refused meanwhile.
+    let _lock = DirLock::exclusive(&args.out)?;
+    claim_run_dir(&args.out, args.overwrite)?;
     let plan = crate::resume::Plan {
         steps: config.run.steps,
         run_id: args.run_id,

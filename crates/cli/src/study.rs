@@ -8,7 +8,7 @@ use crate::run::RunOverrides;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use cellsim_io::output::AtomicFile;
+use crate::exit::Failure;
 use cellsim_roughness::io::plot::{FitLine, Plot, Series, render};
 use cellsim_roughness::io::{self, CsvInput, CsvOptions, Layout};
 use cellsim_roughness::{
@@ -101,10 +101,8 @@ fn paper_cell(v: Option<(f64, f64)>) -> String {
     v.map_or("–".into(), |(a, b)| format!("{a:.2} ± {b:.2}"))
 }
 
-fn write_text(path: &Path, text: &str) -> Result<PathBuf, String> {
-    let mut f = AtomicFile::create(path).map_err(|e| e.to_string())?;
-    f.write_all(text.as_bytes()).map_err(|e| e.to_string())?;
-    f.finish().map_err(|e| e.to_string())
+fn write_text(path: &Path, text: &str) -> Result<PathBuf, Failure> {
+    crate::resume::write_whole(path, text.as_bytes())
 }
 
 /// The Table III form: this study, the paper (for its presets) and the reference classes.
@@ -213,7 +211,7 @@ fn velocity_plot(
     a: &cellsim_roughness::Analysis,
     geometry: presets::Geometry,
     stem: &Path,
-) -> Result<Vec<PathBuf>, String> {
+) -> Result<Vec<PathBuf>, Failure> {
     let s = &a.series.mean_height;
     let se = s.se.clone().unwrap_or_else(|| vec![0.0; s.x.len()]);
     let h = if geometry == presets::Geometry::Linear {
@@ -253,12 +251,12 @@ fn velocity_plot(
         }],
         fits,
     };
-    render(&plot, stem).map_err(|e| e.to_string())
+    render(&plot, stem).map_err(|e| Failure::failed(e.to_string()))
 }
 
 /// The fronts of the first replicate at successive times, overlaid (x–h for linear fronts, x–y
 /// about the centre of mass for radial ones).
-fn fronts_plot(fronts: &FrontEnsemble, stem: &Path) -> Result<Vec<PathBuf>, String> {
+fn fronts_plot(fronts: &FrontEnsemble, stem: &Path) -> Result<Vec<PathBuf>, Failure> {
     let snaps = fronts.snapshots();
     let pick = (snaps.len() / 8).max(1);
     let mut series = Vec::new();
@@ -302,7 +300,7 @@ fn fronts_plot(fronts: &FrontEnsemble, stem: &Path) -> Result<Vec<PathBuf>, Stri
         series,
         fits: Vec::new(),
     };
-    render(&plot, stem).map_err(|e| e.to_string())
+    render(&plot, stem).map_err(|e| Failure::failed(e.to_string()))
 }
 
 /// Name of the per-replicate table of a study.
@@ -373,7 +371,7 @@ fn radial_selection(mut points: PointEnsemble) -> Result<(PointEnsemble, Vec<Str
     Ok((points, notes))
 }
 
-fn replicate_table(a: &cellsim_roughness::Analysis, out: &Path) -> Result<PathBuf, String> {
+fn replicate_table(a: &cellsim_roughness::Analysis, out: &Path) -> Result<PathBuf, Failure> {
     let e = &a.exponents;
     let df = if matches!(e.df_front, Estimate::Measured(_)) {
         &e.df_front
@@ -430,15 +428,17 @@ fn replicate_table(a: &cellsim_roughness::Analysis, out: &Path) -> Result<PathBu
 }
 
 /// Runs `cellsim study`.
-pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
+pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     if !(0.0..=1.0).contains(&args.max_empty) {
         return Err(format!(
             "--max-empty {} is not a fraction; expected a number in [0, 1]",
             args.max_empty
-        ));
+        )
+        .into());
     }
     let eargs = ensemble_args(args);
-    let (master, centres) = ensemble::run_ensemble(&eargs, stop, true)?;
+    // The ensemble's lock is held through the analysis, which writes into the same folder.
+    let (master, centres, _lock) = ensemble::run_ensemble(&eargs, stop, true)?;
     let Some(centres) = centres else {
         return Ok(());
     };
@@ -453,10 +453,7 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
     )
     .map_err(|e| e.to_string())?;
     let CsvInput::Points(points) = input else {
-        return Err(format!(
-            "{}: expected cell centres 'run,t,x,y'",
-            centres.display()
-        ));
+        return Err(format!("{}: expected cell centres 'run,t,x,y'", centres.display()).into());
     };
     let opts = match geometry {
         presets::Geometry::Linear => ExtractOptions {
@@ -489,7 +486,8 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
         .map_err(|e| format!("analysis of {}: {e}", centres.display()))?;
     let adir = out.join("analysis");
     let mut files = io::write_all(&analysis, &centres.display().to_string(), &adir)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| Failure::failed(e.to_string()))?;
+    io::remove_stale(&adir, &files).map_err(|e| Failure::failed(e.to_string()))?;
     let label = args.target.clone();
     let paper = if eargs.preset.is_some() {
         presets::find(&args.target).and_then(|p| p.paper)
@@ -525,11 +523,16 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), String> {
         let name = ensemble::picture_name(s);
         let from = first.join(&name);
         let to = out.join(&name);
-        std::fs::copy(&from, &to)
-            .map_err(|e| format!("{} -> {}: {e}", from.display(), to.display()))?;
+        std::fs::copy(&from, &to).map_err(|e| {
+            Failure::failed(format!(
+                "cannot copy {} to {}: {e}",
+                from.display(),
+                to.display()
+            ))
+        })?;
         files.push(to);
     }
-    print!("{md}");
+    crate::exit::print_out(&md)?;
     if !args.quiet {
         eprintln!("wrote {} files to {}", files.len(), out.display());
     }

@@ -271,8 +271,14 @@ fn sequential_addition(
         grid.insert(c);
     }
     let mut rng = stream(seed, Purpose::Pinning, 0, 0);
-    let mut out = Vec::with_capacity(count);
-    let max_attempts = 200 * count as u64 + 100_000;
+    let mut out = Vec::new();
+    out.try_reserve_exact(count).map_err(|_| {
+        PlacementError::Invalid(format!(
+            "{count} pins do not fit in memory ({} bytes of centres alone)",
+            (count as u128) * std::mem::size_of::<Vec3>() as u128
+        ))
+    })?;
+    let max_attempts = (count as u64).saturating_mul(200).saturating_add(100_000);
     let mut attempts = 0u64;
     while out.len() < count {
         if attempts >= max_attempts {

@@ -97,6 +97,30 @@ fn an_impossible_density_is_an_error_not_a_hang() {
 }
 
 #[test]
+fn a_count_beyond_memory_is_an_error_not_a_panic() {
+    // 2e9 by 2e9 at density 0.1: 4e17 pins, whose centres alone would not fit in an address
+    // space.
+    let region = Region::new([-1e9, -1e9, 0.9], [1e9, 1e9, 0.9], [false; 3]);
+    let count = 400_000_000_000_000_000usize;
+    for rule in [
+        Box::new(UniformHardCore::new(count)) as Box<dyn Placement>,
+        Box::new(Gradient {
+            count,
+            min_distance: HARD_CORE_DISTANCE,
+            axis: 1,
+            start_weight: 1.0,
+            end_weight: 2.0,
+        }),
+    ] {
+        let e = rule.place(&region, &[], 1).unwrap_err();
+        assert!(
+            matches!(&e, PlacementError::Invalid(m) if m.contains("do not fit in memory")),
+            "{e}"
+        );
+    }
+}
+
+#[test]
 fn a_gradient_puts_more_pins_where_the_weight_is_higher() {
     let region = Region::new([0.0, 0.0, 0.9], [40.0, 100.0, 0.9], [true, false, false]);
     let g = Gradient {

@@ -334,9 +334,22 @@ impl<R: Read> TrajReader<R> {
             |k: usize| i32::from_le_bytes([b[4 * k], b[4 * k + 1], b[4 * k + 2], b[4 * k + 3]]);
         let (step, frame, n) = (int(0), int(1), int(2));
         if n < 0 {
+            let hint = if frame_no > 1 {
+                format!(
+                    " (step {step}, frame number {frame}): the frame before it did not end where \
+                     the header's layout says, which is what a wrong type flag ({}: cell records \
+                     of {cell_bytes} bytes) or another node-slot count than {SLOTS} gives; \
+                     otherwise the file is corrupt",
+                    self.header.type_flag
+                )
+            } else {
+                format!(
+                    " (step {step}, frame number {frame}): is this a CellSim3D binary trajectory?"
+                )
+            };
             return Err(TrajError::Invalid {
                 offset: self.offset + 8,
-                message: format!("frame {frame_no} has a negative cell count {n}"),
+                message: format!("frame {frame_no} has a negative cell count {n}{hint}"),
             });
         }
         self.offset += 12;
@@ -391,6 +404,76 @@ impl<R: Read> TrajReader<R> {
         }
         Ok(v)
     }
+}
+
+/// A layout of a trajectory's cell records: whether each ends with a type, and the node slots
+/// per coordinate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RecordLayout {
+    /// Each cell record ends with an int32 type (the header's type flag set).
+    pub types: bool,
+    /// Node slots per coordinate ([`SLOTS`] in CellSim3D's files).
+    pub slots: usize,
+}
+
+impl RecordLayout {
+    /// Bytes per cell record.
+    pub fn cell_bytes(self) -> usize {
+        4 + 3 * self.slots * 4 + if self.types { 4 } else { 0 }
+    }
+}
+
+impl std::fmt::Display for RecordLayout {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "cell records of {} bytes ({} node slots per coordinate, {})",
+            self.cell_bytes(),
+            self.slots,
+            if self.types {
+                "a type per cell: type flag 1"
+            } else {
+                "no type: type flag 0"
+            }
+        )
+    }
+}
+
+/// The record layouts (with or without types, 192 or 180 node slots) under which `bytes` read as
+/// whole frames numbered 1, 2, 3, ... to the end of the file: what a file that does not read
+/// with its header's layout would have been written with.
+pub fn fitting_layouts(bytes: &[u8]) -> Vec<RecordLayout> {
+    let int = |at: usize| -> Option<i64> {
+        bytes
+            .get(at..at + 4)
+            .map(|b| i64::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+    };
+    let fits = |layout: RecordLayout| {
+        let mut at = 12usize;
+        let mut k = 0i64;
+        while at < bytes.len() {
+            k += 1;
+            let (Some(frame), Some(n)) = (int(at + 4), int(at + 8)) else {
+                return false;
+            };
+            if frame != k || n < 0 {
+                return false;
+            }
+            let Some(next) = (n as usize)
+                .checked_mul(layout.cell_bytes())
+                .and_then(|b| b.checked_add(at + 12))
+            else {
+                return false;
+            };
+            at = next;
+        }
+        k > 0 && at == bytes.len()
+    };
+    [SLOTS, NODES]
+        .into_iter()
+        .flat_map(|slots| [false, true].map(|types| RecordLayout { types, slots }))
+        .filter(|&l| bytes.len() >= 12 && fits(l))
+        .collect()
 }
 
 /// Writes a whole trajectory (header and frames) to a byte vector, every field as given except

@@ -388,6 +388,17 @@ pub fn list(dir: &Path) -> Result<Vec<(u64, PathBuf)>, CheckpointError> {
     Ok(v)
 }
 
+/// Removes the temporary files of checkpoint writes that never finished (a writer killed with
+/// SIGKILL mid-write leaves `checkpoint-N.ckpt.PID-M.partial`). Only for a directory no other
+/// process writes into (see [`crate::lock::DirLock`]). Returns what was removed.
+pub fn remove_stale_temporaries(dir: &Path) -> Vec<PathBuf> {
+    AtomicFile::remove_stale(dir, |base| {
+        base.strip_prefix("checkpoint-")
+            .and_then(|r| r.strip_suffix(".ckpt"))
+            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+    })
+}
+
 /// Writes `ckpt` atomically into `dir` (temporary file, fsync, rename, fsync of the directory)
 /// and deletes all but the newest `keep` checkpoints (at least 2 are kept, so that a corrupted
 /// newest one leaves a good one).

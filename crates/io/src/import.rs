@@ -201,6 +201,7 @@ const KNOWN: &[(&str, &[&str])] = &[
             "useRigidSimulationBox",
             "usePBCs",
             "useLEbc",
+            "shear_rate",
             "useRigidBoxX",
             "useRigidBoxY",
             "useRigidBoxZ",
@@ -272,6 +273,21 @@ struct Reader<'a> {
     missing: Vec<String>,
 }
 
+/// A value as a message shows it: its JSON text, cut after 60 characters (a file may hold a
+/// string of megabytes where a number belongs).
+fn brief(v: &Value) -> String {
+    let text = v.to_string();
+    let n = text.chars().count();
+    if n <= 60 {
+        text
+    } else {
+        format!(
+            "{}… ({n} characters)",
+            text.chars().take(60).collect::<String>()
+        )
+    }
+}
+
 fn truthy(v: &Value) -> bool {
     match v {
         Value::Bool(b) => *b,
@@ -300,7 +316,7 @@ impl Reader<'_> {
             Some(v) => Err(ImportError::Type {
                 file: self.file.to_string(),
                 key: format!("{section}.{key}"),
-                value: v.to_string(),
+                value: brief(v),
                 expected: "expected a number".into(),
             }),
         }
@@ -308,6 +324,16 @@ impl Reader<'_> {
 
     fn flag(&mut self, section: &str, key: &str) -> Result<bool, ImportError> {
         Ok(self.num(section, key)? != 0.0)
+    }
+
+    /// `value` of `section.key` as a message shows it: "missing" where the file lacks the key.
+    fn shown(&self, section: &str, key: &str, value: f64) -> String {
+        let dotted = format!("{section}.{key}");
+        if self.missing.contains(&dotted) {
+            "missing (CellSim3D reads a missing key as 0)".into()
+        } else {
+            value.to_string()
+        }
     }
 
     /// A number that only matters when present (no "missing" record).
@@ -322,6 +348,8 @@ impl Reader<'_> {
 
 /// Imports a CellSim3D `inp.json` text. `file` names it in messages.
 pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
+    // A byte-order mark, as some editors on Windows write one.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let clean = strip_comments(text).map_err(|(line, column, message)| ImportError::Syntax {
         file: file.to_string(),
         line,
@@ -338,7 +366,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
         return Err(ImportError::Type {
             file: file.to_string(),
             key: "(top level)".into(),
-            value: value.to_string().chars().take(40).collect(),
+            value: brief(&value),
             expected: "expected an object with sections such as \"core\" and \"boxParams\"".into(),
         });
     };
@@ -347,7 +375,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
             return Err(ImportError::Type {
                 file: file.to_string(),
                 key: name.clone(),
-                value: v.to_string().chars().take(40).collect(),
+                value: brief(v),
                 expected: "expected an object of key–value pairs".into(),
             });
         }
@@ -388,12 +416,17 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
     c.run.dt = r.num("core", "time_interval")?;
     let t = r.num("core", "div_time_steps")?;
     let extra = r.num("core", "non_div_time_steps")?;
-    if t < 0.0 || extra < 0.0 || t.fract() != 0.0 || extra.fract() != 0.0 {
+    if t < 0.0 || extra < 0.0 || t.fract() != 0.0 || extra.fract() != 0.0 || t + extra > 9e18 {
         return Err(ImportError::Type {
             file: file.to_string(),
             key: "core.div_time_steps".into(),
-            value: format!("{t} (non_div_time_steps {extra})"),
-            expected: "step counts must be whole numbers of at least 0".into(),
+            value: format!(
+                "{} (non_div_time_steps {})",
+                r.shown("core", "div_time_steps", t),
+                r.shown("core", "non_div_time_steps", extra)
+            ),
+            expected: "step counts must be whole numbers of at least 0, together at most 9e18"
+                .into(),
         });
     }
     c.run.steps = (t + extra) as u64;
@@ -404,11 +437,11 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
         ));
     }
     let w = r.num("core", "trajWriteInt")?;
-    if !(w >= 1.0 && w.fract() == 0.0) {
+    if !(w >= 1.0 && w.fract() == 0.0 && w <= 9e18) {
         return Err(ImportError::Type {
             file: file.to_string(),
             key: "core.trajWriteInt".into(),
-            value: w.to_string(),
+            value: r.shown("core", "trajWriteInt", w),
             expected: "must be a whole number of at least 1 (the output interval in steps)".into(),
         });
     }
@@ -452,10 +485,19 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
         r.opt("boxParams", "useRigidBoxY").is_some_and(|v| v != 0.0),
         r.opt("boxParams", "useRigidBoxZ").is_some_and(|v| v != 0.0),
     ];
+    // CellSim3D keeps the shear rate beside useLEbc in boxParams; older files have it in core.
+    let shear = ["boxParams", "core"]
+        .into_iter()
+        .find_map(|sec| r.opt(sec, "shear_rate").map(|v| (sec, v)));
     if r.opt("boxParams", "useLEbc").is_some_and(|v| v != 0.0) {
         unsupported.push(format!(
             "Lees–Edwards sheared boundaries (boxParams.useLEbc, shear_rate {})",
-            r.opt("core", "shear_rate").unwrap_or(0.0)
+            shear.map_or(0.0, |(_, v)| v)
+        ));
+    } else if let Some((sec, v)) = shear {
+        notes.push(format!(
+            "{sec}.shear_rate = {v} is the Lees–Edwards shear rate, unused with \
+             boxParams.useLEbc off (as in CellSim3D)"
         ));
     }
     for (a, axis) in [&mut c.domain.x, &mut c.domain.y, &mut c.domain.z]
@@ -499,7 +541,20 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
         c.layout.axis = PlaneAxis::Y;
         c.layout.spacing = 2.5;
         c.layout.origin = [centre[0], 1.25 + min[1], centre[2]];
-        c.layout.count = ((len[1] - min[1]) / 2.5).floor().max(1.0) as usize;
+        let count = ((len[1] - min[1]) / 2.5).floor().max(1.0);
+        if !(count <= cellsim_sim::config::MAX_INITIAL_CELLS as f64) {
+            return Err(ImportError::Type {
+                file: file.to_string(),
+                key: "boxParams.box_len_y".into(),
+                value: format!("{} (BoxMin_y {})", len[1], min[1]),
+                expected: format!(
+                    "boxParams.line lays cells 2.5 apart along y: a box this long would hold \
+                     {count:e} of them, more than the {} initial cells cellsim takes",
+                    cellsim_sim::config::MAX_INITIAL_CELLS
+                ),
+            });
+        }
+        c.layout.count = count as usize;
         notes.push(format!(
             "boxParams.line: a line of {} cells along y at spacing 2.5 (CellSim3D takes the count from its command line; set layout.count)",
             c.layout.count
@@ -516,12 +571,16 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
     }
     if r.opt("boxParams", "impurity").is_some_and(|v| v != 0.0) {
         let n = r.num("boxParams", "impurityNum")?;
-        if !(n >= 0.0 && n.fract() == 0.0) {
+        let most = cellsim_sim::config::MAX_PINS;
+        if !(n >= 0.0 && n.fract() == 0.0 && n <= most as f64) {
             return Err(ImportError::Type {
                 file: file.to_string(),
                 key: "boxParams.impurityNum".into(),
-                value: n.to_string(),
-                expected: "must be a whole number of at least 0".into(),
+                value: r.shown("boxParams", "impurityNum", n),
+                expected: format!(
+                    "must be a whole number of pinned cells from 0 to {most} (the most cellsim \
+                     places)"
+                ),
             });
         }
         c.disorder.placement = PinPlacement::Uniform;
@@ -539,13 +598,28 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
         c.medium.noise = NoiseKind::None;
     }
     let seed = r.num("rand_params", "rand_seed")?;
-    if seed >= 0.0 && seed.fract() == 0.0 {
-        c.run.seed = seed as u64;
-    } else {
+    if seed < 0.0 {
         notes.push(format!(
             "rand_params.rand_seed = {seed} (a clock seed in CellSim3D): cellsim runs are reproducible, seed {} is used",
             c.run.seed
         ));
+    } else if seed <= 9e18 {
+        // CellSim3D's JSON reader takes the integer part of a fractional seed.
+        c.run.seed = seed.trunc() as u64;
+        if seed.fract() != 0.0 {
+            notes.push(format!(
+                "rand_params.rand_seed = {seed} is not a whole number: CellSim3D reads its \
+                 integer part, and so does cellsim (seed {})",
+                c.run.seed
+            ));
+        }
+    } else {
+        return Err(ImportError::Type {
+            file: file.to_string(),
+            key: "rand_params.rand_seed".into(),
+            value: seed.to_string(),
+            expected: "must be a whole number from 0 to 9e18 (negative: a clock seed)".into(),
+        });
     }
 
     // Features and switches without a counterpart.
@@ -585,7 +659,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
             .filter(|k| v.get(k).is_some_and(truthy))
             .collect();
         if let Some(k) = on.first() {
-            unsupported.push(format!("{what} ({s}.{k} = {})", v[*k]));
+            unsupported.push(format!("{what} ({s}.{k} = {})", brief(&v[*k])));
         } else if switches.iter().any(|k| v.get(k).is_some()) {
             notes.push(format!(
                 "section \"{s}\" ({what}) is present but off ({s}.{} = 0)",
@@ -631,6 +705,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
         "z_offset",
     ] {
         if let Some(v) = r.get("core", k) {
+            let v = brief(v);
             notes.push(format!(
                 "core.{k} = {v} has no counterpart (cellsim sizes arrays by the data and chooses outputs with `cellsim run` options such as --traj-every)"
             ));
@@ -681,18 +756,48 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
 
 /// Names the CellSim3D key(s) a cellsim key came from, and whether they were missing.
 fn origin_hint(key: &str, missing: &[String]) -> String {
+    // Keys of a section's subtable (`domain.x.hi`) come from the same CellSim3D keys.
+    let section = |prefix: &str| key == prefix || key.starts_with(&format!("{prefix}."));
     let from: &[&str] = match key {
         "mechanics.node_mass" => &["core.particle_mass"],
         "mechanics.bond_stiffness" => &["core.stiffFactor1", "core.Youngs_mod"],
+        "mechanics.internal_damping" => &["core.internal_damping"],
+        "contact.attraction_stiffness" => &["core.attraction_strength", "core.Youngs_mod"],
+        "contact.repulsion_stiffness" => &["core.repulsion_strength", "core.Youngs_mod"],
         "contact.attraction_range" => &["core.attraction_range"],
         "contact.repulsion_range" => &["core.repulsion_range"],
+        "contact.membrane_friction" => &["core.viscotic_damping"],
         "division.volume_threshold" => &["core.division_Vol"],
+        "division.half_gap" => &["core.repulsion_range"],
+        "division.plane_vector" => &[
+            "divParams.divPlaneBasisX",
+            "divParams.divPlaneBasisY",
+            "divParams.divPlaneBasisZ",
+        ],
         "run.dt" => &["core.time_interval"],
+        "run.steps" => &["core.div_time_steps", "core.non_div_time_steps"],
+        "run.output_every" => &["core.trajWriteInt"],
+        "run.seed" => &["rand_params.rand_seed"],
+        "growth.min_pressure" => &["core.minPressure"],
         "growth.max_pressure" => &["core.maxPressure"],
+        "growth.pressure_growth" => &["core.growth_rate"],
         "medium.drag" => &["core.gamma_visc"],
-        "domain.x" => &["boxParams.box_len_x"],
-        "domain.y" => &["boxParams.box_len_y"],
-        "domain.z" => &["boxParams.box_len_z"],
+        "medium.noise_sigma" => &["rand_params.rand_scale_factor"],
+        "domain.wall_stiffness" => &["core.Youngs_mod"],
+        "domain.wall_threshold" => &["boxParams.threshDist"],
+        "layout.count" => &["boxParams.box_len_y", "boxParams.BoxMin_y"],
+        "layout.origin" | "layout.spacing" => &[
+            "boxParams.box_len_x",
+            "boxParams.box_len_y",
+            "boxParams.box_len_z",
+            "boxParams.BoxMin_x",
+            "boxParams.BoxMin_y",
+            "boxParams.BoxMin_z",
+        ],
+        "disorder.count" | "disorder.density" => &["boxParams.impurityNum"],
+        _ if section("domain.x") => &["boxParams.box_len_x", "boxParams.BoxMin_x"],
+        _ if section("domain.y") => &["boxParams.box_len_y", "boxParams.BoxMin_y"],
+        _ if section("domain.z") => &["boxParams.box_len_z", "boxParams.BoxMin_z"],
         _ => &[],
     };
     if from.is_empty() {

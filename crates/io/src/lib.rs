@@ -7,6 +7,7 @@
 //! - [`vtk`], [`xyz`], [`cellsim3d_traj`]: ParaView frames, extended XYZ and CellSim3D's binary
 //!   trajectory, each written from a [`Frame`](cellsim_sim::frame::Frame);
 //! - [`import`]: CellSim3D's `inp.json` as a cellsim configuration;
+//! - [`lock`]: the lock a process holds on an output directory while it writes there;
 //! - [`build`]: a simulation as its configuration or checkpoint asks, reading CellSim3D's mesh
 //!   files where the configuration names them.
 //!
@@ -33,6 +34,7 @@ pub mod build;
 pub mod cellsim3d_traj;
 pub mod checkpoint;
 pub mod import;
+pub mod lock;
 pub mod output;
 pub mod vtk;
 pub mod xyz;

@@ -60,13 +60,14 @@ pub struct AtomicFile {
 static PARTIALS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 impl AtomicFile {
-    /// Creates `path.PID-N.partial`, a name no other writer uses.
+    /// Creates `path.PID-N.partial`, a name no other writer uses. Errors, here and in the other
+    /// methods, name `path`: the file the caller asked for, not its temporary name.
     pub fn create(path: &Path) -> Result<AtomicFile, OutputError> {
         let n = PARTIALS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let mut partial = path.as_os_str().to_owned();
         partial.push(format!(".{}-{n}.partial", std::process::id()));
         let partial = PathBuf::from(partial);
-        let f = File::create_new(&partial).map_err(io_err(&partial))?;
+        let f = File::create_new(&partial).map_err(io_err(path))?;
         Ok(AtomicFile {
             path: path.to_path_buf(),
             partial,
@@ -79,23 +80,25 @@ impl AtomicFile {
         &mut self.out
     }
 
+    /// The file's final name.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
     /// Writes bytes, naming the file on error.
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
-        self.out.write_all(bytes).map_err(io_err(&self.partial))
+        self.out.write_all(bytes).map_err(io_err(&self.path))
     }
 
     /// Flushes what was written so far to the temporary file.
     pub fn flush(&mut self) -> Result<(), OutputError> {
-        self.out.flush().map_err(io_err(&self.partial))
+        self.out.flush().map_err(io_err(&self.path))
     }
 
     /// Flushes, syncs and renames the file to its final name.
     pub fn finish(mut self) -> Result<PathBuf, OutputError> {
-        self.out.flush().map_err(io_err(&self.partial))?;
-        self.out
-            .get_ref()
-            .sync_all()
-            .map_err(io_err(&self.partial))?;
+        self.out.flush().map_err(io_err(&self.path))?;
+        self.out.get_ref().sync_all().map_err(io_err(&self.path))?;
         std::fs::rename(&self.partial, &self.path).map_err(io_err(&self.path))?;
         Ok(self.path.clone())
     }
@@ -104,11 +107,8 @@ impl AtomicFile {
     /// yet (another writer may have been first): `Ok(false)`, and the temporary file removed,
     /// when one exists.
     pub fn finish_new(mut self) -> Result<bool, OutputError> {
-        self.out.flush().map_err(io_err(&self.partial))?;
-        self.out
-            .get_ref()
-            .sync_all()
-            .map_err(io_err(&self.partial))?;
+        self.out.flush().map_err(io_err(&self.path))?;
+        self.out.get_ref().sync_all().map_err(io_err(&self.path))?;
         let linked = match std::fs::hard_link(&self.partial, &self.path) {
             Ok(()) => true,
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => false,
@@ -121,20 +121,40 @@ impl AtomicFile {
     /// Whether `name` is the temporary name of an [`AtomicFile`] for the file `base`
     /// (`base.PID-N.partial`), or `base.partial`.
     pub fn is_partial_of(name: &str, base: &str) -> bool {
-        name.strip_prefix(base)
-            .and_then(|rest| rest.strip_suffix(".partial"))
-            .is_some_and(|mid| {
-                mid.is_empty()
-                    || mid.strip_prefix('.').is_some_and(|m| {
-                        let mut parts = m.splitn(2, '-');
-                        let num = |p: Option<&str>| {
-                            p.is_some_and(|p| {
-                                !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit())
-                            })
-                        };
-                        num(parts.next()) && num(parts.next())
-                    })
-            })
+        name.strip_prefix(base) == Some(".partial") || Self::base_of_temporary(name) == Some(base)
+    }
+
+    /// The final name of the file whose [`AtomicFile`] temporary name is `name`
+    /// (`base.PID-N.partial`); `None` for any other name.
+    pub fn base_of_temporary(name: &str) -> Option<&str> {
+        let rest = name.strip_suffix(".partial")?;
+        let (rest, n) = rest.rsplit_once('-')?;
+        let (base, pid) = rest.rsplit_once('.')?;
+        let num = |p: &str| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit());
+        (num(n) && num(pid) && !base.is_empty()).then_some(base)
+    }
+
+    /// Removes the [`AtomicFile`] temporary files in `dir` whose final name `keep` accepts: the
+    /// leftovers of a writer that was killed before it could remove them (SIGKILL, a lost
+    /// machine). Only for a directory no other writer uses (one this process has locked,
+    /// [`crate::lock::DirLock`]). Returns what was removed.
+    pub fn remove_stale(dir: &Path, keep: impl Fn(&str) -> bool) -> Vec<PathBuf> {
+        let Ok(rd) = std::fs::read_dir(dir) else {
+            return Vec::new();
+        };
+        let mut removed = Vec::new();
+        for e in rd.filter_map(Result::ok) {
+            let name = e.file_name();
+            let Some(name) = name.to_str() else { continue };
+            if Self::base_of_temporary(name).is_some_and(&keep)
+                && e.file_type().is_ok_and(|t| t.is_file())
+                && std::fs::remove_file(e.path()).is_ok()
+            {
+                removed.push(e.path());
+            }
+        }
+        removed.sort();
+        removed
     }
 }
 
@@ -467,15 +487,24 @@ pub fn write_png(
     w.finish()
 }
 
+/// Writes an RGB image as a PNG file at `path` (atomically); a write error keeps its cause (a
+/// full disk stays ENOSPC).
+pub fn save_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<PathBuf, OutputError> {
+    let mut f = AtomicFile::create(path)?;
+    write_png(f.writer(), width, height, rgb).map_err(|e| OutputError::Io {
+        path: path.to_path_buf(),
+        source: match e {
+            png::EncodingError::IoError(e) => e,
+            other => std::io::Error::other(other),
+        },
+    })?;
+    f.finish()
+}
+
 /// Writes the top-view picture of a simulation to `path` (atomically).
 pub fn save_top_view(sim: &Simulation, path: &Path, max_side: u32) -> Result<PathBuf, OutputError> {
     let (w, h, img) = render_top_view(&outlines(sim), max_side);
-    let mut f = AtomicFile::create(path)?;
-    write_png(f.writer(), w, h, &img).map_err(|e| OutputError::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e),
-    })?;
-    f.finish()
+    save_png(path, w, h, &img)
 }
 
 #[cfg(test)]
@@ -523,6 +552,18 @@ mod tests {
             "run.json.9-17.partial",
         ] {
             assert!(AtomicFile::is_partial_of(name, "run.json"), "{name}");
+        }
+        assert_eq!(
+            AtomicFile::base_of_temporary("checkpoint-000000000200.ckpt.4242-7.partial"),
+            Some("checkpoint-000000000200.ckpt")
+        );
+        for name in [
+            "run.json.partial",
+            "run.json.x-1.partial",
+            ".1-2.partial",
+            "run.json",
+        ] {
+            assert_eq!(AtomicFile::base_of_temporary(name), None, "{name}");
         }
         for name in [
             "run.json",

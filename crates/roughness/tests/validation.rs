@@ -406,6 +406,13 @@ fn outputs_are_written() {
     .unwrap();
     let dir = std::env::temp_dir().join(format!("cellsim-roughness-out-{}", std::process::id()));
     let files = io::write_all(&a, "rsos", &dir).unwrap();
+    for f in &files {
+        let name = f.file_name().unwrap().to_str().unwrap();
+        assert!(
+            io::OUTPUT_FILES.contains(&name),
+            "{name} is not in OUTPUT_FILES"
+        );
+    }
     for name in [
         "exponents.json",
         "timeseries.csv",

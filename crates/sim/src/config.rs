@@ -177,6 +177,14 @@ pub(crate) fn invalid(
 /// Most initial cells a configuration may lay out.
 pub const MAX_INITIAL_CELLS: u64 = 10_000_000;
 
+/// Most pins a configuration may place: 10 million pins take about 1.6 GB while they are placed
+/// ([`BYTES_PER_PIN`]), far beyond the paper's largest substrate (60,000 pins in 600 x 1000).
+pub const MAX_PINS: usize = 10_000_000;
+
+/// Memory per pin while pins are placed and indexed, for estimates: the pin set's 52 bytes and
+/// the placement's hash grid of accepted centres.
+pub const BYTES_PER_PIN: u64 = 160;
+
 /// Memory per cell of a running simulation, for estimates: 180 nodes with positions, velocities,
 /// forces and the contact search. `cellsim run` measured 30 kB per cell (peak resident memory of
 /// grids of 100, 1,600 and 10,000 cells apart); 40 kB leaves room for the contact lists of a
@@ -669,6 +677,8 @@ fn with_key(message: String, text: &str, span: Option<std::ops::Range<usize>>) -
 impl Config {
     /// Parses a TOML text. `source_name` names the file in error messages.
     pub fn from_toml(text: &str, source_name: &str) -> Result<Config, ConfigError> {
+        // A byte-order mark, as some editors on Windows write one.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
             source_name: source_name.to_string(),
             message: with_key(with_suggestion(e.to_string()), text, e.span()),
@@ -680,6 +690,51 @@ impl Config {
     /// The configuration as TOML (every key, with its current value).
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a config always serialises")
+    }
+
+    /// The keys whose values differ between `self` and `other`, in the order of the file, each
+    /// as `(dotted key, value in self, value in other)` with the values as TOML writes them.
+    pub fn differences(&self, other: &Config) -> Vec<(String, String, String)> {
+        fn flatten(prefix: &str, v: &toml::Value, out: &mut Vec<(String, String)>) {
+            match v {
+                toml::Value::Table(t) => {
+                    for (k, v) in t {
+                        let key = if prefix.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{prefix}.{k}")
+                        };
+                        flatten(&key, v, out);
+                    }
+                }
+                other => out.push((prefix.to_string(), other.to_string())),
+            }
+        }
+        let pairs = |c: &Config| {
+            let mut out = Vec::new();
+            if let Ok(v) = toml::Value::try_from(c) {
+                flatten("", &v, &mut out);
+            }
+            out
+        };
+        let (mine, theirs) = (pairs(self), pairs(other));
+        let mut keys: Vec<&String> = mine.iter().map(|(k, _)| k).collect();
+        for (k, _) in &theirs {
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+        let value = |list: &[(String, String)], k: &str| {
+            list.iter()
+                .find(|(key, _)| key == k)
+                .map_or_else(|| "(not set)".to_string(), |(_, v)| v.clone())
+        };
+        keys.into_iter()
+            .filter_map(|k| {
+                let (a, b) = (value(&mine, k), value(&theirs, k));
+                (a != b).then(|| (k.clone(), a, b))
+            })
+            .collect()
     }
 
     /// Settings that are valid but cannot do what they seem to ask for, one sentence each: the
@@ -813,15 +868,16 @@ impl Config {
                 ),
             );
         }
-        if self.division.plane == PlaneChoice::Containing {
-            let v = self.division.plane_vector;
-            if !(v.iter().all(|c| c.is_finite()) && v.iter().any(|&c| c != 0.0)) {
-                return bad(
-                    "division.plane_vector",
-                    format!("{v:?}"),
-                    "must be a finite, non-zero vector",
-                );
-            }
+        if self.division.plane == PlaneChoice::Containing
+            && self.division_params().validate().is_err()
+        {
+            // The division normalises the vector by its length: a length that overflows (1e308)
+            // or underflows to 0 (1e-320) gives no direction at all.
+            return bad(
+                "division.plane_vector",
+                format!("{:?}", self.division.plane_vector),
+                "must be a vector whose length sqrt(x^2 + y^2 + z^2) is a finite number greater                  than 0 in double precision (components between about 1e-150 and 1e150 in                  magnitude, not all 0; only its direction matters, so scale it)",
+            );
         }
         for (name, a) in [
             ("domain.x", &self.domain.x),
@@ -918,13 +974,17 @@ impl Config {
         let l = &self.layout;
         let n = self.initial_cell_count();
         if n > MAX_INITIAL_CELLS {
+            let (key, value) = if l.kind == LayoutKind::Grid {
+                (
+                    "layout.nx x layout.ny",
+                    format!("{} x {} = {n} initial cells", l.nx, l.ny),
+                )
+            } else {
+                ("layout.count", format!("{n} initial cells"))
+            };
             return bad(
-                if l.kind == LayoutKind::Grid {
-                    "layout.nx"
-                } else {
-                    "layout.count"
-                },
-                format!("{n} initial cells"),
+                key,
+                value,
                 format!(
                     "at most {MAX_INITIAL_CELLS} initial cells (about {} GB of cell state)",
                     MAX_INITIAL_CELLS * BYTES_PER_CELL / 1_000_000_000

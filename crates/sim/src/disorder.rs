@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use cellsim_disorder::{Gradient, PinSet, Placement, Region, UniformHardCore};
 
-use crate::config::{Boundary, Config, ConfigError, PinPlacement};
+use crate::config::{BYTES_PER_PIN, Boundary, Config, ConfigError, MAX_PINS, PinPlacement};
 
 /// Area fraction of hard-core disks above which random sequential addition is refused (its
 /// jamming limit is 0.547).
@@ -29,13 +29,20 @@ impl Config {
         ext(&self.domain.x) * ext(&self.domain.y)
     }
 
-    /// Number of pins the `[disorder]` section asks for.
+    /// Whether the number of pins comes from the densities (rather than `disorder.count`).
+    fn pins_from_density(&self) -> bool {
+        let d = &self.disorder;
+        d.density > 0.0 || (d.placement == PinPlacement::Gradient && d.density_end > 0.0)
+    }
+
+    /// Number of pins the `[disorder]` section asks for (saturating: a density over a huge box
+    /// may ask for more than memory holds, which validation refuses).
     pub fn pin_count(&self) -> usize {
         let d = &self.disorder;
         if !self.has_disorder() {
             return 0;
         }
-        if d.density > 0.0 || (d.placement == PinPlacement::Gradient && d.density_end > 0.0) {
+        if self.pins_from_density() {
             let mean = if d.placement == PinPlacement::Gradient {
                 0.5 * (d.density + d.density_end)
             } else {
@@ -185,6 +192,35 @@ impl Config {
                 "a placement other than \"none\" needs density > 0 (or count > 0)".into(),
             );
         }
+        // The key the count comes from: the densities, or `count` when they are 0.
+        let (key, value) = if self.pins_from_density() {
+            let key = if d.density > 0.0 {
+                "disorder.density"
+            } else {
+                "disorder.density_end"
+            };
+            let v = if d.density > 0.0 {
+                d.density
+            } else {
+                d.density_end
+            };
+            (key, format!("{v} ({count} pins)"))
+        } else {
+            ("disorder.count", count.to_string())
+        };
+        if count > MAX_PINS {
+            return bad(
+                key,
+                value,
+                format!(
+                    "at most {MAX_PINS} pins (about {:.1} GB while they are placed); the box's \
+                     x-y extent is {} x {}",
+                    (MAX_PINS as u64 * BYTES_PER_PIN) as f64 / 1e9,
+                    self.domain.x.hi - self.domain.x.lo,
+                    self.domain.y.hi - self.domain.y.lo
+                ),
+            );
+        }
         let r = self.pin_region();
         let mut area = 1.0;
         for k in 0..2 {
@@ -204,8 +240,8 @@ impl Config {
         let fraction = count as f64 * std::f64::consts::PI * (0.5 * d.min_distance).powi(2) / area;
         if fraction > MAX_AREA_FRACTION {
             return bad(
-                "disorder.density",
-                format!("{} ({count} pins)", d.density),
+                key,
+                value,
                 format!(
                     "hard-core disks of diameter {} would cover {fraction:.2} of the {area:.0} available area; at most {MAX_AREA_FRACTION} can be placed at random",
                     d.min_distance

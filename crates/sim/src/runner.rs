@@ -63,7 +63,7 @@ impl Hooks for () {}
 pub enum Ended {
     /// The last step was reached, or [`Hooks::done`] said so.
     Completed,
-    /// The stop flag was raised; the last step is complete.
+    /// The stop flag was raised with steps left to do; the last step taken is complete.
     Stopped,
     /// A node's position or velocity stopped being finite, or its speed exceeded
     /// [`Runner::max_speed`], in the last step.
@@ -149,7 +149,12 @@ impl<'a> Runner<'a> {
                 return end(Ended::Failed(e), node_steps);
             }
             hooks.progress(sim, node_steps);
-            if self.stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+            // A stop raised during the last step (or before the first, during the setup of a
+            // one-step run) finds nothing left to do: the run completed.
+            if self.stop.is_some_and(|f| f.load(Ordering::Relaxed))
+                && sim.step_count() < self.until_step
+                && !hooks.done(sim)
+            {
                 return end(Ended::Stopped, node_steps);
             }
         }

@@ -108,6 +108,34 @@ fn the_stop_flag_stops_after_the_current_step() {
 }
 
 #[test]
+fn a_stop_during_the_last_step_or_before_the_first_of_one_leaves_the_run_completed() {
+    // Raised during the last step: nothing is left to do.
+    static LAST: AtomicBool = AtomicBool::new(false);
+    let mut sim = quiet();
+    let mut log = Log {
+        stop_at: Some((5, &LAST)),
+        ..Log::default()
+    };
+    let run = Runner {
+        stop: Some(&LAST),
+        ..Runner::until_step(5)
+    }
+    .run(&mut sim, &mut log);
+    assert_eq!(run.ended, Ended::Completed);
+    assert_eq!(sim.step_count(), 5);
+    // Raised before a one-step run starts (during its setup): the step is taken, and that
+    // completes it.
+    let early = AtomicBool::new(true);
+    let mut sim = quiet();
+    let run = Runner {
+        stop: Some(&early),
+        ..Runner::until_step(1)
+    }
+    .run(&mut sim, &mut ());
+    assert_eq!((run.ended, sim.step_count()), (Ended::Completed, 1));
+}
+
+#[test]
 fn a_blow_up_ends_the_run_before_the_outputs_of_that_step() {
     let mut sim = kicked();
     let mut log = Log::default();

@@ -280,6 +280,42 @@ pub fn read_csv(mut reader: impl Read, source: &str, opts: &CsvOptions) -> Resul
         .iter()
         .map(|s| unquote(s).to_ascii_lowercase())
         .collect();
+    // One field only, and another delimiter in the header: the delimiter (given or detected)
+    // is not the file's.
+    let delimiter_name = |d: u8| match d {
+        b',' => "comma".to_string(),
+        b'\t' => "tab".to_string(),
+        b';' => "semicolon".to_string(),
+        b' ' => "space".to_string(),
+        other => format!("'{}'", other as char),
+    };
+    if names.len() == 1
+        && let Some(other) = [b',', b'\t', b';', b' ']
+            .into_iter()
+            .find(|&o| o != delimiter && header.trim().as_bytes().contains(&o))
+    {
+        let how = if opts.delimiter.is_some() {
+            "the delimiter given"
+        } else {
+            "the delimiter detected"
+        };
+        return Err(RoughnessError::Malformed {
+            location: loc(source, hline, None),
+            message: format!(
+                "the header has no {} ({how}) but a {}: the file looks {}-separated; give that \
+                 delimiter (--delimiter {}){}",
+                delimiter_name(delimiter),
+                delimiter_name(other),
+                delimiter_name(other),
+                delimiter_name(other),
+                if opts.delimiter.is_some() && other != b' ' {
+                    ", or leave the option out to detect it"
+                } else {
+                    ""
+                }
+            ),
+        });
+    }
     for (i, n) in names.iter().enumerate() {
         if !n.is_empty() && names[..i].contains(n) {
             return Err(RoughnessError::DuplicateColumn {

@@ -20,7 +20,7 @@ pub use csv::{
 pub use output::write_all;
 #[cfg(feature = "json")]
 pub use output::write_exponents_json;
-pub use output::{CurveTable, curve_tables, write_curves};
+pub use output::{CurveTable, OUTPUT_FILES, curve_tables, remove_stale, write_curves};
 #[cfg(feature = "plots")]
 pub use plot::write_plots;
 

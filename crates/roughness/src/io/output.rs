@@ -13,9 +13,89 @@ fn io_err(p: &Path) -> impl Fn(std::io::Error) -> RoughnessError + '_ {
     }
 }
 
+/// The temporary name a file of `path` is written under before it is renamed into place:
+/// `STEM.PID-N.partial.EXT`, unique to this writer, with the file's own extension last (the plot
+/// backends choose the image format by it).
+pub(crate) fn temporary_path(path: &Path) -> PathBuf {
+    static N: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let stem = path
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let ext = path
+        .extension()
+        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+    path.with_file_name(format!("{stem}.{}-{n}.partial{ext}", std::process::id()))
+}
+
+/// Renames the finished temporary file `tmp` to `path`, or removes it when `result` is an error,
+/// so that a file under its final name is never half-written.
+pub(crate) fn put_in_place(tmp: &Path, path: &Path, result: Result<()>) -> Result<()> {
+    match result.and_then(|()| std::fs::rename(tmp, path).map_err(io_err(path))) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            let _ = std::fs::remove_file(tmp);
+            Err(e)
+        }
+    }
+}
+
 fn write_file(path: &Path, body: &str) -> Result<()> {
-    let mut f = std::fs::File::create(path).map_err(io_err(path))?;
-    f.write_all(body.as_bytes()).map_err(io_err(path))
+    let tmp = temporary_path(path);
+    let written = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(body.as_bytes()).and_then(|()| f.sync_all()))
+        .map_err(io_err(path));
+    put_in_place(&tmp, path, written)
+}
+
+/// Every file the writers of an analysis may write into its directory: `exponents.json`, the
+/// curve tables of [`curve_tables`] and the plots, each as SVG and PNG. An analysis writes those
+/// its data allow; [`remove_stale`] removes the others left by an earlier analysis.
+pub const OUTPUT_FILES: &[&str] = &[
+    "exponents.json",
+    "timeseries.csv",
+    "local_width.csv",
+    "correlation.csv",
+    "structure_factor.csv",
+    "structure_factor_binned.csv",
+    "fluctuations.csv",
+    "covariance.csv",
+    "box_counts_front.csv",
+    "box_counts_colony.csv",
+    "width.svg",
+    "width.png",
+    "mean_height.svg",
+    "mean_height.png",
+    "step_height.svg",
+    "step_height.png",
+    "local_width.svg",
+    "local_width.png",
+    "correlation.svg",
+    "correlation.png",
+    "structure_factor.svg",
+    "structure_factor.png",
+    "box_counts.svg",
+    "box_counts.png",
+    "fluctuations.svg",
+    "fluctuations.png",
+    "covariance.svg",
+    "covariance.png",
+];
+
+/// Removes from `dir` the files of [`OUTPUT_FILES`] that are not among `written` (an earlier
+/// analysis's plots beside a new analysis written with `--no-plots`, say), so that the directory
+/// holds one analysis. Nothing else is touched. Returns what was removed.
+pub fn remove_stale(dir: &Path, written: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut removed = Vec::new();
+    for name in OUTPUT_FILES {
+        let p = dir.join(name);
+        if written.iter().any(|w| w.file_name() == p.file_name()) || !p.is_file() {
+            continue;
+        }
+        std::fs::remove_file(&p).map_err(io_err(&p))?;
+        removed.push(p);
+    }
+    Ok(removed)
 }
 
 /// One curve table of an analysis, column by column: what [`write_curves`] writes as the CSV

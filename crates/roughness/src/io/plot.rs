@@ -7,6 +7,7 @@
 use crate::analysis::Analysis;
 use crate::error::{Result, RoughnessError};
 use crate::estimate::{Curve, Estimate, TwoRegime};
+use crate::io::output::{put_in_place, temporary_path};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -269,8 +270,14 @@ pub fn render(p: &Plot, stem: &Path) -> Result<Vec<PathBuf>> {
             message: m,
         }
     }
-    draw(SVGBackend::new(&svg, (900, 650)).into_drawing_area(), p).map_err(perr(&svg))?;
-    draw(BitMapBackend::new(&png, (900, 650)).into_drawing_area(), p).map_err(perr(&png))?;
+    // Each under a temporary name, renamed when complete.
+    let tmp = temporary_path(&svg);
+    let drawn = draw(SVGBackend::new(&tmp, (900, 650)).into_drawing_area(), p).map_err(perr(&svg));
+    put_in_place(&tmp, &svg, drawn)?;
+    let tmp = temporary_path(&png);
+    let drawn =
+        draw(BitMapBackend::new(&tmp, (900, 650)).into_drawing_area(), p).map_err(perr(&png));
+    put_in_place(&tmp, &png, drawn)?;
     Ok(vec![svg, png])
 }
 
