@@ -383,7 +383,7 @@ pub fn run_replicate(
     std::fs::create_dir_all(&dir)
         .map_err(|e| Failure::failed(format!("cannot create {}: {e}", dir.display())))?;
     // Held while the replicate runs: two tasks given the same replicate cannot both write it.
-    let _lock = DirLock::exclusive(&dir)?;
+    let _lock = crate::run::lock_dir(&dir, true)?;
     let _ = std::fs::remove_file(dir.join("run.json"));
     let ckdir = dir.join(CHECKPOINTS);
     checkpoint::remove_stale_temporaries(&ckdir);
@@ -453,7 +453,6 @@ pub fn run_replicate(
         prior_node_steps: 0,
     };
     let ended = runner.run(&mut sim, &mut hooks).ended;
-    drop(hooks);
     let wall = prior_wall + started.elapsed().as_secs_f64();
     let rpath = dir.join("run.json");
     let summary = |sim: &Simulation, ended: &str, message: &str| {
@@ -761,11 +760,7 @@ pub fn run_ensemble(
         }
         return Ok((master, None, None));
     }
-    let lock = if args.only_run.is_some() {
-        DirLock::shared(&args.out)?
-    } else {
-        DirLock::exclusive(&args.out)?
-    };
+    let lock = crate::run::lock_dir(&args.out, args.only_run.is_none())?;
     claim_dir(&args.out, &master)?;
     let all: Vec<u64> = match args.only_run {
         Some(k) if k >= args.runs => {
@@ -802,13 +797,13 @@ pub fn run_ensemble(
         )?;
     }
     if args.only_run.is_some() {
-        return Ok((master, None, Some(lock)));
+        return Ok((master, None, lock));
     }
     let centres = combine(&args.out, args.runs)?;
     if !args.quiet {
         eprintln!("combined cell centres: {}", centres.display());
     }
-    Ok((master, Some(centres), Some(lock)))
+    Ok((master, Some(centres), lock))
 }
 
 /// Runs `cellsim ensemble`.

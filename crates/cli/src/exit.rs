@@ -4,7 +4,7 @@
 //! |---|---|
 //! | 0 | completed (also when the reader of standard output closed it early) |
 //! | 1 | failed while running: an output or standard output could not be written (disk full, the file-size limit, permissions); a replicate failed so |
-//! | 2 | invalid input: arguments, configuration, input files, or an output directory that holds another run or is in use by a running cellsim |
+//! | 2 | invalid input: arguments, configuration, input files, or an output directory that cannot be created, holds another run or is in use by a running cellsim |
 //! | 3 | numerical blow-up: the state is in `blowup-snapshot.csv`, the last good checkpoint is kept |
 //! | 130 | interrupted by Ctrl-C, SIGTERM or SIGHUP: every output is complete, and a checkpointed run continues with `cellsim resume` |
 //!
@@ -133,6 +133,7 @@ impl From<cellsim_io::lock::LockError> for Failure {
             busy @ cellsim_io::lock::LockError::Busy { .. } => {
                 Failure::new(Exit::Invalid, busy.to_string())
             }
+            // Callers warn and go on (run::lock_dir); as a failure, it is one of the system's.
             other => Failure::failed(other.to_string()),
         }
     }

@@ -14,7 +14,6 @@ use std::time::Instant;
 
 use cellsim_io::cellsim3d_traj::{TrajHeader, TrajWriter, cellsim3d_max_frames};
 use cellsim_io::checkpoint::{self, Checkpoint, fnv1a64};
-use cellsim_io::lock::DirLock;
 use cellsim_io::output::{
     AppendFile, AtomicFile, OutputError, TIMESERIES_HEADER, save_top_view, write_snapshot,
     write_timeseries_rows,
@@ -338,19 +337,23 @@ pub fn execute(
                         type_flag: 0,
                         max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
                     };
-                    Some(TrajWriter::new(f, header).map_err(|e| format!("{}: {e}", TRAJ))?)
+                    let path = out.join(TRAJ);
+                    Some(TrajWriter::new(f, header).map_err(|e| {
+                        Failure::failed(format!("cannot write {}: {e}", path.display()))
+                    })?)
                 } else {
                     None
                 };
+                let folder = |name: &str| {
+                    let p = out.join(name);
+                    std::fs::create_dir_all(&p)
+                        .map_err(|e| Failure::failed(format!("cannot create {}: {e}", p.display())))
+                };
                 if plan.vtp_every > 0 {
-                    std::fs::create_dir_all(out.join("frames")).map_err(|e| {
-                        format!("cannot create {}: {e}", out.join("frames").display())
-                    })?;
+                    folder("frames")?;
                 }
                 if plan.checkpoint_every > 0 {
-                    std::fs::create_dir_all(out.join(CHECKPOINTS)).map_err(|e| {
-                        format!("cannot create {}: {e}", out.join(CHECKPOINTS).display())
-                    })?;
+                    folder(CHECKPOINTS)?;
                 }
                 let mut o = Outputs {
                     dir: out.to_path_buf(),
@@ -588,7 +591,7 @@ pub fn execute(
         let every = sim.config().run.output_every;
         let mut written = Vec::new();
         if failure.is_none() {
-            if sim.step_count() % every != 0 {
+            if !sim.step_count().is_multiple_of(every) {
                 let p = outputs.ts.partial_path().to_path_buf();
                 write_timeseries_rows(&mut outputs.ts, plan.run_id, sim)
                     .map_err(|e| describe_io(&p, &e))?;
@@ -865,7 +868,7 @@ pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         return Err(no_checkpoint(&args.dir, &ckdir).into());
     }
     // Held until the run ends: no other run or resume may write here meanwhile.
-    let _lock = DirLock::exclusive(&args.dir)?;
+    let _lock = crate::run::lock_dir(&args.dir, true)?;
     let (ck, path, rejected) = checkpoint::load_latest(&ckdir).map_err(|e| e.to_string())?;
     for r in &rejected {
         eprintln!("warning: {r}");

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use cellsim_io::lock::DirLock;
+use cellsim_io::lock::{DirLock, LockError};
 use cellsim_sim::Config;
 
 /// Arguments of `cellsim run`.
@@ -257,6 +257,30 @@ pub fn load_config(path: Option<&Path>) -> Result<Config, String> {
     }
 }
 
+/// Locks `dir` for this process alone (`exclusive`) or with the other tasks of a job array,
+/// for as long as the returned lock lives. On a file system without locks (some cluster mounts)
+/// the command goes ahead with a warning and without the lock.
+pub fn lock_dir(dir: &Path, exclusive: bool) -> Result<Option<DirLock>, crate::exit::Failure> {
+    let lock = if exclusive {
+        DirLock::exclusive(dir)
+    } else {
+        DirLock::shared(dir)
+    };
+    match lock {
+        Ok(l) => Ok(Some(l)),
+        Err(LockError::Unsupported { path, source }) => {
+            eprintln!(
+                "warning: cannot lock {} ({source}): this file system has no locks, so a second \
+                 cellsim writing into {} at the same time would not be refused",
+                path.display(),
+                dir.display()
+            );
+            Ok(None)
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
 /// Creates the output directory `dir` (given as `option`, such as `--out`) if it is missing;
 /// a path that exists as something else than a directory is refused by name.
 pub fn create_out_dir(dir: &Path, option: &str) -> Result<(), String> {
@@ -307,7 +331,7 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Fai
     prepare_out_dir(&args.out)?;
     // Held until the run ends: a second run (even with --overwrite) or a resume of this
     // directory is refused meanwhile.
-    let _lock = DirLock::exclusive(&args.out)?;
+    let _lock = lock_dir(&args.out, true)?;
     claim_run_dir(&args.out, args.overwrite)?;
     let plan = crate::resume::Plan {
         steps: config.run.steps,

@@ -542,7 +542,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
         c.layout.spacing = 2.5;
         c.layout.origin = [centre[0], 1.25 + min[1], centre[2]];
         let count = ((len[1] - min[1]) / 2.5).floor().max(1.0);
-        if !(count <= cellsim_sim::config::MAX_INITIAL_CELLS as f64) {
+        if count > cellsim_sim::config::MAX_INITIAL_CELLS as f64 {
             return Err(ImportError::Type {
                 file: file.to_string(),
                 key: "boxParams.box_len_y".into(),

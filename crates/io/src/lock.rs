@@ -29,6 +29,14 @@ pub enum LockError {
         /// Its lock file.
         lock: PathBuf,
     },
+    /// The file system does not lock files (some network and cluster mounts).
+    #[error("cannot lock {path}: {source} (the file system does not support locks)")]
+    Unsupported {
+        /// The lock file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
     /// The lock file could not be opened or locked.
     #[error("cannot lock {path}: {source}")]
     Io {
@@ -37,6 +45,13 @@ pub enum LockError {
         /// The cause.
         source: std::io::Error,
     },
+}
+
+/// Whether `e` says that the file system has no locks (ENOLCK, ENOSYS, EOPNOTSUPP, EINVAL: what
+/// NFS without a lock manager and Lustre without `flock` answer).
+fn unsupported(e: &std::io::Error) -> bool {
+    e.kind() == std::io::ErrorKind::Unsupported
+        || matches!(e.raw_os_error(), Some(22 | 37 | 38 | 95))
 }
 
 /// A held lock on a directory; dropping it (or the end of the process) releases it.
@@ -85,6 +100,9 @@ impl DirLock {
                 dir: dir.to_path_buf(),
                 lock: path,
             }),
+            Err(TryLockError::Error(e)) if unsupported(&e) => {
+                Err(LockError::Unsupported { path, source: e })
+            }
             Err(TryLockError::Error(e)) => Err(io(e)),
         }
     }
