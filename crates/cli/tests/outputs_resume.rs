@@ -5,30 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 mod common;
-use common::{cellsim, kill_after_checkpoint, temp_dir};
-
-const FOUR_CELLS: &str = r#"
-[layout]
-kind = "grid"
-nx = 2
-ny = 2
-spacing = 1.2
-origin = [0.0, 0.0, 0.9]
-"#;
-
-/// The four cells with a division volume they reach at step 1900 (4 cells become 8), after the
-/// kill point of the kill-and-resume test.
-const FOUR_CELLS_DIVIDING: &str = r#"
-[layout]
-kind = "grid"
-nx = 2
-ny = 2
-spacing = 1.2
-origin = [0.0, 0.0, 0.9]
-
-[division]
-volume_threshold = 2.45
-"#;
+use common::{
+    FOUR_CELLS, FOUR_CELLS_DIVIDING, cellsim, kill_after_checkpoint, run_ok, same_file, temp_dir,
+};
 
 const RUN_ARGS: &[&str] = &[
     "--steps",
@@ -45,18 +24,6 @@ const RUN_ARGS: &[&str] = &[
     "100",
     "-q",
 ];
-
-fn run_ok(cmd: &mut Command) -> String {
-    let o = cmd.output().unwrap();
-    let e = String::from_utf8_lossy(&o.stderr).to_string();
-    assert!(o.status.success(), "{e}");
-    e
-}
-
-fn same_file(a: &Path, b: &Path) {
-    let (x, y) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
-    assert!(x == y, "{} and {} differ", a.display(), b.display());
-}
 
 /// Writes `config` into `dir/four.toml` and runs it uninterrupted with RUN_ARGS and `extra`
 /// into `dir/NAME`: the reference the interrupted or reused runs are compared with.

@@ -7,30 +7,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 
 mod common;
-use common::{cellsim, input_error, kill_after_checkpoint, temp_dir};
-
-/// Four cells in a grid that divide near step 1900.
-const FOUR_CELLS: &str = r#"
-[layout]
-kind = "grid"
-nx = 2
-ny = 2
-spacing = 1.2
-origin = [0.0, 0.0, 0.9]
-
-[division]
-volume_threshold = 2.45
-"#;
+use common::{
+    FOUR_CELLS_DIVIDING, cellsim, input_error, kill_after_checkpoint, run_ok, same_file, signal,
+    temp_dir,
+};
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn run_ok(cmd: &mut Command) -> String {
-    let o = cmd.output().unwrap();
-    let e = stderr(&o);
-    assert!(o.status.success(), "{e}");
-    e
 }
 
 fn write(path: &Path, text: &str) -> PathBuf {
@@ -44,6 +27,14 @@ fn json(path: &Path) -> serde_json::Value {
 
 fn no_panic(e: &str) {
     assert!(!e.contains("panicked"), "a panic: {e}");
+}
+
+/// Runs `cmd`, which must be refused as invalid input (status 2) without a panic; its standard
+/// error.
+fn refused(cmd: &mut Command) -> String {
+    let e = input_error(&cmd.output().unwrap());
+    no_panic(&e);
+    e
 }
 
 /// `cellsim ARGS` with `limit_kib` as its file-size limit (`ulimit -f`), SIGXFSZ left at its
@@ -65,20 +56,11 @@ fn fifo(path: &Path) -> PathBuf {
     path.to_path_buf()
 }
 
-/// Sends `signal` to `child`.
-fn signal(child: &Child, signal: &str) {
-    let ok = Command::new("kill")
-        .args([&format!("-{signal}"), &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(ok.success());
-}
-
 /// Opens the named pipe `path` for writing (which waits for `child` to open it for reading),
 /// sends SIGTERM to `child`, then writes `text` and closes the pipe.
 fn terminate_then_feed(child: &Child, path: &Path, text: &[u8]) {
     let mut w = std::fs::OpenOptions::new().write(true).open(path).unwrap();
-    signal(child, "TERM");
+    signal(child.id(), "TERM");
     // Give the signal handler's thread its moment before the input arrives.
     std::thread::sleep(std::time::Duration::from_millis(200));
     w.write_all(text).unwrap();
@@ -183,9 +165,7 @@ fn pins_beyond_what_memory_holds_are_refused_naming_the_key() {
                  [disorder]\nplacement = \"{placement}\"\ndensity = 0.1\ndensity_end = 0.1\n"
             ),
         );
-        let o = cellsim().arg("config").arg(&cfg).output().unwrap();
-        let e = input_error(&o);
-        no_panic(&e);
+        let e = refused(cellsim().arg("config").arg(&cfg));
         assert!(
             e.contains("`disorder.density` = 0.1") && e.contains("at most 10000000 pins"),
             "{e}"
@@ -273,7 +253,7 @@ fn a_directory_in_use_by_a_live_run_is_refused_and_released_when_that_run_is_kil
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert_eq!(json(&out.join("run.json"))["run_identity"], identity);
     // SIGKILL: the lock goes with the process.
-    signal(&first, "KILL");
+    signal(first.id(), "KILL");
     assert!(!first.wait().unwrap().success());
     run_ok(
         cellsim()
@@ -316,7 +296,7 @@ fn four_cell_run(cfg: &Path, steps: u64, every: u64, out: &Path) -> Vec<std::ffi
 #[test]
 fn a_full_disk_at_the_final_snapshot_loses_nothing_and_resume_writes_the_final_outputs() {
     let dir = temp_dir("final");
-    let cfg = write(&dir.join("four.toml"), FOUR_CELLS);
+    let cfg = write(&dir.join("four.toml"), FOUR_CELLS_DIVIDING);
     // A checkpoint at 1500 (4 cells); the cells divide near step 1900, so the final snapshot at
     // 2500 holds 8 cells, twice the size of anything written before the end.
     let straight = dir.join("straight");
@@ -357,11 +337,7 @@ fn a_full_disk_at_the_final_snapshot_loses_nothing_and_resume_writes_the_final_o
     let e = run_ok(cellsim().arg("resume").arg(&out).arg("-q"));
     assert!(e.contains("finished step 2500"), "{e}");
     for f in ["snapshot.csv", "colony.png", "timeseries.csv", "colony.xyz"] {
-        assert_eq!(
-            std::fs::read(straight.join(f)).unwrap(),
-            std::fs::read(out.join(f)).unwrap(),
-            "{f}"
-        );
+        same_file(&straight.join(f), &out.join(f));
     }
     assert_eq!(json(&out.join("run.json"))["ended"], "completed");
 }
@@ -371,7 +347,7 @@ fn a_run_whose_last_checkpoint_is_its_last_step_can_still_write_its_final_output
     // The run reached its last step and checkpointed it, then its final outputs could not be
     // written (what a disk full at that moment leaves): resume writes them from that checkpoint.
     let dir = temp_dir("final-at-end");
-    let cfg = write(&dir.join("four.toml"), FOUR_CELLS);
+    let cfg = write(&dir.join("four.toml"), FOUR_CELLS_DIVIDING);
     let straight = dir.join("straight");
     run_ok(cellsim().args(four_cell_run(&cfg, 1000, 500, &straight)));
     let out = dir.join("out");
@@ -388,11 +364,7 @@ fn a_run_whose_last_checkpoint_is_its_last_step_can_still_write_its_final_output
         "{e}"
     );
     for f in ["snapshot.csv", "colony.png", "timeseries.csv", "colony.xyz"] {
-        assert_eq!(
-            std::fs::read(straight.join(f)).unwrap(),
-            std::fs::read(out.join(f)).unwrap(),
-            "{f}"
-        );
+        same_file(&straight.join(f), &out.join(f));
     }
     let run = json(&out.join("run.json"));
     assert_eq!(
@@ -406,7 +378,7 @@ fn a_run_whose_last_checkpoint_is_its_last_step_can_still_write_its_final_output
 
 /// A four-cell run killed with SIGKILL once it has a checkpoint at step 500 or later.
 fn killed_run(dir: &Path) -> PathBuf {
-    let cfg = write(&dir.join("four.toml"), FOUR_CELLS);
+    let cfg = write(&dir.join("four.toml"), FOUR_CELLS_DIVIDING);
     let out = dir.join("killed");
     let mut child = cellsim()
         .args(four_cell_run(&cfg, 1_000_000, 500, &out))
@@ -459,8 +431,7 @@ fn the_plane_vector_must_have_a_length_double_precision_can_hold() {
             &dir.join("plane.toml"),
             &format!("[division]\nplane = \"containing\"\nplane_vector = {v}\n"),
         );
-        let o = cellsim().arg("config").arg(&cfg).output().unwrap();
-        let e = input_error(&o);
+        let e = refused(cellsim().arg("config").arg(&cfg));
         assert!(
             e.contains("`division.plane_vector`") && e.contains("length"),
             "{v}: {e}"
@@ -542,7 +513,7 @@ fn every_replicate_says_how_it_ended_when_interrupted_or_blown_up() {
             &out.join(format!("run-{k:03}/timeseries.csv.partial")),
         );
     }
-    signal(&child, "TERM");
+    signal(child.id(), "TERM");
     let o = child.wait_with_output().unwrap();
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(130), "{e}");
@@ -612,14 +583,14 @@ fn a_resume_removes_what_a_killed_checkpoint_write_left() {
         assert!(t0.elapsed().as_secs() < 120, "the stale files stayed");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    signal(&child, "TERM");
+    signal(child.id(), "TERM");
     assert_eq!(child.wait().unwrap().code(), Some(130));
     assert!(mine.is_file(), "a file that is not cellsim's stays");
 }
 
 /// A trajectory of the four cells: 3 frames (steps 0, 100, 200) of 4 cells, no types.
 fn four_cell_trajectory(dir: &Path) -> Vec<u8> {
-    let cfg = write(&dir.join("four.toml"), FOUR_CELLS);
+    let cfg = write(&dir.join("four.toml"), FOUR_CELLS_DIVIDING);
     let out = dir.join("traj");
     run_ok(
         cellsim()
@@ -744,7 +715,7 @@ fn ensembles_exit_with_the_status_of_what_went_wrong() {
         .output()
         .unwrap();
     assert!(input_error(&o).contains("in use by another cellsim process"));
-    signal(&first, "KILL");
+    signal(first.id(), "KILL");
     let _ = first.wait();
 }
 
@@ -794,7 +765,7 @@ fn a_signal_during_the_setup_of_a_one_step_run_leaves_it_completed() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    terminate_then_feed(&child, &cfg, FOUR_CELLS.as_bytes());
+    terminate_then_feed(&child, &cfg, FOUR_CELLS_DIVIDING.as_bytes());
     let o = child.wait_with_output().unwrap();
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(0), "{e}");
@@ -1093,7 +1064,7 @@ fn resume_explains_a_run_without_checkpoints_and_one_before_its_first() {
         assert!(t0.elapsed().as_secs() < 120);
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    signal(&child, "TERM");
+    signal(child.id(), "TERM");
     assert_eq!(child.wait().unwrap().code(), Some(130));
     let o = cellsim().arg("resume").arg(&early).output().unwrap();
     let e = input_error(&o);

@@ -19,6 +19,44 @@ pub fn temp_dir(name: &str) -> Scratch {
     Scratch::new("cellsim-test", name)
 }
 
+/// The layout of [`FOUR_CELLS`], as a literal for `concat!`.
+macro_rules! four_cells {
+    () => {
+        "\n[layout]\nkind = \"grid\"\nnx = 2\nny = 2\nspacing = 1.2\norigin = [0.0, 0.0, 0.9]\n"
+    };
+}
+
+/// Four cells in a 2 x 2 grid, in the slab.
+pub const FOUR_CELLS: &str = four_cells!();
+
+/// The four cells with a division volume they reach near step 1900 (4 cells become 8): a run
+/// that divides within a few thousand steps.
+pub const FOUR_CELLS_DIVIDING: &str =
+    concat!(four_cells!(), "\n[division]\nvolume_threshold = 2.45\n");
+
+/// Runs `cmd`, asserts that it succeeded and returns its standard error.
+pub fn run_ok(cmd: &mut Command) -> String {
+    let o = cmd.output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{e}");
+    e
+}
+
+/// Asserts that the files `a` and `b` hold the same bytes.
+pub fn same_file(a: &Path, b: &Path) {
+    let (x, y) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+    assert!(x == y, "{} and {} differ", a.display(), b.display());
+}
+
+/// Sends `signal` (`TERM`, `KILL`, ...) to the process `pid`.
+pub fn signal(pid: u32, signal: &str) {
+    let ok = Command::new("kill")
+        .args([&format!("-{signal}"), &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+}
+
 /// Asserts that a command failed with exit code 2 (bad input) and returns its standard error.
 pub fn input_error(o: &std::process::Output) -> String {
     assert_eq!(
@@ -62,9 +100,5 @@ pub fn kill_after_checkpoint(child: &mut Child, checkpoints: &Path, min_step: u6
         );
         std::thread::sleep(Duration::from_millis(5));
     }
-    let k = Command::new("kill")
-        .args(["-KILL", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(k.success());
+    signal(child.id(), "KILL");
 }
