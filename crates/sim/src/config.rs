@@ -692,8 +692,8 @@ impl Config {
         toml::to_string_pretty(self).expect("a config always serialises")
     }
 
-    /// The keys whose values differ between `self` and `other`, in the order of the file, each
-    /// as `(dotted key, value in self, value in other)` with the values as TOML writes them.
+    /// The keys whose values differ between `self` and `other`, sorted by dotted key, each as
+    /// `(dotted key, value in self, value in other)` with the values as TOML writes them.
     pub fn differences(&self, other: &Config) -> Vec<(String, String, String)> {
         fn flatten(prefix: &str, v: &toml::Value, out: &mut Vec<(String, String)>) {
             match v {

@@ -161,3 +161,83 @@ fn layouts_that_cannot_run_are_refused_before_a_cell_is_built() {
         p.config.validate(&p.name).unwrap();
     }
 }
+
+#[test]
+fn pins_beyond_the_largest_placement_are_refused_naming_the_key_they_come_from() {
+    let walls = |half: f64| {
+        format!(
+            "[domain.x]\nboundary = \"wall\"\nlo = -{half}\nhi = {half}\n\
+             [domain.y]\nboundary = \"wall\"\nlo = -{half}\nhi = {half}\n"
+        )
+    };
+    for (half, placement) in [(1e9, "uniform"), (5e4, "uniform"), (5e4, "gradient")] {
+        let e = err(&format!(
+            "{}[disorder]\nplacement = \"{placement}\"\ndensity = 0.1\ndensity_end = 0.1\n",
+            walls(half)
+        ));
+        assert!(
+            e.contains("`disorder.density` = 0.1") && e.contains("at most 10000000 pins"),
+            "{e}"
+        );
+    }
+    // Pins by count: the count is named, not the density it was not given by.
+    let e = err(&format!(
+        "{}[disorder]\nplacement = \"uniform\"\ncount = 100000\n",
+        walls(10.0)
+    ));
+    assert!(
+        e.contains("`disorder.count` = 100000") && !e.contains("disorder.density"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_grid_too_large_names_both_of_its_sides() {
+    let e = err("[layout]\nkind = \"grid\"\nnx = 100000\nny = 100000\n");
+    assert!(
+        e.contains("`layout.nx x layout.ny` = 100000 x 100000 = 10000000000 initial cells"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_plane_vector_needs_a_length_double_precision_can_hold() {
+    for v in ["[1e308, 1e308, 1e308]", "[1e-320, 0.0, 0.0]"] {
+        let e = err(&format!(
+            "[division]\nplane = \"containing\"\nplane_vector = {v}\n"
+        ));
+        assert!(e.contains("`division.plane_vector`"), "{e}");
+    }
+    Config::from_toml(
+        "[division]\nplane = \"containing\"\nplane_vector = [1e-150, 0.0, 1e-150]\n",
+        "small",
+    )
+    .unwrap();
+}
+
+#[test]
+fn differences_name_every_changed_key_with_both_values() {
+    let a = Config::default();
+    let mut b = a.clone();
+    b.run.steps = 1234;
+    b.contact.attraction_stiffness = 20.0;
+    assert_eq!(a.differences(&a), Vec::<(String, String, String)>::new());
+    assert_eq!(
+        a.differences(&b),
+        [
+            (
+                "contact.attraction_stiffness".to_string(),
+                "10.0".to_string(),
+                "20.0".to_string()
+            ),
+            (
+                "run.steps".to_string(),
+                "40000".to_string(),
+                "1234".to_string()
+            ),
+        ]
+    );
+    // A byte-order mark before the text is not part of it.
+    let bom = format!("\u{feff}{}", a.to_toml());
+    assert_eq!(Config::from_toml(&bom, "bom").unwrap(), a);
+}
