@@ -238,7 +238,7 @@ pub fn run(args: &AnalyzeArgs, stop: &AtomicBool) -> Result<(), Failure> {
     }
     let name = args.input.display().to_string();
     let failed = |e: cellsim_roughness::RoughnessError| Failure::failed(e.to_string());
-    crate::run::create_out_dir(&args.out, "--out")?;
+    crate::out_dir::create_out_dir(&args.out, "--out")?;
     let mut files = vec![io::write_exponents_json(&analysis, &name, &args.out).map_err(failed)?];
     files.extend(io::write_curves(&analysis, &args.out).map_err(failed)?);
     if !args.no_plots {

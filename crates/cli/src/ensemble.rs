@@ -383,7 +383,7 @@ pub fn run_replicate(
     std::fs::create_dir_all(&dir)
         .map_err(|e| Failure::failed(format!("cannot create {}: {e}", dir.display())))?;
     // Held while the replicate runs: two tasks given the same replicate cannot both write it.
-    let _lock = crate::run::lock_dir(&dir, true)?;
+    let _lock = crate::out_dir::lock_dir(&dir, true)?;
     let _ = std::fs::remove_file(dir.join("run.json"));
     let ckdir = dir.join(CHECKPOINTS);
     checkpoint::remove_stale_temporaries(&ckdir);
@@ -746,7 +746,7 @@ pub fn run_ensemble(
     let parallel = args.parallel.unwrap_or(threads);
     crate::exit::check_threads("--parallel", parallel)?;
     let (master, _source) = master_config(args)?;
-    crate::run::create_out_dir(&args.out, "--out")?;
+    crate::out_dir::create_out_dir(&args.out, "--out")?;
     if let Some(file) = &args.emit_slurm {
         let master_path = claim_dir(&args.out, &master)?;
         emit_slurm(file, &master_path, &args.out, args.runs, &master, study)?;
@@ -760,7 +760,7 @@ pub fn run_ensemble(
         }
         return Ok((master, None, None));
     }
-    let lock = crate::run::lock_dir(&args.out, args.only_run.is_none())?;
+    let lock = crate::out_dir::lock_dir(&args.out, args.only_run.is_none())?;
     claim_dir(&args.out, &master)?;
     let all: Vec<u64> = match args.only_run {
         Some(k) if k >= args.runs => {

@@ -133,7 +133,7 @@ impl From<cellsim_io::lock::LockError> for Failure {
             busy @ cellsim_io::lock::LockError::Busy { .. } => {
                 Failure::new(Exit::Invalid, busy.to_string())
             }
-            // Callers warn and go on (run::lock_dir); as a failure, it is one of the system's.
+            // Callers warn and go on (out_dir::lock_dir); as a failure, it is one of the system's.
             other => Failure::failed(other.to_string()),
         }
     }

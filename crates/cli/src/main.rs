@@ -12,6 +12,7 @@ mod convert;
 mod ensemble;
 mod exit;
 mod import;
+mod out_dir;
 mod presets;
 mod resume;
 mod run;

@@ -868,7 +868,7 @@ pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         return Err(no_checkpoint(&args.dir, &ckdir).into());
     }
     // Held until the run ends: no other run or resume may write here meanwhile.
-    let _lock = crate::run::lock_dir(&args.dir, true)?;
+    let _lock = crate::out_dir::lock_dir(&args.dir, true)?;
     let (ck, path, rejected) = checkpoint::load_latest(&ckdir).map_err(|e| e.to_string())?;
     for r in &rejected {
         eprintln!("warning: {r}");
@@ -904,7 +904,7 @@ pub fn resume(args: &ResumeArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     // frames, run.json): no live writer has them, since this process holds the lock.
     checkpoint::remove_stale_temporaries(&ckdir);
     AtomicFile::remove_stale(&args.dir.join("frames"), |b| b.ends_with(".vtp"));
-    AtomicFile::remove_stale(&args.dir, |b| crate::run::RUN_FILES.contains(&b));
+    AtomicFile::remove_stale(&args.dir, |b| crate::out_dir::RUN_FILES.contains(&b));
     if !args.quiet {
         if at_end {
             eprintln!(
