@@ -1,0 +1,59 @@
+//! The time-step parameters and their validation.
+
+use cellsim_forces::ParamError;
+
+use crate::noise::Noise;
+
+/// Time-step parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepParams {
+    /// Time step dt. Paper: 1e-4.
+    pub dt: f64,
+    /// Node mass m. Paper: 0.04.
+    pub mass: f64,
+    /// Pressure increment per step. Paper: 0.002.
+    pub pressure_growth: f64,
+    /// Pressure cap (growth stops once P >= this). Paper: 65.
+    pub pressure_max: f64,
+    /// The random force.
+    pub noise: Noise,
+    /// Master seed of every random stream.
+    pub seed: u64,
+}
+
+impl Default for StepParams {
+    fn default() -> Self {
+        StepParams {
+            dt: 1e-4,
+            mass: 0.04,
+            pressure_growth: 0.002,
+            pressure_max: 65.0,
+            noise: Noise::Gaussian { sigma: 0.1 },
+            seed: 1,
+        }
+    }
+}
+
+impl StepParams {
+    /// Checks every parameter: dt and the mass finite and greater than 0; the pressure's
+    /// increment and cap, and the noise's sigma, temperature and drag, finite and at least 0.
+    /// (The stability of dt against the stiffnesses is the configuration's check, which knows
+    /// both.)
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ParamError::require_positive(&[("dt", self.dt), ("mass", self.mass)])?;
+        let mut non_negative = vec![
+            ("pressure_growth", self.pressure_growth),
+            ("pressure_max", self.pressure_max),
+        ];
+        match self.noise {
+            Noise::None => {}
+            Noise::Gaussian { sigma } => non_negative.push(("noise.sigma", sigma)),
+            Noise::Thermal { temperature, drag } => {
+                non_negative.push(("noise.temperature", temperature));
+                non_negative.push(("noise.drag", drag));
+            }
+        }
+        ParamError::require_non_negative(&non_negative)?;
+        Ok(())
+    }
+}
