@@ -446,7 +446,8 @@ fn reported_errors_match_the_spread_between_ensembles() {
         // the automatic rule chooses on the data jumps in a few ensembles of 4 runs of
         // Edwards–Wilkinson near saturation, which widens the spread by such outliers, +14 %,
         // but not the coverage below)
-        if !((s.ratio / want_ratio - 1.0).abs() <= 0.15) {
+        let off = (s.ratio / want_ratio - 1.0).abs();
+        if off.is_nan() || off > 0.15 {
             failures.push(format!(
                 "{name}: spread / error = {:.2}, expected {want_ratio:.2}",
                 s.ratio
