@@ -1,5 +1,5 @@
 //! One full time step of a confluent monolayer in the slab (every term of the model on), for
-//! 100, 1,000 and 10,000 cells; throughput in node-steps per second. And the step's random
+//! 100, 1,024 and 10,000 cells; throughput in node-steps per second. And the step's random
 //! force alone (one thread): the Gaussian draws of 1,000 cells, in nodes per second.
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
@@ -9,6 +9,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn step(c: &mut Criterion) {
+    cellsim_benches::kernels_from_environment();
     let mut g = c.benchmark_group("monolayer_step");
     g.sample_size(10);
     for side in [10usize, 32, 100] {
@@ -30,6 +31,7 @@ fn step(c: &mut Criterion) {
 }
 
 fn noise(c: &mut Criterion) {
+    cellsim_benches::kernels_from_environment();
     const CELLS: u64 = 1000;
     const NODES: usize = 180;
     let noise = CounterNoise {

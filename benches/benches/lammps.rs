@@ -9,6 +9,7 @@ use cellsim_benches::lammps;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
 fn step(c: &mut Criterion) {
+    cellsim_benches::kernels_from_environment();
     let mesh = Arc::new(lammps::mesh());
     let (block, _) = lammps::relax_block(&mesh, lammps::RELAX_DRAG, lammps::RELAX_STEPS);
     let sp = lammps::step_params();

@@ -4,6 +4,15 @@ pub mod lammps;
 
 use cellsim_sim::{Config, Simulation};
 
+/// Takes the baseline build of the kernels when `CELLSIM_BASELINE_KERNELS`
+/// ([`cellsim_forces::simd::BASELINE_ENV`]) is set, as the `cellsim` binary does: the way to time
+/// or count that build. Every benchmark and binary here calls it first.
+pub fn kernels_from_environment() {
+    if std::env::var_os(cellsim_forces::simd::BASELINE_ENV).is_some() {
+        cellsim_forces::simd::set_kernels(cellsim_forces::simd::Kernels::Baseline);
+    }
+}
+
 /// A confluent monolayer of `n x n` inflated cells on a square grid of spacing 1.8 in the
 /// 1.8-thick slab. The pressure is held at 65 (free radius about 0.91), so neighbours press into
 /// each other, and strong adhesion (k_A = 2000) keeps the sheet together: every cell touches its

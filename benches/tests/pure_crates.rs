@@ -1,7 +1,8 @@
 //! No crate below `cellsim-io` does I/O (ARCHITECTURE.md, "Only cellsim-io and the front ends
 //! touch files"): the sources of the physics crates and of `cellsim-sim` never name the file
-//! system or the environment, except `forces::simd`'s switch for the baseline kernels and the
-//! roughness crate's optional readers and writers.
+//! system or the environment (the choice of the kernels' build is the front ends' to make and
+//! hand down, `cellsim_forces::simd::set_kernels`), except the roughness crate's optional
+//! readers and writers.
 
 use std::path::{Path, PathBuf};
 
@@ -17,8 +18,8 @@ const PURE: &[&str] = &[
 ];
 
 /// Files and folders of a pure crate that may do I/O: the roughness crate's readers, writers
-/// and plots, and the kernel switch.
-const ALLOWED: &[&str] = &["crates/roughness/src/io", "crates/forces/src/simd.rs"];
+/// and plots.
+const ALLOWED: &[&str] = &["crates/roughness/src/io"];
 
 const FORBIDDEN: &[&str] = &[
     "std::fs",
@@ -26,8 +27,9 @@ const FORBIDDEN: &[&str] = &[
     "File;",
     "OpenOptions",
     "read_dir",
-    "std::env::var",
-    "std::env::current_dir",
+    "std::env",
+    "env::var",
+    "current_dir",
 ];
 
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {

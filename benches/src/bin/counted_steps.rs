@@ -9,6 +9,7 @@
 use cellsim_benches::settled_monolayer;
 
 fn main() {
+    cellsim_benches::kernels_from_environment();
     let args: Vec<u64> = std::env::args()
         .skip(1)
         .map(|a| a.parse().ok())

@@ -33,6 +33,7 @@ fn usage(msg: &str) -> ! {
 }
 
 fn main() {
+    cellsim_benches::kernels_from_environment();
     let mut positional = Vec::new();
     let mut dir: Option<PathBuf> = None;
     let mut every = CHECKPOINT_EVERY_S;

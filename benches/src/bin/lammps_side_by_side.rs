@@ -23,6 +23,7 @@ use cellsim_mesh::NODES;
 const JITTER: f64 = 0.005;
 
 fn main() -> ExitCode {
+    cellsim_benches::kernels_from_environment();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let threads = std::env::var("RAYON_NUM_THREADS")
         .ok()

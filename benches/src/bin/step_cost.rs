@@ -121,6 +121,7 @@ fn interleaved(sides: &[usize], rounds: usize, pools: [&rayon::ThreadPool; 2]) {
 }
 
 fn main() {
+    cellsim_benches::kernels_from_environment();
     let jiffies_before = cpu_jiffies();
     let usage = |msg: &str| -> ! {
         eprintln!(

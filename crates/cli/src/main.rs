@@ -58,6 +58,9 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if std::env::var_os(cellsim_sim::BASELINE_ENV).is_some() {
+        cellsim_sim::set_kernels(cellsim_sim::Kernels::Baseline); // the same bits, slower
+    }
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();

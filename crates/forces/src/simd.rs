@@ -12,30 +12,81 @@
 //! C library's `fma` in the baseline (which computes it in software on a processor without FMA,
 //! slowly but with the same bits). Kernels meant for this are `#[inline(always)]` so that they
 //! are compiled into the wide function.
+//!
+//! Which build runs is a process-wide setting ([`set_kernels`]) that the program decides, not
+//! this crate: by default the wide build where the processor has AVX2 and FMA; a front end (the
+//! `cellsim` binary, the benchmarks, the Python module) or a test asks for the baseline build
+//! with `set_kernels(Kernels::Baseline)`, the front ends when [`BASELINE_ENV`] is set.
 
-/// Name of the environment variable that, when set (to anything) before the first kernel runs,
-/// forces the baseline build everywhere: the way to check that both builds give the same bits.
+use std::sync::atomic::{AtomicU8, Ordering};
+
+/// Name of the environment variable that the front ends (the `cellsim` binary, the benchmarks,
+/// the Python module) read at start-up: when it is set (to anything) they call
+/// `set_kernels(Kernels::Baseline)`, the way to check from outside that both builds give the
+/// same bits. This crate never reads the environment.
 pub const BASELINE_ENV: &str = "CELLSIM_BASELINE_KERNELS";
 
-/// True when the wide build is to run: the processor supports AVX2 and FMA and [`BASELINE_ENV`]
-/// is not set (decided once, then a cached flag).
+/// Which build of the kernels runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Kernels {
+    /// The AVX2 + FMA build where the processor has both, the baseline build elsewhere (the
+    /// default).
+    #[default]
+    Widest,
+    /// The baseline build everywhere.
+    Baseline,
+}
+
+/// Not decided yet: the first kernel call detects the processor's features.
+const UNDECIDED: u8 = 0;
+/// The baseline build runs.
+const BASELINE: u8 = 1;
+/// The AVX2 + FMA build runs.
+const WIDE: u8 = 2;
+
+/// The build that runs, as one of the three values above.
+static BUILD: AtomicU8 = AtomicU8::new(UNDECIDED);
+
+/// Whether the processor supports AVX2 and FMA.
+fn wide_supported() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Chooses the build of every kernel called from now on, in every thread. Both builds give the
+/// same bits, so a change between two steps (or within one) changes no result, only the speed.
+pub fn set_kernels(kernels: Kernels) {
+    let build = match kernels {
+        Kernels::Widest if wide_supported() => WIDE,
+        Kernels::Widest | Kernels::Baseline => BASELINE,
+    };
+    BUILD.store(build, Ordering::Relaxed);
+}
+
+/// True when the wide build is to run: the processor supports AVX2 and FMA and
+/// [`set_kernels`] did not ask for the baseline (detected once, then a cached value).
 #[inline]
 pub fn has_avx2() -> bool {
-    static WIDE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *WIDE.get_or_init(|| {
-        let supported = {
-            #[cfg(target_arch = "x86_64")]
+    match BUILD.load(Ordering::Relaxed) {
+        WIDE => true,
+        BASELINE => false,
+        _ => {
+            // A race with `set_kernels` keeps the caller's choice: only an undecided value is
+            // replaced.
+            let detected = if wide_supported() { WIDE } else { BASELINE };
+            match BUILD.compare_exchange(UNDECIDED, detected, Ordering::Relaxed, Ordering::Relaxed)
             {
-                std::arch::is_x86_feature_detected!("avx2")
-                    && std::arch::is_x86_feature_detected!("fma")
+                Ok(_) => detected == WIDE,
+                Err(chosen) => chosen == WIDE,
             }
-            #[cfg(not(target_arch = "x86_64"))]
-            {
-                false
-            }
-        };
-        supported && std::env::var_os(BASELINE_ENV).is_none()
-    })
+        }
+    }
 }
 
 /// Evaluates the expression `kernel(args...)` compiled with AVX2 and FMA when the processor has

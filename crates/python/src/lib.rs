@@ -31,6 +31,9 @@ pub fn error(message: impl Into<String>) -> PyErr {
 /// The native module.
 #[pymodule]
 fn _cellsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    if std::env::var_os(cellsim_sim::BASELINE_ENV).is_some() {
+        cellsim_sim::set_kernels(cellsim_sim::Kernels::Baseline); // the same bits, slower
+    }
     m.add("Error", m.py().get_type::<Error>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(analysis::analyze_heights, m)?)?;

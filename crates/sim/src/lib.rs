@@ -29,6 +29,7 @@ pub mod runner;
 pub mod simulation;
 pub mod state;
 
+pub use cellsim_forces::simd::{BASELINE_ENV, Kernels, set_kernels};
 pub use config::{Config, ConfigError};
 pub use runner::{Ended, Hooks, RunOutcome, Runner};
 pub use simulation::{DivisionEvent, NO_PARENT, Simulation};

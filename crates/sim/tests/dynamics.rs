@@ -209,44 +209,36 @@ fn dividing_grid_hash() -> u64 {
     })
 }
 
+/// The dividing grid's hash as the engine gives it: a change that should leave a run's results
+/// alone (a refactoring, a faster kernel) must leave it; one that alters the last bits on
+/// purpose records the new value here.
+const DIVIDING_GRID_HASH: u64 = 0xa203_30f5_af22_3db8;
+
+#[test]
+fn the_dividing_grid_gives_its_recorded_bits() {
+    assert_eq!(
+        format!("{:016x}", dividing_grid_hash()),
+        format!("{DIVIDING_GRID_HASH:016x}")
+    );
+}
+
 /// The kernels run an AVX2 build where the processor has it and the baseline build elsewhere
-/// (`cellsim_forces::simd`); both must give the same bits. The test reruns itself in child
-/// processes, once with the baseline forced by its environment variable, and compares.
+/// (`cellsim_forces::simd`); both must give the same bits. The test runs the dividing grid with
+/// the baseline build forced ([`cellsim_forces::simd::set_kernels`]), then with the widest, and
+/// compares. (Other tests of this binary that run meanwhile take the baseline build too, which
+/// changes none of their bits.)
 #[test]
 fn baseline_and_avx2_kernels_give_identical_bits() {
-    const CHILD: &str = "CELLSIM_TEST_PRINT_HASH";
-    if std::env::var_os(CHILD).is_some() {
-        println!("HASH {:016x}", dividing_grid_hash());
-        return;
-    }
-    let me = std::env::current_exe().unwrap();
-    let hash = |baseline: bool| {
-        let mut c = std::process::Command::new(&me);
-        c.args([
-            "--exact",
-            "baseline_and_avx2_kernels_give_identical_bits",
-            "--nocapture",
-            "--test-threads",
-            "1",
-        ])
-        .env(CHILD, "1");
-        if baseline {
-            c.env(cellsim_forces::simd::BASELINE_ENV, "1");
-        } else {
-            c.env_remove(cellsim_forces::simd::BASELINE_ENV);
-        }
-        let out = c.output().unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let text = String::from_utf8_lossy(&out.stdout).to_string();
-        text.lines()
-            .find_map(|l| l.split_once("HASH ").map(|(_, h)| h.trim().to_string()))
-            .unwrap_or_else(|| panic!("no hash in the child's output: {text}"))
-    };
-    let (base, wide) = (hash(true), hash(false));
+    use cellsim_forces::simd::{Kernels, has_avx2, set_kernels};
+    set_kernels(Kernels::Baseline);
+    assert!(!has_avx2(), "the baseline build runs");
+    let base = dividing_grid_hash();
+    set_kernels(Kernels::Widest);
+    let wide = dividing_grid_hash();
+    println!(
+        "baseline {base:016x}, widest {wide:016x} (AVX2 and FMA: {})",
+        has_avx2()
+    );
     assert_eq!(base, wide, "baseline and AVX2 builds differ");
 }
 
