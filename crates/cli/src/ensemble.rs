@@ -18,7 +18,7 @@ use cellsim_io::output::{
     write_timeseries_rows,
 };
 use cellsim_sim::ensemble::replicate_config;
-use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation, presets};
+use cellsim_sim::{Config, Ended, HookError, Hooks, Runner, Simulation, presets};
 
 /// Arguments shared by `cellsim ensemble` and `cellsim study`.
 #[derive(clap::Args, Debug, Clone)]
@@ -317,31 +317,37 @@ struct ReplicateHooks<'a> {
 }
 
 impl Hooks for ReplicateHooks<'_> {
-    fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
+    fn after_step(&mut self, sim: &Simulation) -> Result<(), HookError> {
         let s = sim.step_count();
         if s.is_multiple_of(self.every) || s == self.steps {
-            write_timeseries_rows(&mut *self.ts, self.k, sim).map_err(ioerr(self.tpath))?;
+            write_timeseries_rows(&mut *self.ts, self.k, sim)
+                .map_err(ioerr(self.tpath))
+                .map_err(HookError::Output)?;
         }
         if self.pictures.contains(&s) {
-            save_picture(sim, &self.dir.join(picture_name(s)))?;
+            save_picture(sim, &self.dir.join(picture_name(s))).map_err(HookError::Output)?;
             if self.node_snapshots {
-                save_node_snapshot(sim, self.k, &self.dir.join(node_snapshot_name(s)))?;
+                save_node_snapshot(sim, self.k, &self.dir.join(node_snapshot_name(s)))
+                    .map_err(HookError::Output)?;
             }
         }
         Ok(())
     }
 
-    fn checkpoint(&mut self, sim: &Simulation, _node_steps: u64) -> Result<(), String> {
+    fn checkpoint(&mut self, sim: &Simulation, _node_steps: u64) -> Result<(), HookError> {
         let mut ck = Checkpoint::of(sim);
         ck.set_meta(
             "len.timeseries",
-            self.ts.sync().map_err(describe)?.to_string(),
+            self.ts
+                .sync()
+                .map_err(|e| HookError::Checkpoint(describe(e)))?
+                .to_string(),
         );
         let wall = self.prior_wall + self.started.elapsed().as_secs_f64();
         ck.set_meta("wall_seconds", format!("{wall:?}"));
         checkpoint::save(self.ckdir, &ck, 2)
             .map(|_| ())
-            .map_err(|e| e.to_string())
+            .map_err(|e| HookError::Checkpoint(e.to_string()))
     }
 }
 
@@ -444,7 +450,7 @@ pub fn run_replicate(
                 ckdir.display()
             ));
         }
-        Ended::Failed(e) => return Err(e),
+        Ended::Failed(e) => return Err(e.to_string()),
     }
     ts.finish().map_err(describe)?;
     save_divisions(&sim, &dir.join(DIVISIONS))?;

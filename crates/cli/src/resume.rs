@@ -21,7 +21,7 @@ use cellsim_io::output::{
 use cellsim_io::vtk::{PvdEntry, VtpOptions, frame_file_name, read_pvd, write_pvd, write_vtp};
 use cellsim_io::xyz::{XyzContent, write_xyz_frame};
 use cellsim_sim::frame::Frame;
-use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
+use cellsim_sim::{Config, Ended, HookError, Hooks, Runner, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::exit::{Exit, Failure};
@@ -519,6 +519,7 @@ pub fn execute(
             failure = Some(Failure::new(Exit::BlowUp, message.clone()));
         }
         Ended::Failed(e) => {
+            let e = e.to_string();
             ended = "error";
             message = e.clone();
             failure = Some(Failure::new(Exit::Failed, e));
@@ -688,22 +689,27 @@ struct CliHooks<'a> {
 }
 
 impl Hooks for CliHooks<'_> {
-    fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
-        self.outputs.record(sim, self.plan, false)
+    fn after_step(&mut self, sim: &Simulation) -> Result<(), HookError> {
+        self.outputs
+            .record(sim, self.plan, false)
+            .map_err(HookError::Output)
     }
 
-    fn checkpoint(&mut self, sim: &Simulation, node_steps: u64) -> Result<(), String> {
+    fn checkpoint(&mut self, sim: &Simulation, node_steps: u64) -> Result<(), HookError> {
         let mut ck = Checkpoint::of(sim);
         self.plan.to_meta(&mut ck);
         ck.set_meta(IDENTITY, self.identity.to_string());
         let wall = self.prior_wall + self.started.elapsed().as_secs_f64();
         ck.set_meta("wall_seconds", format!("{wall:?}"));
         ck.set_meta("node_steps", node_steps.to_string());
-        self.outputs.bookmark(&mut ck).and_then(|()| {
-            checkpoint::save(&self.checkpoints, &ck, 2)
-                .map(|_| ())
-                .map_err(|e| e.to_string())
-        })
+        self.outputs
+            .bookmark(&mut ck)
+            .and_then(|()| {
+                checkpoint::save(&self.checkpoints, &ck, 2)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            })
+            .map_err(HookError::Checkpoint)
     }
 
     fn progress(&mut self, sim: &Simulation, node_steps: u64) {

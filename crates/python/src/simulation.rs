@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use cellsim_io::checkpoint::{self, Checkpoint, CheckpointError};
 use cellsim_io::output::{AtomicFile, write_snapshot};
 use cellsim_sim::presets as sim_presets;
-use cellsim_sim::{Config, Ended, Hooks, NO_PARENT, Runner};
+use cellsim_sim::{Config, Ended, HookError, Hooks, NO_PARENT, Runner};
 use numpy::PyArray1;
 use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
@@ -163,13 +163,13 @@ struct Signals {
 }
 
 impl Hooks for Signals {
-    fn after_step(&mut self, _sim: &cellsim_sim::Simulation) -> Result<(), String> {
+    fn after_step(&mut self, _sim: &cellsim_sim::Simulation) -> Result<(), HookError> {
         self.since.1 += 1;
         if self.since.1 >= CHECK_EVERY_STEPS || self.since.0.elapsed() >= CHECK_EVERY {
             self.since = (Instant::now(), 0);
             if let Err(e) = Python::with_gil(|py| py.check_signals()) {
                 self.error = Some(e);
-                return Err("interrupted".into());
+                return Err(HookError::Interrupted);
             }
         }
         Ok(())

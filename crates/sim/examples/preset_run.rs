@@ -3,13 +3,13 @@
 //!
 //! `cargo run --release -p cellsim-sim --example preset_run`
 
-use cellsim_sim::{Hooks, Runner, Simulation, presets};
+use cellsim_sim::{HookError, Hooks, Runner, Simulation, presets};
 
 /// Prints the colony every 1,000 steps.
 struct Report;
 
 impl Hooks for Report {
-    fn after_step(&mut self, s: &Simulation) -> Result<(), String> {
+    fn after_step(&mut self, s: &Simulation) -> Result<(), HookError> {
         if s.step_count().is_multiple_of(1_000) {
             let shapes = s.shapes();
             let mean = shapes.iter().map(|c| c.volume).sum::<f64>() / shapes.len() as f64;

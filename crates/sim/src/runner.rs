@@ -4,11 +4,11 @@
 //! checkpoints, the progress report and the stop flag.
 //!
 //! ```
-//! use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
+//! use cellsim_sim::{Config, Ended, HookError, Hooks, Runner, Simulation};
 //!
 //! struct Count(u64);
 //! impl Hooks for Count {
-//!     fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
+//!     fn after_step(&mut self, sim: &Simulation) -> Result<(), HookError> {
 //!         if sim.step_count() % 10 == 0 {
 //!             self.0 += 1;
 //!         }
@@ -23,6 +23,7 @@
 //! assert_eq!((hooks.0, sim.step_count(), run.node_steps), (2, 20, 20 * 180));
 //! ```
 
+use crate::simulation::BlowUp;
 use crate::{Config, Simulation};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -31,18 +32,34 @@ pub fn max_speed_for(config: &Config) -> f64 {
     0.5 * config.contact.repulsion_range / config.run.dt
 }
 
+/// Why a hook ended a run: which of its duties failed, with the caller's own account of it
+/// (the file and the cause, what to do about a full disk).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum HookError {
+    /// An output could not be written ([`Hooks::after_step`]).
+    #[error("{0}")]
+    Output(String),
+    /// A checkpoint could not be saved ([`Hooks::checkpoint`]).
+    #[error("{0}")]
+    Checkpoint(String),
+    /// The caller's host asked the run to stop and keeps the reason itself (a signal the Python
+    /// interpreter received).
+    #[error("interrupted")]
+    Interrupted,
+}
+
 /// What the caller does at the points of the loop. Every method has a default that does
 /// nothing, so a caller implements only what it needs.
 pub trait Hooks {
     /// After every step that did not blow up: the caller's outputs. An error ends the run
     /// with [`Ended::Failed`].
-    fn after_step(&mut self, _sim: &Simulation) -> Result<(), String> {
+    fn after_step(&mut self, _sim: &Simulation) -> Result<(), HookError> {
         Ok(())
     }
     /// At every step that is a multiple of [`Runner::checkpoint_every`], after
     /// [`Hooks::after_step`]; `node_steps` counts those done so far. An error ends the run with
     /// [`Ended::Failed`].
-    fn checkpoint(&mut self, _sim: &Simulation, _node_steps: u64) -> Result<(), String> {
+    fn checkpoint(&mut self, _sim: &Simulation, _node_steps: u64) -> Result<(), HookError> {
         Ok(())
     }
     /// After the outputs and the checkpoint of every step: a progress report (the hook
@@ -73,10 +90,10 @@ pub enum Ended {
         /// Node index within the cell.
         node: usize,
         /// What is wrong with it.
-        what: String,
+        what: BlowUp,
     },
     /// A hook returned an error.
-    Failed(String),
+    Failed(HookError),
 }
 
 /// The result of [`Runner::run`].

@@ -393,13 +393,29 @@ impl Simulation {
     }
 }
 
+/// What is wrong with the node [`Simulation::find_blow_up`] finds.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum BlowUp {
+    /// Its position is not finite.
+    #[error("position ({}, {}, {}) is not finite", .0[0], .0[1], .0[2])]
+    Position([f64; 3]),
+    /// Its speed is not finite or exceeds the bound.
+    #[error("speed {speed} exceeds the bound {bound}")]
+    Speed {
+        /// The node's speed.
+        speed: f64,
+        /// The bound it exceeds.
+        bound: f64,
+    },
+}
+
 impl Simulation {
     /// The first node whose position or velocity is not finite or whose speed exceeds
-    /// `max_speed`, as (cell index, node index, description).
+    /// `max_speed`, as (cell index, node index, what is wrong with it).
     ///
     /// Each cell is tested whole by a fold without branches; only the first cell that fails is
     /// searched node by node, with the same test.
-    pub fn find_blow_up(&self, max_speed: f64) -> Option<(usize, usize, String)> {
+    pub fn find_blow_up(&self, max_speed: f64) -> Option<(usize, usize, BlowUp)> {
         let n = self.dynamics.nodes();
         let max2 = max_speed * max_speed;
         let cell = (0..n.cells()).into_par_iter().find_first(|&c| {
@@ -410,14 +426,15 @@ impl Simulation {
         let bad = Nodes::range(cell).find(|&i| {
             !node_is_sound([n.x[i], n.y[i], n.z[i]], [n.vx[i], n.vy[i], n.vz[i]], max2)
         })?;
-        let what = if !(n.x[bad].is_finite() && n.y[bad].is_finite() && n.z[bad].is_finite()) {
-            format!(
-                "position ({}, {}, {}) is not finite",
-                n.x[bad], n.y[bad], n.z[bad]
-            )
+        let position = [n.x[bad], n.y[bad], n.z[bad]];
+        let what = if !position.iter().all(|x| x.is_finite()) {
+            BlowUp::Position(position)
         } else {
             let v = (n.vx[bad] * n.vx[bad] + n.vy[bad] * n.vy[bad] + n.vz[bad] * n.vz[bad]).sqrt();
-            format!("speed {v} exceeds the bound {max_speed}")
+            BlowUp::Speed {
+                speed: v,
+                bound: max_speed,
+            }
         };
         Some((bad / NODES, bad % NODES, what))
     }

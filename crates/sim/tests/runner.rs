@@ -1,6 +1,6 @@
 //! The one run loop: the order of its hooks, checkpoints, the stop flag and the blow-up check.
 
-use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
+use cellsim_sim::{Config, Ended, HookError, Hooks, Runner, Simulation};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 #[derive(Default)]
@@ -10,7 +10,7 @@ struct Log {
 }
 
 impl Hooks for Log {
-    fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
+    fn after_step(&mut self, sim: &Simulation) -> Result<(), HookError> {
         self.events.push((sim.step_count(), "step"));
         if let Some((s, flag)) = self.stop_at
             && sim.step_count() == s
@@ -19,11 +19,11 @@ impl Hooks for Log {
         }
         Ok(())
     }
-    fn checkpoint(&mut self, sim: &Simulation, node_steps: u64) -> Result<(), String> {
+    fn checkpoint(&mut self, sim: &Simulation, node_steps: u64) -> Result<(), HookError> {
         assert_eq!(node_steps, 1000 + 180 * sim.step_count());
         self.events.push((sim.step_count(), "checkpoint"));
         if sim.step_count() == 40 {
-            return Err("disk full".into());
+            return Err(HookError::Checkpoint("disk full".into()));
         }
         Ok(())
     }
@@ -85,7 +85,10 @@ fn a_failing_hook_ends_the_run_with_its_message() {
         ..Runner::until_step(100)
     }
     .run(&mut sim, &mut log);
-    assert_eq!(run.ended, Ended::Failed("disk full".into()));
+    assert_eq!(
+        run.ended,
+        Ended::Failed(HookError::Checkpoint("disk full".into()))
+    );
     assert_eq!(sim.step_count(), 40);
 }
 
@@ -121,7 +124,7 @@ fn a_blow_up_ends_the_run_before_the_outputs_of_that_step() {
             // The kicked node or one its bonds dragged along in the same step.
             assert_eq!(cell, 0);
             assert!(node < 180, "{node}");
-            assert!(what.contains("exceeds the bound 100"), "{what}");
+            assert!(what.to_string().contains("exceeds the bound 100"), "{what}");
         }
         other => panic!("expected a blow-up, got {other:?}"),
     }
