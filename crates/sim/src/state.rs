@@ -72,26 +72,85 @@ impl State {
     pub fn config(&self, source: &str) -> Result<Config, ConfigError> {
         Config::from_toml(&self.config_toml, source)
     }
+
+    // The one place where a state and the integrator's `DynamicsParts` meet: both functions
+    // name every field of both structs, so that a field added to either does not compile until
+    // it is given its place here.
+
+    /// A state of the integrator's arrays `d` and the simulation's own data.
+    fn from_parts(
+        d: DynamicsParts,
+        config_toml: String,
+        next_id: u64,
+        parents: Vec<u64>,
+        events: Vec<DivisionEvent>,
+    ) -> State {
+        let DynamicsParts {
+            nodes,
+            centres,
+            pressures,
+            ids,
+            conservative,
+            dissipative,
+            random,
+            step,
+        } = d;
+        State {
+            config_toml,
+            step,
+            next_id,
+            nodes,
+            centres,
+            pressures,
+            ids,
+            parents,
+            conservative,
+            dissipative,
+            random,
+            events,
+        }
+    }
+
+    /// The integrator's arrays of the state, copied (the inverse of [`State::from_parts`] for
+    /// them).
+    fn dynamics_parts(&self) -> DynamicsParts {
+        let State {
+            config_toml: _,
+            step,
+            next_id: _,
+            nodes,
+            centres,
+            pressures,
+            ids,
+            parents: _,
+            conservative,
+            dissipative,
+            random,
+            events: _,
+        } = self;
+        DynamicsParts {
+            nodes: nodes.clone(),
+            centres: centres.clone(),
+            pressures: pressures.clone(),
+            ids: ids.clone(),
+            conservative: conservative.clone(),
+            dissipative: dissipative.clone(),
+            random: random.clone(),
+            step: *step,
+        }
+    }
 }
 
 impl Simulation {
     /// The full state.
     pub fn state(&self) -> State {
-        let d = self.dynamics.parts();
-        State {
-            config_toml: self.config().to_toml(),
-            step: d.step,
-            next_id: self.next_id,
-            nodes: d.nodes,
-            centres: d.centres,
-            pressures: d.pressures,
-            ids: d.ids,
-            conservative: d.conservative,
-            dissipative: d.dissipative,
-            random: d.random,
-            parents: self.parents.clone(),
-            events: self.events.clone(),
-        }
+        State::from_parts(
+            self.dynamics.parts(),
+            self.config().to_toml(),
+            self.next_id,
+            self.parents.clone(),
+            self.events.clone(),
+        )
     }
 
     /// Rebuilds a simulation from a state with the generated C180 mesh; stepping it gives bit
@@ -128,20 +187,11 @@ impl Simulation {
         let config = state.config(source)?;
         let pins = config.place_pins(&mesh, source)?;
         let mut sim = Simulation::with_pins(config, mesh, pins);
-        sim.dynamics = Dynamics::from_parts(DynamicsParts {
-            nodes: state.nodes.clone(),
-            centres: state.centres.clone(),
-            pressures: state.pressures.clone(),
-            ids: state.ids.clone(),
-            conservative: state.conservative.clone(),
-            dissipative: state.dissipative.clone(),
-            random: state.random.clone(),
-            step: state.step,
-        })
-        .map_err(|e| StateError::Inconsistent {
-            source_name: source.to_string(),
-            message: e.to_string(),
-        })?;
+        sim.dynamics =
+            Dynamics::from_parts(state.dynamics_parts()).map_err(|e| StateError::Inconsistent {
+                source_name: source.to_string(),
+                message: e.to_string(),
+            })?;
         if state.parents.len() != state.ids.len() {
             return Err(StateError::Inconsistent {
                 source_name: source.to_string(),
