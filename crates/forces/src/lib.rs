@@ -51,10 +51,7 @@ pub use boundary::{Axis, Domain, minimum_image};
 pub use contacts::{ContactSearch, DEFAULT_SKIN, StaticContacts, contact_normals, grid};
 pub use field::CellSim3dField;
 pub use params::{ForceParams, ParamError, PressureModel};
-pub use state::{
-    CellContext, CellForces, ForceBuffer, Nodes, PINNED, Pair, permute_blocks, reserve_len,
-    trim_slack,
-};
+pub use state::{CellContext, CellForces, ForceBuffer, Nodes, PINNED, Pair, permute_blocks};
 pub use terms::{
     AngleSpring, BondSpring, ConservativeTerm, Contact, DissipativeTerm, DrivingTerm,
     InternalDamping, MediumDrag, MembraneFriction, RadialPressure, SurfacePressure, Walls,

@@ -90,7 +90,12 @@ pub fn has_avx2() -> bool {
 }
 
 /// Evaluates the expression `kernel(args...)` compiled with AVX2 and FMA when the processor has
-/// both, else compiled for the baseline: `simd_dispatch!(my_kernel(x, y))`.
+/// both (and [`set_kernels`] did not ask for the baseline), else compiled for the baseline:
+/// `simd_dispatch!(my_kernel, x, y)`.
+///
+/// Not part of the crate's API: it is exported for the workspace's crates whose kernels must
+/// follow the same choice of build (`cellsim-integrator`'s kicks, `cellsim-sim`'s blow-up
+/// check), and may change in any release.
 ///
 /// `kernel` must be a function (`#[inline(always)]`, so that it is compiled into the AVX2 copy;
 /// the closure that calls it is `#[inline(always)]` too, or a large kernel stays in a

@@ -14,7 +14,7 @@ pub const PINNED: u32 = u32::MAX;
 /// through this instead of `Vec`'s doubling, which would leave up to half of each unused (a
 /// colony of 4,200 cells held room for 8,192); the copies it costs, some sixteen times the
 /// final size over a growth from one cell, are a small part of the growth's steps.
-pub fn reserve_len<T>(v: &mut Vec<T>, len: usize) {
+pub(crate) fn reserve_len<T>(v: &mut Vec<T>, len: usize) {
     if v.capacity() < len {
         let margin = if v.capacity() == 0 { 0 } else { len / 16 };
         v.reserve_exact(len + margin - v.len());
@@ -27,7 +27,7 @@ pub fn reserve_len<T>(v: &mut Vec<T>, len: usize) {
 /// alone would leave up to half of each unused (in a compressed colony the pairs held 2.4
 /// times their length, a seventh of the state). A list that outgrows its slack is reallocated
 /// twice (doubled, then trimmed), which costs a copy of the list: a small part of its refill.
-pub fn trim_slack<T>(v: &mut Vec<T>) {
+pub(crate) fn trim_slack<T>(v: &mut Vec<T>) {
     let len = v.len();
     if v.capacity() > len + len / 8 + 8 {
         v.shrink_to(len + len / 16 + 4);
@@ -36,6 +36,10 @@ pub fn trim_slack<T>(v: &mut Vec<T>) {
 
 /// Puts the blocks of `block` consecutive entries of `v` in the order `order`: block `k` of the
 /// result is block `order[k]` of `v`. `v` keeps its capacity (through one temporary copy).
+///
+/// Not part of the crate's API: it is public for the workspace's crates that reorder cells
+/// beside the force field's arrays (`cellsim-integrator`, `cellsim-sim`), and may change in
+/// any release.
 ///
 /// # Panics
 /// When `v` does not hold `order.len()` blocks or `order` names a block outside them.
@@ -99,7 +103,8 @@ impl Nodes {
         self.vz.extend(std::iter::repeat_n(0.0, NODES));
     }
 
-    /// Makes room for `len` nodes in every array ([`reserve_len`]).
+    /// Makes room for `len` nodes in every array, in steps of a sixteenth (exactly `len` for
+    /// arrays that hold no room yet, so that a colony created at once holds no slack).
     pub fn reserve_len(&mut self, len: usize) {
         for v in self.arrays_mut() {
             reserve_len(v, len);
@@ -301,4 +306,67 @@ pub struct CellContext<'a> {
     /// equal [`Pair::node`] in `pairs`, in order (see [`contact_normals`](crate::contact_normals)), or empty, and then
     /// the friction computes them itself.
     pub normals: &'a [Vec3],
+}
+
+/// The growth and trimming of the per-node and per-cell lists: room in steps of a sixteenth,
+/// slack given back past an eighth.
+#[cfg(test)]
+mod tests {
+    use super::{reserve_len, trim_slack};
+    use cellsim_mesh::NODES;
+
+    #[test]
+    fn reserve_len_grows_in_sixteenths_and_starts_exact() {
+        let mut v: Vec<f64> = Vec::new();
+        reserve_len(&mut v, NODES);
+        assert_eq!(v.capacity(), NODES, "a first reservation is exact");
+        let mut reallocations = 0;
+        for cells in 1..=2_000 {
+            let len = cells * NODES;
+            let before = v.capacity();
+            reserve_len(&mut v, len);
+            v.resize(len, 0.0);
+            if v.capacity() != before {
+                reallocations += 1;
+            }
+            // Doubling would leave up to half unused (capacity up to 2 len).
+            assert!(
+                v.capacity() <= len + len / 16 + NODES,
+                "{cells} cells: capacity {} for {len} entries",
+                v.capacity()
+            );
+        }
+        // One per cell while a sixteenth is less than a cell (16 cells), then geometric steps of a
+        // sixteenth to 2,000 cells: about 16 + ln(2000 / 16) / ln(17 / 16) = 96 (doubling: 11).
+        assert!(
+            (70..=110).contains(&reallocations),
+            "{reallocations} reallocations"
+        );
+    }
+
+    #[test]
+    fn trim_slack_gives_back_what_a_shorter_refill_leaves() {
+        let mut v: Vec<u32> = (0..1_000).collect();
+        v.truncate(100);
+        trim_slack(&mut v);
+        assert!(
+            v.capacity() >= 100 && v.capacity() <= 100 + 100 / 8 + 8,
+            "{}",
+            v.capacity()
+        );
+        // Within the allowance nothing moves: a list whose length drifts is not reallocated.
+        let kept = v.capacity();
+        let p = v.as_ptr();
+        v.truncate(96);
+        trim_slack(&mut v);
+        assert_eq!((v.capacity(), v.as_ptr()), (kept, p));
+        // Refilled past its room, then trimmed: at most an eighth (and 8) over.
+        v.extend(0..400);
+        trim_slack(&mut v);
+        assert!(
+            v.capacity() <= v.len() + v.len() / 8 + 8,
+            "{}",
+            v.capacity()
+        );
+    }
 }

@@ -6,7 +6,7 @@
 //! number of threads.
 
 use crate::boundary::{Axis, Domain};
-use crate::reserve_len;
+use crate::state::reserve_len;
 
 /// Counting-sort grid of node indices.
 #[derive(Clone, Debug, Default)]

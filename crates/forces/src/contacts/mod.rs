@@ -22,7 +22,8 @@ use std::sync::Arc;
 use cellsim_mesh::{CellMesh, NODES, Vec3};
 use rayon::prelude::*;
 
-use crate::{Domain, Nodes, PINNED, Pair, reserve_len, trim_slack};
+use crate::state::{reserve_len, trim_slack};
+use crate::{Domain, Nodes, PINNED, Pair};
 
 pub use normals::contact_normals;
 

@@ -6,7 +6,8 @@ use rayon::prelude::*;
 
 use super::filter::{KEEP_CHUNK, keep_where};
 use super::{CandidateList, ContactSearch, Staleness, bounding_sphere};
-use crate::{Nodes, minimum_image, reserve_len, trim_slack};
+use crate::state::{reserve_len, trim_slack};
+use crate::{Nodes, minimum_image};
 
 impl ContactSearch {
     /// Candidates of cell `c` within `cut`: partner nodes of other cells, sorted by (node,

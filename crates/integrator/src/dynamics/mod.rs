@@ -242,7 +242,7 @@ impl Dynamics {
 
     /// Reserves room for exactly `cells` more cells in every per-node and per-cell array (a
     /// colony created at once then holds no slack; growth afterwards adds a sixteenth at a
-    /// time, [`cellsim_forces::reserve_len`]).
+    /// time, as [`Nodes::reserve_len`] does).
     pub fn reserve_cells(&mut self, cells: usize) {
         let n = cells * NODES;
         let nodes = &mut self.nodes;
