@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
             assert_eq!(back, config);
             let small = config.initial_cell_count() <= RUN_UP_TO as u64
                 && config.pin_count() <= RUN_UP_TO
-                && config.mechanics.cellsim3d_mesh.is_empty();
+                && config.mechanics.cellsim3d_mesh.is_none();
             if small {
                 // Building may fail with an error (pins that do not fit); it must not panic,
                 // and neither may the steps, whatever the parameters did to the cells.

@@ -81,7 +81,7 @@ fn main() {
             .expect("the global thread pool is set once");
     }
     let mut config = Config::default();
-    config.run.max_cells = target;
+    config.run.max_cells = std::num::NonZeroUsize::new(target);
 
     // Continue from DIR's newest checkpoint when there is one.
     let mut earlier_wall = 0.0;
@@ -104,11 +104,11 @@ fn main() {
                 eprintln!("{}: {e}", path.display());
                 std::process::exit(1);
             });
-            if s.config().run.max_cells != target {
+            if s.config().run.max_cells != std::num::NonZeroUsize::new(target) {
                 usage(&format!(
                     "{} holds a growth to {} cells, not {target}: use another directory",
                     d.display(),
-                    s.config().run.max_cells
+                    s.config().run.max_cells.map_or(0, |n| n.get())
                 ));
             }
             earlier_wall = ckpt

@@ -304,7 +304,7 @@ pub fn execute(
                 let traj = if plan.traj_every > 0 {
                     let f = AppendFile::create(&out.join(TRAJ)).map_err(describe)?;
                     let header = TrajHeader {
-                        cells: i32::try_from(max_cells).unwrap_or(i32::MAX),
+                        cells: i32::try_from(max_cells.map_or(0, |n| n.get())).unwrap_or(i32::MAX),
                         type_flag: 0,
                         max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
                     };
@@ -351,7 +351,9 @@ pub fn execute(
                 let traj = if plan.traj_every > 0 {
                     let f = reopen(&out.join(TRAJ), len("len.traj")?)?;
                     let header = TrajHeader {
-                        cells: sim.config().run.max_cells.try_into().unwrap_or(i32::MAX),
+                        cells: (sim.config().run.max_cells.map_or(0, |n| n.get()))
+                            .try_into()
+                            .unwrap_or(i32::MAX),
                         type_flag: 0,
                         max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
                     };

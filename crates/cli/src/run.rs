@@ -221,7 +221,7 @@ fn check_memory(config: &Config) -> Result<(), String> {
             gb(available)
         ));
     }
-    let cap = config.run.max_cells as u64;
+    let cap = config.run.max_cells.map_or(0, |n| n.get() as u64);
     if cap > 0 && cap.saturating_mul(BYTES_PER_CELL) > available {
         eprintln!(
             "warning: run.max_cells = {cap} allows a colony of about {:.1} GB, more than the {:.1} GB \

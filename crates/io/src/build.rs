@@ -62,9 +62,7 @@ pub fn read_cellsim3d_mesh(dir: Option<&Path>) -> Result<CellMesh, BuildError> {
 /// The mesh a configuration asks for: CellSim3D's files from the directory
 /// `mechanics.cellsim3d_mesh` names, or the generated C180 mesh.
 pub fn mesh_for(config: &Config) -> Result<Arc<CellMesh>, BuildError> {
-    let dir = &config.mechanics.cellsim3d_mesh;
-    let dir = (!dir.is_empty()).then(|| Path::new(dir.as_str()));
-    read_cellsim3d_mesh(dir)
+    read_cellsim3d_mesh(config.mechanics.cellsim3d_mesh.as_deref().map(Path::new))
         .map(Arc::new)
         .map_err(|e| BuildError::ConfiguredMesh(Box::new(e)))
 }

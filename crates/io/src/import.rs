@@ -382,7 +382,7 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
     c.growth.max_pressure = r.num("core", "maxPressure")?;
     c.growth.pressure_growth = r.num("core", "growth_rate")?;
     if !r.flag("core", "checkSphericity")? {
-        c.division.sphericity_tolerance = -1.0;
+        c.division.sphericity_tolerance = None;
     }
     // Time.
     c.run.dt = r.num("core", "time_interval")?;

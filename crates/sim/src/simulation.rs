@@ -233,8 +233,9 @@ impl Simulation {
     /// Divides every cell that meets the trigger, in increasing order of stable id, then refreshes
     /// centres, contacts and the stored forces of every cell whose forces changed.
     fn divide(&mut self) {
-        let max = self.config.run.max_cells;
-        if max > 0 && self.cells() >= max {
+        if let Some(max) = self.config.run.max_cells
+            && self.cells() >= max.get()
+        {
             return;
         }
         // The trigger of every cell whose volume may have passed V_div since it was last
@@ -282,8 +283,8 @@ impl Simulation {
             return;
         }
         dividing.sort_by_key(|&c| self.dynamics.ids()[c]);
-        if max > 0 {
-            dividing.truncate(max.saturating_sub(self.cells()));
+        if let Some(max) = self.config.run.max_cells {
+            dividing.truncate(max.get().saturating_sub(self.cells()));
         }
         let step = self.dynamics.step_count();
         let min_p = self.config.growth.min_pressure;

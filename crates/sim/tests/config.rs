@@ -161,3 +161,54 @@ fn layouts_that_cannot_run_are_refused_before_a_cell_is_built() {
         p.config.validate(&p.name).unwrap();
     }
 }
+
+/// The three optional keys: none is written as the file has always held it (`max_cells = 0`,
+/// the mesh key left out) or as a word (`sphericity_tolerance = "off"`), and the spellings of
+/// earlier files (an empty mesh folder, a negative tolerance) read as none.
+#[test]
+fn optional_keys_read_old_spellings_and_write_their_own() {
+    let c = Config::default();
+    assert_eq!(c.run.max_cells, None);
+    assert_eq!(c.mechanics.cellsim3d_mesh, None);
+    assert_eq!(c.division.sphericity_tolerance, Some(0.05));
+    let text = c.to_toml();
+    assert!(text.contains("max_cells = 0\n"), "{text}");
+    assert!(!text.contains("cellsim3d_mesh"), "{text}");
+    assert!(text.contains("sphericity_tolerance = 0.05\n"), "{text}");
+
+    let old = Config::from_toml(
+        "[run]\nmax_cells = 0\n[mechanics]\ncellsim3d_mesh = \"\"\n\
+         [division]\nsphericity_tolerance = -1.0\n",
+        "old.toml",
+    )
+    .unwrap();
+    assert_eq!(old.run.max_cells, None);
+    assert_eq!(old.mechanics.cellsim3d_mesh, None);
+    assert_eq!(old.division.sphericity_tolerance, None);
+    assert_eq!(old.division_params().sphericity_tolerance, None);
+
+    let new = Config::from_toml(
+        "[run]\nmax_cells = 300\n[mechanics]\ncellsim3d_mesh = \"mesh\"\n\
+         [division]\nsphericity_tolerance = \"off\"\n",
+        "new.toml",
+    )
+    .unwrap();
+    assert_eq!(new.run.max_cells.map(|n| n.get()), Some(300));
+    assert_eq!(new.mechanics.cellsim3d_mesh.as_deref(), Some("mesh"));
+    assert_eq!(new.division.sphericity_tolerance, None);
+    let text = new.to_toml();
+    assert!(text.contains("sphericity_tolerance = \"off\"\n"), "{text}");
+    assert!(text.contains("max_cells = 300\n"), "{text}");
+    assert_eq!(Config::from_toml(&text, "written").unwrap(), new);
+    // An integer tolerance is a number like any other.
+    let whole = Config::from_toml("[division]\nsphericity_tolerance = 1\n", "t").unwrap();
+    assert_eq!(whole.division.sphericity_tolerance, Some(1.0));
+
+    let e = err("[division]\nsphericity_tolerance = \"none\"\n");
+    assert!(e.contains("\"off\"") && e.contains("sphericity_tolerance"), "{e}");
+    // Set in code, a negative tolerance is refused with what to write instead.
+    let mut c = Config::default();
+    c.division.sphericity_tolerance = Some(-1.0);
+    let e = c.validate("code").unwrap_err().to_string();
+    assert!(e.contains("division.sphericity_tolerance") && e.contains("\"off\""), "{e}");
+}

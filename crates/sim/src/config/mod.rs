@@ -6,11 +6,12 @@
 //! 1.8-thick epithelial slab.
 //!
 //! Files: `sections.rs` (the sections and their defaults), `choices.rs` (the keys with a few
-//! named values), `validate.rs` (ranges, stability, layout, warnings), `suggest.rs` (the
+//! named values), `forms.rs` (how the three optional keys are written), `validate.rs` (ranges, stability, layout, warnings), `suggest.rs` (the
 //! parser's messages with a suggestion and the dotted key), and here the whole [`Config`], its
 //! TOML form and the parameters of the crates below.
 
 mod choices;
+mod forms;
 mod sections;
 mod suggest;
 mod validate;
@@ -174,8 +175,7 @@ impl Config {
     pub fn division_params(&self) -> DivisionParams {
         DivisionParams {
             volume_threshold: self.division.volume_threshold,
-            sphericity_tolerance: (self.division.sphericity_tolerance >= 0.0)
-                .then_some(self.division.sphericity_tolerance),
+            sphericity_tolerance: self.division.sphericity_tolerance,
             half_gap: self.division.half_gap,
             plane: match self.division.plane {
                 PlaneChoice::Isotropic => PlaneMode::Isotropic,

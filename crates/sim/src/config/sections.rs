@@ -1,6 +1,10 @@
 //! The sections of a configuration, each with the paper's values as its defaults.
 
+use std::num::NonZeroUsize;
+
 use serde::{Deserialize, Serialize};
+
+use super::forms;
 
 use super::choices::{
     Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneAxis, PlaneChoice, PressureForm,
@@ -18,8 +22,10 @@ pub struct RunSection {
     pub seed: u64,
     /// Steps between rows of the time series (and observer calls).
     pub output_every: u64,
-    /// Stop dividing once the colony has this many cells (0: no limit).
-    pub max_cells: usize,
+    /// Stop dividing once the colony has this many cells; none (the default) for no limit,
+    /// written `max_cells = 0`.
+    #[serde(with = "forms::cell_limit")]
+    pub max_cells: Option<NonZeroUsize>,
 }
 
 impl Default for RunSection {
@@ -29,7 +35,7 @@ impl Default for RunSection {
             dt: 1e-4,
             seed: 1,
             output_every: 1_000,
-            max_cells: 0,
+            max_cells: None,
         }
     }
 }
@@ -52,10 +58,14 @@ pub struct MechanicsSection {
     pub node_mass: f64,
     /// Directory holding CellSim3D's mesh files `C180`, `C180NN` and `C180_pentahexa`, whose
     /// geometry and numbering the cells (and pins) then take instead of the generated C180 mesh.
-    /// Empty (the default, and then not written out): the generated mesh. A relative path is
-    /// taken from the working directory of the command that reads the configuration.
-    #[serde(skip_serializing_if = "String::is_empty")]
-    pub cellsim3d_mesh: String,
+    /// None (the default: the key left out, and then not written; an empty string reads as
+    /// none): the generated mesh. A relative path is taken from the working directory of the
+    /// command that reads the configuration.
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "forms::mesh_folder::deserialize"
+    )]
+    pub cellsim3d_mesh: Option<String>,
 }
 
 impl Default for MechanicsSection {
@@ -67,7 +77,7 @@ impl Default for MechanicsSection {
             angle_clamp: 0.995,
             internal_damping: 100.0,
             node_mass: 0.04,
-            cellsim3d_mesh: String::new(),
+            cellsim3d_mesh: None,
         }
     }
 }
@@ -166,8 +176,11 @@ pub struct DivisionSection {
     pub enabled: bool,
     /// V_div (volume). Paper: 2.9.
     pub volume_threshold: f64,
-    /// Maximum |1 - sphericity| for division; a negative value disables the test. CellSim3D: 0.05.
-    pub sphericity_tolerance: f64,
+    /// Maximum |1 - sphericity| for division, or none for no sphericity test, written
+    /// `sphericity_tolerance = "off"` (a negative number, as earlier files wrote it, reads as
+    /// off). CellSim3D: 0.05.
+    #[serde(with = "forms::tolerance")]
+    pub sphericity_tolerance: Option<f64>,
     /// Half gap between the daughters' flat faces (length). CellSim3D: r_R / 2 = 0.1.
     pub half_gap: f64,
     /// "epithelial" (plane contains z), "isotropic", or "containing" (plane contains `plane_vector`).
@@ -181,7 +194,7 @@ impl Default for DivisionSection {
         DivisionSection {
             enabled: true,
             volume_threshold: 2.9,
-            sphericity_tolerance: 0.05,
+            sphericity_tolerance: Some(0.05),
             half_gap: 0.1,
             plane: PlaneChoice::Epithelial,
             plane_vector: [0.0, 0.0, 1.0],

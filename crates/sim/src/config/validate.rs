@@ -113,7 +113,10 @@ impl Config {
             ("run.steps", self.run.steps),
             ("run.seed", self.run.seed),
             ("run.output_every", self.run.output_every),
-            ("run.max_cells", self.run.max_cells as u64),
+            (
+                "run.max_cells",
+                self.run.max_cells.map_or(0, |n| n.get() as u64),
+            ),
             ("layout.count", self.layout.count as u64),
             ("layout.nx", self.layout.nx as u64),
             ("layout.ny", self.layout.ny as u64),
@@ -161,6 +164,16 @@ impl Config {
                     "must be at least growth.min_pressure = {}",
                     self.growth.min_pressure
                 ),
+            );
+        }
+        if let Some(t) = self.division.sphericity_tolerance
+            && (t.is_nan() || t < 0.0)
+        {
+            // Only a value set in code: the parser reads a negative number as off.
+            return bad(
+                "division.sphericity_tolerance",
+                t.to_string(),
+                "must be a number of at least 0, or none (written \"off\") for no sphericity test",
             );
         }
         if self.division.plane == PlaneChoice::Containing {
@@ -340,16 +353,16 @@ impl Config {
     /// An error when `mechanics.cellsim3d_mesh` names a mesh directory: for constructors that
     /// build the generated mesh and cannot read files.
     pub fn refuse_named_mesh(&self, source_name: &str) -> Result<(), ConfigError> {
-        if self.mechanics.cellsim3d_mesh.is_empty() {
+        let Some(folder) = &self.mechanics.cellsim3d_mesh else {
             return Ok(());
-        }
+        };
         Err(ConfigError::Invalid {
             source_name: source_name.to_string(),
             key: "mechanics.cellsim3d_mesh".into(),
-            value: format!("{:?}", self.mechanics.cellsim3d_mesh),
+            value: format!("{folder:?}"),
             expected: "a mesh read from files: load it (the cellsim command does) and build the \
-                       simulation with Simulation::try_with_mesh, or leave the key empty for \
-                       the generated mesh"
+                       simulation with Simulation::try_with_mesh, or leave the key out for the \
+                       generated mesh"
                 .into(),
         })
     }
