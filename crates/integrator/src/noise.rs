@@ -3,8 +3,6 @@
 
 use cellsim_forces::simd_dispatch;
 
-use crate::params::StepParams;
-
 /// The random force on the nodes of one cell at one step: a pure function of (step, the cell's
 /// stable id), so that it does not depend on the order cells are visited in or on the threads.
 pub trait NoiseSource: Send + Sync {
@@ -26,16 +24,6 @@ pub struct CounterNoise {
     pub sigma: f64,
     /// Master seed.
     pub seed: u64,
-}
-
-impl CounterNoise {
-    /// The noise a [`StepParams`] describes.
-    pub fn of(params: &StepParams) -> CounterNoise {
-        CounterNoise {
-            sigma: params.noise.sigma(),
-            seed: params.seed,
-        }
-    }
 }
 
 impl NoiseSource for CounterNoise {

@@ -1,8 +1,9 @@
-//! The time-step parameters and their validation.
+//! The time-step parameters, their validation and the noise they describe
+//! ([`CounterNoise::of`]).
 
 use cellsim_forces::ParamError;
 
-use crate::noise::Noise;
+use crate::noise::{CounterNoise, Noise};
 
 /// Time-step parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,5 +56,16 @@ impl StepParams {
         }
         ParamError::require_non_negative(&non_negative)?;
         Ok(())
+    }
+}
+
+// Beside the parameters, so that the noise module does not depend on them.
+impl CounterNoise {
+    /// The noise a [`StepParams`] describes.
+    pub fn of(params: &StepParams) -> CounterNoise {
+        CounterNoise {
+            sigma: params.noise.sigma(),
+            seed: params.seed,
+        }
     }
 }

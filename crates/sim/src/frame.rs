@@ -1,6 +1,7 @@
 //! One recorded frame of a colony, independent of where it came from (a running
-//! [`Simulation`], a checkpoint or a CellSim3D trajectory), as the format writers
-//! (`cellsim_io::vtk`, `cellsim_io::xyz`, `cellsim_io::cellsim3d_traj`) take it.
+//! [`Simulation`], a checkpoint or a CellSim3D trajectory), as the VTP and XYZ writers
+//! (`cellsim_io::vtk`, `cellsim_io::xyz`) take it; CellSim3D's trajectory writer takes the
+//! positions and ids alone.
 
 use std::borrow::Cow;
 

@@ -5,8 +5,8 @@
 //! integrator, division, boundaries per axis and an initial layout. A [`Runner`] steps it with
 //! the blow-up check, the caller's [`Hooks`] (outputs, checkpoints, progress) and a stop flag.
 //! [`Simulation::state`] and [`Simulation::restore`] take and give back the full [`State`];
-//! [`frame::Frame`] is the view of it that writers read. The crate does no I/O: files and
-//! formats (checkpoints, CSV, PNG, VTP, extended XYZ, CellSim3D's) are `cellsim-io`'s.
+//! [`frame::Frame`] is the view of it that the VTP and XYZ writers read. The crate does no I/O:
+//! files and formats (checkpoints, CSV, PNG, VTP, extended XYZ, CellSim3D's) are `cellsim-io`'s.
 //!
 //! ```
 //! use cellsim_sim::{Config, Ended, Runner, Simulation};

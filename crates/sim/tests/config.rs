@@ -205,10 +205,16 @@ fn optional_keys_read_old_spellings_and_write_their_own() {
     assert_eq!(whole.division.sphericity_tolerance, Some(1.0));
 
     let e = err("[division]\nsphericity_tolerance = \"none\"\n");
-    assert!(e.contains("\"off\"") && e.contains("sphericity_tolerance"), "{e}");
+    assert!(
+        e.contains("\"off\"") && e.contains("sphericity_tolerance"),
+        "{e}"
+    );
     // Set in code, a negative tolerance is refused with what to write instead.
     let mut c = Config::default();
     c.division.sphericity_tolerance = Some(-1.0);
     let e = c.validate("code").unwrap_err().to_string();
-    assert!(e.contains("division.sphericity_tolerance") && e.contains("\"off\""), "{e}");
+    assert!(
+        e.contains("division.sphericity_tolerance") && e.contains("\"off\""),
+        "{e}"
+    );
 }

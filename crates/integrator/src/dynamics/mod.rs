@@ -13,8 +13,8 @@ use crate::params::StepParams;
 
 /// The dynamic state of all cells: nodes, per-cell centres, pressures and stable ids, and the
 /// stored forces of the last evaluation. Read through its accessors; changed only by the
-/// integrator's own steps and by the cell operations below (append, replace, shift, refresh),
-/// so that the stored forces always belong to the positions they were computed at.
+/// integrator's own steps and by the cell operations below (append, replace, shift, permute,
+/// refresh), so that the stored forces always belong to the positions they were computed at.
 #[derive(Clone, Debug, Default)]
 pub struct Dynamics {
     nodes: Nodes,
