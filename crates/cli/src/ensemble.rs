@@ -23,7 +23,7 @@ use cellsim_io::output::{
     write_timeseries_rows,
 };
 use cellsim_sim::ensemble::replicate_config;
-use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation, presets};
+use cellsim_sim::{Config, Ended, HookError, Hooks, Runner, Simulation, presets};
 
 /// Arguments shared by `cellsim ensemble` and `cellsim study`.
 #[derive(clap::Args, Debug, Clone)]
@@ -333,9 +333,9 @@ struct ReplicateHooks<'a> {
 }
 
 impl Hooks for ReplicateHooks<'_> {
-    fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
+    fn after_step(&mut self, sim: &Simulation) -> Result<(), HookError> {
         let s = sim.step_count();
-        let message = |f: Failure| f.message;
+        let message = |f: Failure| HookError::Output(f.message);
         if s.is_multiple_of(self.every) || s == self.steps {
             write_timeseries_rows(&mut *self.ts, self.k, sim)
                 .map_err(ioerr(self.tpath))
@@ -351,17 +351,20 @@ impl Hooks for ReplicateHooks<'_> {
         Ok(())
     }
 
-    fn checkpoint(&mut self, sim: &Simulation, _node_steps: u64) -> Result<(), String> {
+    fn checkpoint(&mut self, sim: &Simulation, _node_steps: u64) -> Result<(), HookError> {
         let mut ck = Checkpoint::of(sim);
         ck.set_meta(
             "len.timeseries",
-            self.ts.sync().map_err(describe)?.to_string(),
+            self.ts
+                .sync()
+                .map_err(|e| HookError::Checkpoint(describe(e)))?
+                .to_string(),
         );
         let wall = self.prior_wall + self.started.elapsed().as_secs_f64();
         ck.set_meta("wall_seconds", format!("{wall:?}"));
         checkpoint::save(self.ckdir, &ck, 2)
             .map(|_| ())
-            .map_err(|e| e.to_string())
+            .map_err(|e| HookError::Checkpoint(e.to_string()))
     }
 }
 

@@ -75,6 +75,9 @@ fn block_file_size_signal() {
 fn main() -> ExitCode {
     block_file_size_signal();
     let cli = Cli::parse();
+    if std::env::var_os(cellsim_sim::BASELINE_ENV).is_some() {
+        cellsim_sim::set_kernels(cellsim_sim::Kernels::Baseline); // the same bits, slower
+    }
     let stop = Arc::new(AtomicBool::new(false));
     // Commands that step a simulation stop after the current step with every output written;
     // the others stop at the next point where nothing is half done, writing nothing more.

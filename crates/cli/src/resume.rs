@@ -21,7 +21,7 @@ use cellsim_io::output::{
 use cellsim_io::vtk::{PvdEntry, VtpOptions, frame_file_name, read_pvd, write_pvd, write_vtp};
 use cellsim_io::xyz::{XyzContent, write_xyz_frame};
 use cellsim_sim::frame::Frame;
-use cellsim_sim::{Config, Ended, Hooks, Runner, Simulation};
+use cellsim_sim::{Config, Ended, HookError, Hooks, Runner, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::exit::{Exit, Failure};
@@ -333,7 +333,7 @@ pub fn execute(
                 let traj = if plan.traj_every > 0 {
                     let f = AppendFile::create(&out.join(TRAJ)).map_err(failed)?;
                     let header = TrajHeader {
-                        cells: i32::try_from(max_cells).unwrap_or(i32::MAX),
+                        cells: i32::try_from(max_cells.map_or(0, |n| n.get())).unwrap_or(i32::MAX),
                         type_flag: 0,
                         max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
                     };
@@ -384,7 +384,9 @@ pub fn execute(
                 let traj = if plan.traj_every > 0 {
                     let f = reopen(&out.join(TRAJ), len("len.traj")?)?;
                     let header = TrajHeader {
-                        cells: sim.config().run.max_cells.try_into().unwrap_or(i32::MAX),
+                        cells: (sim.config().run.max_cells.map_or(0, |n| n.get()))
+                            .try_into()
+                            .unwrap_or(i32::MAX),
                         type_flag: 0,
                         max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
                     };
@@ -542,6 +544,7 @@ pub fn execute(
             failure = Some(Failure::new(Exit::BlowUp, message.clone()));
         }
         Ended::Failed(e) => {
+            let e = e.to_string();
             ended = "error";
             message = e;
         }
@@ -721,22 +724,27 @@ struct CliHooks<'a> {
 }
 
 impl Hooks for CliHooks<'_> {
-    fn after_step(&mut self, sim: &Simulation) -> Result<(), String> {
-        self.outputs.record(sim, self.plan, false)
+    fn after_step(&mut self, sim: &Simulation) -> Result<(), HookError> {
+        self.outputs
+            .record(sim, self.plan, false)
+            .map_err(HookError::Output)
     }
 
-    fn checkpoint(&mut self, sim: &Simulation, node_steps: u64) -> Result<(), String> {
+    fn checkpoint(&mut self, sim: &Simulation, node_steps: u64) -> Result<(), HookError> {
         let mut ck = Checkpoint::of(sim);
         self.plan.to_meta(&mut ck);
         ck.set_meta(IDENTITY, self.identity.to_string());
         let wall = self.prior_wall + self.started.elapsed().as_secs_f64();
         ck.set_meta("wall_seconds", format!("{wall:?}"));
         ck.set_meta("node_steps", node_steps.to_string());
-        self.outputs.bookmark(&mut ck).and_then(|()| {
-            checkpoint::save(&self.checkpoints, &ck, 2)
-                .map(|_| ())
-                .map_err(|e| e.to_string())
-        })
+        self.outputs
+            .bookmark(&mut ck)
+            .and_then(|()| {
+                checkpoint::save(&self.checkpoints, &ck, 2)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            })
+            .map_err(HookError::Checkpoint)
     }
 
     fn progress(&mut self, sim: &Simulation, node_steps: u64) {

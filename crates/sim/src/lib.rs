@@ -5,8 +5,8 @@
 //! integrator, division, boundaries per axis and an initial layout. A [`Runner`] steps it with
 //! the blow-up check, the caller's [`Hooks`] (outputs, checkpoints, progress) and a stop flag.
 //! [`Simulation::state`] and [`Simulation::restore`] take and give back the full [`State`];
-//! [`frame::Frame`] is the view of it that writers read. The crate does no I/O: files and
-//! formats (checkpoints, CSV, PNG, VTP, extended XYZ, CellSim3D's) are `cellsim-io`'s.
+//! [`frame::Frame`] is the view of it that the VTP and XYZ writers read. The crate does no I/O:
+//! files and formats (checkpoints, CSV, PNG, VTP, extended XYZ, CellSim3D's) are `cellsim-io`'s.
 //!
 //! ```
 //! use cellsim_sim::{Config, Ended, Runner, Simulation};
@@ -29,7 +29,8 @@ pub mod runner;
 pub mod simulation;
 pub mod state;
 
+pub use cellsim_forces::simd::{BASELINE_ENV, Kernels, set_kernels};
 pub use config::{Config, ConfigError};
-pub use runner::{Ended, Hooks, RunOutcome, Runner};
-pub use simulation::{DivisionEvent, NO_PARENT, Simulation};
+pub use runner::{Ended, HookError, Hooks, RunOutcome, Runner};
+pub use simulation::{BlowUp, DivisionEvent, NO_PARENT, Simulation};
 pub use state::{State, StateError};
