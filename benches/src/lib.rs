@@ -1,5 +1,6 @@
 //! Shared set-ups of the criterion benchmarks in `benches/`.
 
+pub mod cellsim3d;
 pub mod lammps;
 
 use cellsim_sim::{Config, Simulation};

@@ -10,6 +10,7 @@ mod analyze;
 mod convert;
 mod ensemble;
 mod exit;
+mod export;
 mod import;
 mod presets;
 mod resume;
@@ -40,6 +41,10 @@ enum Command {
     /// unsupported feature it turns on.
     #[command(name = "import-cellsim3d")]
     ImportCellsim3d(import::ImportArgs),
+    /// Write the CellSim3D input file (inp.json) that runs a configuration, naming every
+    /// setting CellSim3D cannot express.
+    #[command(name = "export-cellsim3d")]
+    ExportCellsim3d(export::ExportArgs),
     /// List the named configurations (the paper's colonies, reduced variants, a demo), or print
     /// one as a configuration file with `cellsim presets show NAME`.
     Presets(presets::PresetsArgs),
@@ -92,6 +97,7 @@ fn main() -> ExitCode {
         Command::Resume(args) => resume::resume(args, stop.clone()),
         Command::Convert(args) => convert::run(args).map_err(Into::into),
         Command::ImportCellsim3d(args) => import::run(args).map_err(Into::into),
+        Command::ExportCellsim3d(args) => export::run(args).map_err(Into::into),
         Command::Analyze(args) => analyze::run(args).map_err(Into::into),
         Command::Presets(args) => presets::run(args).map_err(Into::into),
         Command::Ensemble(args) => ensemble::run(args, stop.clone()).map_err(Into::into),

@@ -260,3 +260,62 @@ fn run_rejected(config: &std::path::Path, out: &std::path::Path) -> String {
         .unwrap();
     common::input_error(&o)
 }
+
+#[test]
+fn export_cellsim3d_names_what_has_no_counterpart_and_imports_back() {
+    let dir = temp_dir("export");
+    let inp = dir.join("inp.json");
+    let o = cellsim()
+        .args([
+            "export-cellsim3d",
+            "--preset",
+            "linear-weak-low-reduced",
+            "-o",
+        ])
+        .arg(&inp)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning: no counterpart in CellSim3D: layout.origin"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("x and y are swapped"), "{stderr}");
+    assert!(stderr.contains("CellDiv 20 inp.json 1 1 1"), "{stderr}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&inp).unwrap()).unwrap();
+    assert_eq!(json["boxParams"]["impurityNum"], 300);
+    // The file reads back with nothing unsupported.
+    let o = cellsim()
+        .arg("import-cellsim3d")
+        .arg(&inp)
+        .arg("--strict")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // --strict refuses a configuration CellSim3D cannot run as it is.
+    let o = cellsim()
+        .args([
+            "export-cellsim3d",
+            "--preset",
+            "linear-weak-low-reduced",
+            "--strict",
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot express"));
+    // A configuration file works as well as a preset; no argument is an error.
+    let cfg = dir.join("c.toml");
+    std::fs::write(&cfg, "[run]\nsteps = 1000\noutput_every = 100\n").unwrap();
+    let o = cellsim()
+        .arg("export-cellsim3d")
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("\"div_time_steps\": 1000"));
+    let o = cellsim().arg("export-cellsim3d").output().unwrap();
+    assert!(!o.status.success());
+}

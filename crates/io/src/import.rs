@@ -366,9 +366,12 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
     c.mechanics.node_mass = r.num("core", "particle_mass")?;
     c.mechanics.bond_stiffness = r.num("core", "stiffFactor1")? * e;
     c.mechanics.internal_damping = r.num("core", "internal_damping")?;
-    if !r.flag("core", "constrainAngles")? {
-        c.mechanics.angle_stiffness = 0.0;
-    }
+    // multigpu_y's angle constant is Youngs_mod itself (not a key of the file).
+    c.mechanics.angle_stiffness = if r.flag("core", "constrainAngles")? {
+        e
+    } else {
+        0.0
+    };
     c.contact.attraction_stiffness = r.num("core", "attraction_strength")? * e;
     c.contact.attraction_range = r.num("core", "attraction_range")?;
     c.contact.repulsion_stiffness = r.num("core", "repulsion_strength")? * e;
@@ -487,26 +490,28 @@ pub fn import_cellsim3d(text: &str, file: &str) -> Result<Import, ImportError> {
         (None, None) => r.num("core", "threshDist")?,
     };
 
-    // Layout.
-    let centre = [
-        min[0] + 0.5 * (len[0] - min[0]),
-        min[1] + 0.5 * (len[1] - min[1]),
-        min[2] + 0.5 * (len[2] - min[2]),
-    ];
+    // Layout. CellSim3D's "centre" is half the box lengths (BoxMin aside), and its line starts
+    // 1 from the lower x bound (at that centre with LineCenter) and 1.25 from the lower y bound.
+    let centre = [0.5 * len[0], 0.5 * len[1], 0.5 * len[2]];
     c.layout.origin = centre;
     if r.opt("boxParams", "line").is_some_and(|v| v != 0.0) {
         c.layout.kind = LayoutKind::Line;
         c.layout.axis = PlaneAxis::Y;
         c.layout.spacing = 2.5;
-        c.layout.origin = [centre[0], 1.25 + min[1], centre[2]];
-        c.layout.count = ((len[1] - min[1]) / 2.5).floor().max(1.0) as usize;
+        let x0 = if r.opt("boxParams", "LineCenter").is_some_and(|v| v != 0.0) {
+            centre[0]
+        } else {
+            c.domain.x.lo + 1.0
+        };
+        c.layout.origin = [x0, 1.25 + c.domain.y.lo, centre[2]];
+        c.layout.count = ((len[1] - c.domain.y.lo) / 2.5).floor().max(1.0) as usize;
         notes.push(format!(
             "boxParams.line: a line of {} cells along y at spacing 2.5 (CellSim3D takes the count from its command line; set layout.count)",
             c.layout.count
         ));
     } else {
         c.layout.kind = LayoutKind::Single;
-        for k in ["rand_pos", "plane", "LineCenter"] {
+        for k in ["rand_pos", "plane"] {
             if r.opt("boxParams", k).is_some_and(|v| v != 0.0) {
                 unsupported.push(format!(
                     "the initial layout boxParams.{k}: cellsim starts from one cell at the box centre (see layout.kind for line and grid layouts)"

@@ -6,7 +6,8 @@
 //!   when complete), the time series and snapshot CSVs, the colony picture (PNG);
 //! - [`vtk`], [`xyz`], [`cellsim3d_traj`]: ParaView frames, extended XYZ and CellSim3D's binary
 //!   trajectory, each written from a [`Frame`](cellsim_sim::frame::Frame);
-//! - [`import`]: CellSim3D's `inp.json` as a cellsim configuration;
+//! - [`import`]: CellSim3D's `inp.json` as a cellsim configuration, and [`export`] the
+//!   inverse, the `inp.json` that makes CellSim3D run a configuration;
 //! - [`build`]: a simulation as its configuration or checkpoint asks, reading CellSim3D's mesh
 //!   files where the configuration names them.
 //!
@@ -32,6 +33,7 @@
 pub mod build;
 pub mod cellsim3d_traj;
 pub mod checkpoint;
+pub mod export;
 pub mod import;
 pub mod output;
 pub mod vtk;

@@ -172,6 +172,11 @@ fn cellsim3d_input_maps_every_supported_key_and_names_unsupported_features() {
     assert_eq!(c.domain.z.hi, 1.8);
     assert_eq!(c.domain.wall_stiffness, 1e5);
     assert_eq!(c.layout.kind, LayoutKind::Line);
+    // CellSim3D's line starts 1 from the lower x bound (its BoxMin is 0 with periodic axes),
+    // 1.25 from the lower y bound, at half the box's z length.
+    assert_eq!(c.layout.origin, [1.0, 1.25, 0.9]);
+    // multigpu_y's angle constant is Youngs_mod.
+    assert_eq!(c.mechanics.angle_stiffness, 1000.0);
     assert_eq!(c.medium.noise, NoiseKind::Gaussian);
     let all = imp.unsupported.join("\n");
     assert_eq!(
