@@ -357,3 +357,159 @@ pub fn read_file(dir: &Path, name: &str) -> Result<Vec<u8>, String> {
     let p = dir.join(name);
     std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))
 }
+
+/// CellSim3D's mesh positions as it reads them (`C180`, single precision).
+pub fn c180_f32(text: &str) -> Result<Vec<[f32; 3]>, String> {
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let v: Vec<f32> = l
+                .split_whitespace()
+                .map(|t| t.parse::<f32>().map_err(|e| format!("C180: {t:?}: {e}")))
+                .collect::<Result<_, _>>()?;
+            if v.len() != 3 {
+                return Err(format!("C180: {l:?} is not three coordinates"));
+            }
+            Ok([v[0], v[1], v[2]])
+        })
+        .collect()
+}
+
+fn sub3(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot3(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The angle term as CellSim3D evaluates it, in single precision: for each of the 540 angles
+/// (vertex v, ends p and q, rest angle from the single-precision mesh file), the force on an
+/// end `k (theta - theta0) / sqrt(|a|^2 |b|^2 - (a.b)^2 + 1e-3) (b - (a.b)/|a|^2 a)` with the
+/// cosine clamped to 0.995, its negative on the vertex. Accumulated in single precision per
+/// node (CellSim3D sums a node's twelve terms in another order, and its compiler fuses some
+/// multiply-adds, so the two agree to rounding, not bit for bit).
+pub fn angle_forces_f32(mesh: &CellMesh, rest: &[[f32; 3]], nodes: &Nodes, k: f32) -> ForceBuffer {
+    let g = |a: [f32; 3], b: [f32; 3], theta0: f32| -> [f32; 3] {
+        let ab = dot3(a, b);
+        let aa = dot3(a, a);
+        let bb = dot3(b, b);
+        let c1 = -1.0f32 / (aa * bb - ab * ab + 1.0e-3f32).sqrt();
+        let c2 = ab / aa;
+        let cos = (ab / (aa.sqrt() * bb.sqrt())).clamp(-0.995, 0.995);
+        let s = -k * c1 * (cos.acos() - theta0);
+        [
+            s * (b[0] - c2 * a[0]),
+            s * (b[1] - c2 * a[1]),
+            s * (b[2] - c2 * a[2]),
+        ]
+    };
+    let theta0: Vec<f32> = mesh
+        .topology()
+        .angles()
+        .iter()
+        .map(|an| {
+            let v = rest[an.vertex as usize];
+            let a = sub3(rest[an.ends[0] as usize], v);
+            let b = sub3(rest[an.ends[1] as usize], v);
+            (dot3(a, b) / (dot3(a, a).sqrt() * dot3(b, b).sqrt())).acos()
+        })
+        .collect();
+    let mut f = vec![[0.0f32; 3]; nodes.len()];
+    for c in 0..nodes.cells() {
+        let at = |i: usize| -> [f32; 3] {
+            let k = c * NODES + i;
+            [nodes.x[k] as f32, nodes.y[k] as f32, nodes.z[k] as f32]
+        };
+        for (an, t0) in mesh.topology().angles().iter().zip(&theta0) {
+            let (v, p, q) = (an.vertex as usize, an.ends[0] as usize, an.ends[1] as usize);
+            let a = sub3(at(p), at(v));
+            let b = sub3(at(q), at(v));
+            let fp = g(a, b, *t0);
+            let fq = g(b, a, *t0);
+            for d in 0..3 {
+                f[c * NODES + p][d] += fp[d];
+                f[c * NODES + q][d] += fq[d];
+                f[c * NODES + v][d] -= fp[d] + fq[d];
+            }
+        }
+    }
+    ForceBuffer {
+        fx: f.iter().map(|v| f64::from(v[0])).collect(),
+        fy: f.iter().map(|v| f64::from(v[1])).collect(),
+        fz: f.iter().map(|v| f64::from(v[2])).collect(),
+    }
+}
+
+/// The inter-membrane friction on each node from each partner (another cell, or a pin), in
+/// double precision, by brute force over node pairs within `range` (`|r|^2 <= range^2`, as
+/// CellSim3D tests): `-gamma (v_ij - (v_ij . n_i) n_i)` with n_i node i's outward normal and
+/// a pin's nodes at rest. Per node, the partners in order with their summed contribution.
+pub fn friction_by_partner(
+    mesh: &CellMesh,
+    nodes: &Nodes,
+    pins: &[Vec3],
+    range: f64,
+    gamma: f64,
+) -> Vec<Vec<(usize, [f64; 3])>> {
+    let nb = mesh.topology().neighbours();
+    let shape = mesh.rest().positions();
+    let n = nodes.len();
+    let pos = |k: usize| [nodes.x[k], nodes.y[k], nodes.z[k]];
+    let vel = |k: usize| [nodes.vx[k], nodes.vy[k], nodes.vz[k]];
+    let mut out: Vec<Vec<(usize, [f64; 3])>> = vec![Vec::new(); n];
+    for (i, slot) in out.iter_mut().enumerate() {
+        let (c, a) = (i / NODES, i % NODES);
+        let base = c * NODES;
+        let [n1, n2, n3] = nb[a].map(|j| pos(base + j as usize));
+        let u = [n2[0] - n1[0], n2[1] - n1[1], n2[2] - n1[2]];
+        let w = [n3[0] - n1[0], n3[1] - n1[1], n3[2] - n1[2]];
+        let cr = [
+            u[1] * w[2] - u[2] * w[1],
+            u[2] * w[0] - u[0] * w[2],
+            u[0] * w[1] - u[1] * w[0],
+        ];
+        let l = norm(cr);
+        let nrm = [cr[0] / l, cr[1] / l, cr[2] / l];
+        let xi = pos(i);
+        let vi = vel(i);
+        let mut add = |partner: usize, vj: [f64; 3]| {
+            let vij = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
+            let vn = vij[0] * nrm[0] + vij[1] * nrm[1] + vij[2] * nrm[2];
+            let f = [
+                -gamma * (vij[0] - vn * nrm[0]),
+                -gamma * (vij[1] - vn * nrm[1]),
+                -gamma * (vij[2] - vn * nrm[2]),
+            ];
+            match slot.iter_mut().find(|(p, _)| *p == partner) {
+                Some((_, s)) => {
+                    for d in 0..3 {
+                        s[d] += f[d];
+                    }
+                }
+                None => slot.push((partner, f)),
+            }
+        };
+        for j in 0..n {
+            if j / NODES == c {
+                continue;
+            }
+            let xj = pos(j);
+            let r2 = (xi[0] - xj[0]).powi(2) + (xi[1] - xj[1]).powi(2) + (xi[2] - xj[2]).powi(2);
+            if r2 <= range * range {
+                add(j / NODES, vel(j));
+            }
+        }
+        for (p, centre) in pins.iter().enumerate() {
+            for s in shape {
+                let xj = [centre[0] + s[0], centre[1] + s[1], centre[2] + s[2]];
+                let r2 =
+                    (xi[0] - xj[0]).powi(2) + (xi[1] - xj[1]).powi(2) + (xi[2] - xj[2]).powi(2);
+                if r2 <= range * range {
+                    add(usize::MAX - p, [0.0; 3]);
+                }
+            }
+        }
+    }
+    out
+}

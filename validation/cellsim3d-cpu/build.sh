@@ -76,6 +76,7 @@ for u in "${units[@]}"; do
     while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do sleep 1; done
 done
 g++ -std=c++17 -O2 -I"$scratch/src" -c "$scratch/src/utils/jsoncpp.cpp" -o "$scratch/obj/jsoncpp.o"
+g++ "${cxxflags[@]}" -c "$here/include/cellsim_hooks.cpp" -o "$scratch/obj/cellsim_hooks.o"
 fail=0
 for i in "${!pids[@]}"; do
     wait "${pids[$i]}" || { echo "build.sh: ${units[$i]} failed:" >&2; cat "$scratch/obj/${units[$i]}.log" >&2; fail=1; }

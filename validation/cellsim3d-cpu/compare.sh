@@ -24,7 +24,7 @@ bin="${CARGO_TARGET_DIR:-$root/target}/release/cellsim3d_side_by_side"
 "$bin" prepare "$scratch/mesh" "$work"
 while read -r run cells; do
     if [[ "$run" == *-all ]]; then
-        CELLSIM3D_DUMP="$work/$run/dump.bin" CELLSIM3D_DUMP_STEPS=0,1,100 \
+        CELLSIM3D_DUMP="$work/$run/dump.bin" CELLSIM3D_DUMP_STEPS=all \
             "$here/run.sh" "$scratch" "$work/$run" "$cells"
     else
         CELLSIM3D_DUMP="$work/$run/dump.bin" CELLSIM3D_DUMP_STEPS=0 CELLSIM3D_STOP_AFTER=0 \

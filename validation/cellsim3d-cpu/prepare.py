@@ -6,7 +6,8 @@ Usage: prepare.py CELLSIM3D_TREE OUT_DIR  (the tree's src/ and inc/ go flat into
 
 Every edit is programmatic and keyed on identifiers or constructs, never on copied lines:
 - each kernel launch `NAME<<<GRID, BLOCK[, SHMEM[, STREAM]]>>>(ARGS)` becomes
-  `hipLaunchKernelGGL(NAME, dim3(GRID), dim3(BLOCK), SHMEM, STREAM, ARGS)`;
+  `CELLSIM_LAUNCH(NAME, dim3(GRID), dim3(BLOCK), SHMEM, STREAM, ARGS)` (include/cuda.h: HIP-CPU's
+  hipLaunchKernelGGL followed by a device synchronisation);
 - the inline-PTX trap `asm("trap;")` becomes `CELLSIM_CPU_TRAP()` (an abort with a message);
 - `.cu` files are written as `.cpp`;
 - the edits listed in EDITS below, each a (file, regular expression, replacement, reason).
@@ -84,7 +85,7 @@ def convert_launches(text, name):
         grid, block = cfg[0], cfg[1]
         shmem = cfg[2] if len(cfg) > 2 else "0"
         stream = cfg[3] if len(cfg) > 3 else "0"
-        call = "hipLaunchKernelGGL(%s, dim3(%s), dim3(%s), %s, %s%s)" % (
+        call = "CELLSIM_LAUNCH(%s, dim3(%s), dim3(%s), %s, %s%s)" % (
             m.group(1), grid, block, shmem, stream, (", " + args) if args else "")
         out.append(text[pos:m.start()])
         out.append(call)

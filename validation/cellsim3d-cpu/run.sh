@@ -15,4 +15,11 @@ dir="$2"
 n="$3"
 for f in C180 C180NN C180C C180_pentahexa; do ln -sf "$scratch/mesh/$f" "$dir/$f"; done
 cd "$dir"
-OMPI_COMM_WORLD_LOCAL_RANK=0 exec "$scratch/bin/CellDiv" "$n" inp.json 1 1 1 > stdout.txt 2> stderr.txt
+# MPICH's UCX layer may report a failed request while finalizing the single rank, after the run
+# has finished and written everything: a run counts as done when CellSim3D says so.
+status=0
+OMPI_COMM_WORLD_LOCAL_RANK=0 "$scratch/bin/CellDiv" "$n" inp.json 1 1 1 > stdout.txt 2> stderr.txt || status=$?
+if [ "$status" -ne 0 ] && ! grep -q "Simulation done!" stdout.txt; then
+    echo "run.sh: CellDiv failed in $dir (status $status); see $dir/stdout.txt and stderr.txt" >&2
+    exit "$status"
+fi

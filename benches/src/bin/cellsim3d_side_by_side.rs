@@ -6,6 +6,9 @@
 //! cellsim3d_side_by_side forces MESH DIR    forces at step 0 against CellSim3D's records
 //! cellsim3d_side_by_side steps MESH DIR     1 and 100 steps against CellSim3D's records
 //! cellsim3d_side_by_side growth CONFIG OUT  a cell's (or colony's) volume and divisions
+//! cellsim3d_side_by_side growth-prepare MESH DIR SEEDS   one cell to its first division
+//! cellsim3d_side_by_side growth-report DIR  the first divisions of both codes, as CSV
+//! cellsim3d_side_by_side front-prepare MESH DIR T RUNS  the reduced linear preset to time T
 //! ```
 //!
 //! MESH is the folder of CellSim3D's mesh files (C180, C180NN, C180_pentahexa), which both codes
@@ -13,7 +16,8 @@
 //! compressed cluster of ten, a cell against a pin, a cell at a wall), gives their nodes a
 //! velocity field, rounds them to single precision, and writes for each state and each term of
 //! the model a run folder with `config.toml` (cellsim's configuration with only that term on),
-//! `inp.json` (its export), `Restart.xyz` (the state) and, with a pin, `inpPin.xyz`; `runs.txt`
+//! `inp.json` (its export), `Restart.xyz` (the state, also as `state.xyz`, which CellSim3D
+//! does not overwrite) and, with a pin, `inpPin.xyz`; `runs.txt`
 //! lists the folders with their cell counts. After CellSim3D has run in each folder (its probe
 //! records in `dump.bin`), `forces` and `steps` compare and print CSV.
 
@@ -22,8 +26,9 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use cellsim_benches::cellsim3d::{
-    CellParams, Record, as_buffer, difference, forces, read_file, read_records, read_restart,
-    rounded, simulation_at, ulp32, worst_node, write_file, write_pins, write_restart,
+    CellParams, Record, angle_forces_f32, as_buffer, c180_f32, difference, forces,
+    friction_by_partner, read_file, read_records, read_restart, rounded, simulation_at, ulp32,
+    worst_node, write_file, write_pins, write_restart,
 };
 use cellsim_forces::Nodes;
 use cellsim_mesh::{CellMesh, NODES};
@@ -41,7 +46,10 @@ fn main() -> ExitCode {
         ["forces", mesh, dir] => check_forces(Path::new(mesh), Path::new(dir)),
         ["steps", mesh, dir] => check_steps(Path::new(mesh), Path::new(dir)),
         ["growth", config, out] => growth(Path::new(config), Path::new(out)),
-        _ => Err("usage: cellsim3d_side_by_side prepare MESH DIR | forces MESH DIR | steps MESH DIR | growth CONFIG OUT".into()),
+        ["growth-prepare", mesh, dir, seeds] => growth_prepare(Path::new(mesh), Path::new(dir), seeds),
+        ["growth-report", dir] => growth_report(Path::new(dir)),
+        ["front-prepare", mesh, dir, time, runs] => front_prepare(Path::new(mesh), Path::new(dir), time, runs),
+        _ => Err("usage: cellsim3d_side_by_side prepare MESH DIR | forces MESH DIR | steps MESH DIR | growth CONFIG OUT | growth-prepare MESH DIR SEEDS | growth-report DIR | front-prepare MESH DIR T RUNS".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -58,14 +66,15 @@ fn mesh(dir: &Path) -> Result<Arc<CellMesh>, String> {
         .map_err(|e| e.to_string())
 }
 
-/// Lower corner of the states' box: coordinates of 20 to 32, as in the reduced presets' boxes.
+/// The states' box: walls at 0 and 32, the cells at coordinates of 20 to 32 (the size of the
+/// reduced presets' coordinates, whose boxes also start at 0).
 const CORNER: f64 = 20.0;
-/// Side of the states' box.
+/// Side of the region of the box the states occupy (up to the box's upper walls).
 const SIDE: f64 = 12.0;
 /// Pressure of every cell of the states (below the division volume at rest).
 const PRESSURE: f64 = 60.0;
 
-/// The paper's model in a 12 x 12 box with walls, the slab's z walls, no noise, no division
+/// The paper's model in a 32 x 32 box with walls, the slab's z walls, no noise, no division
 /// (its threshold out of reach), CellSim3D's mesh.
 fn base(mesh_dir: &Path) -> Config {
     let mut c = Config::default();
@@ -74,8 +83,8 @@ fn base(mesh_dir: &Path) -> Config {
         lo,
         hi,
     };
-    c.domain.x = wall(CORNER, CORNER + SIDE);
-    c.domain.y = wall(CORNER, CORNER + SIDE);
+    c.domain.x = wall(0.0, CORNER + SIDE);
+    c.domain.y = wall(0.0, CORNER + SIDE);
     c.medium.noise = NoiseKind::None;
     c.division.volume_threshold = 100.0;
     c.growth.min_pressure = PRESSURE;
@@ -118,7 +127,7 @@ fn states(mesh_dir: &Path) -> Vec<StateSpec> {
     pin.disorder.count = 1;
     pin.contact.attraction_stiffness = 2000.0;
     let mut wall = base(mesh_dir);
-    wall.layout.origin = [CORNER + 0.8, mid, 0.9];
+    wall.layout.origin = [CORNER + SIDE - 0.8, mid, 0.9];
     vec![
         StateSpec {
             name: "cell",
@@ -193,13 +202,14 @@ const TERMS: &[(&str, bool, Only)] = &[
         off(c);
         c.medium.drag = 0.4;
     }),
-    ("all", true, |_| {}),
+    ("all", true, |c| c.growth.pressure_growth = 0.002),
 ];
 
-/// Every term off: stiffnesses, dampings and the pressure zero, the walls' range zero. The
-/// wall stiffness stays 100 times the angle stiffness (CellSim3D's E).
+/// Every term off: stiffnesses, dampings and the pressure zero (the bond stiffness, which must
+/// be positive, 10^-20), the walls' range zero. The wall stiffness stays 100 times the angle
+/// stiffness (CellSim3D's E).
 fn off(c: &mut Config) {
-    c.mechanics.bond_stiffness = 0.0;
+    c.mechanics.bond_stiffness = 1e-20;
     c.mechanics.angle_stiffness = 0.0;
     c.mechanics.internal_damping = 0.0;
     c.growth.min_pressure = 0.0;
@@ -243,7 +253,20 @@ fn prepare(mesh_dir: &Path, dir: &Path) -> Result<(), String> {
     let m = mesh(&mesh_dir)?;
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     let mut runs = String::new();
-    for s in states(&mesh_dir) {
+    for mut s in states(&mesh_dir) {
+        if s.config.pin_count() > 0 {
+            // The cell next to the pin (the placement keeps it 1.145 from the cell, so moving
+            // the cell to 1.55 from it keeps the pin where it is).
+            let probe = Simulation::try_with_mesh(s.config.clone(), m.clone())
+                .map_err(|e| e.to_string())?;
+            let p = probe.pin_centres()[0];
+            let side = if p[0] + 1.55 < CORNER + SIDE - 1.0 {
+                1.55
+            } else {
+                -1.55
+            };
+            s.config.layout.origin = [p[0] + side, p[1], 0.9];
+        }
         let mut sim =
             Simulation::try_with_mesh(s.config.clone(), m.clone()).map_err(|e| e.to_string())?;
         for _ in 0..s.relax_steps {
@@ -287,6 +310,8 @@ fn prepare(mesh_dir: &Path, dir: &Path) -> Result<(), String> {
             let mut restart = Vec::new();
             write_restart(&mut restart, &nodes, &params).map_err(|e| e.to_string())?;
             write_file(&run, "Restart.xyz", &restart)?;
+            // CellSim3D overwrites Restart.xyz when its run ends: cellsim reads this copy.
+            write_file(&run, "state.xyz", &restart)?;
             if !pins.is_empty() {
                 let mut p = Vec::new();
                 write_pins(&mut p, &pins).map_err(|e| e.to_string())?;
@@ -303,7 +328,7 @@ fn load(run: &Path, m: &Arc<CellMesh>) -> Result<(Config, Simulation, Nodes), St
     let text = String::from_utf8(read_file(run, "config.toml")?).map_err(|e| e.to_string())?;
     let mut c = Config::from_toml(&text, "config.toml").map_err(|e| e.to_string())?;
     c.run.steps = 100;
-    let (nodes, pressures) = read_restart(&read_file(run, "Restart.xyz")?)?;
+    let (nodes, pressures) = read_restart(&read_file(run, "state.xyz")?)?;
     let p: Vec<f64> = pressures.iter().map(|v| f64::from(*v)).collect();
     let sim = simulation_at(&c, m.clone(), &nodes, &p)?;
     Ok((c, sim, nodes))
@@ -358,7 +383,104 @@ fn check_forces(mesh_dir: &Path, dir: &Path) -> Result<(), String> {
                 w % NODES
             );
         }
+        if term == "angles" {
+            // The same formula in single precision, from the single-precision mesh file.
+            let text =
+                String::from_utf8(read_file(mesh_dir, "C180")?).map_err(|e| e.to_string())?;
+            let f32s = angle_forces_f32(&m, &c180_f32(&text)?, &nodes, 1000.0);
+            let (d, max) = difference(&rec.conservative, &f32s);
+            let (d64, _) = difference(&fc, &f32s);
+            eprintln!(
+                "{name}: single-precision angle term against CellSim3D {:.3e}, against cellsim's f64 {:.3e} (of the largest force)",
+                d / max,
+                d64 / max
+            );
+            println!(
+                "{name},conservative-single-precision-formula,{d:.3e},{max:.4e},{:.3e},,",
+                d / max
+            );
+        }
+        if term == "friction" {
+            friction_report(&name, &run, &m, &sim, &nodes, rec)?;
+        }
     }
+    Ok(())
+}
+
+/// Whether CellSim3D's friction is cellsim's less, on each node, the contribution of at most
+/// one partner (the last entry of its neighbour-grid bucket, which its friction loop skips).
+fn friction_report(
+    name: &str,
+    run: &Path,
+    m: &Arc<CellMesh>,
+    sim: &Simulation,
+    nodes: &Nodes,
+    rec: &Record,
+) -> Result<(), String> {
+    let pins: Vec<[f64; 3]> = match read_file(run, "inpPin.xyz") {
+        Ok(b) => b[4..]
+            .chunks(12)
+            .map(|c| {
+                let f =
+                    |k: usize| f64::from(f32::from_le_bytes([c[k], c[k + 1], c[k + 2], c[k + 3]]));
+                [f(0), f(4), f(8)]
+            })
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    let c = sim.config();
+    let parts = friction_by_partner(
+        m,
+        nodes,
+        &pins,
+        c.contact.attraction_range,
+        c.contact.membrane_friction,
+    );
+    let (_, fd) = forces(sim, nodes, sim.pressures());
+    let max = (0..fd.fx.len())
+        .map(|i| (fd.fx[i].powi(2) + fd.fy[i].powi(2) + fd.fz[i].powi(2)).sqrt())
+        .fold(0.0f64, f64::max);
+    let (mut brute, mut worst, mut touching, mut skipped, mut partners) = (0.0f64, 0.0f64, 0, 0, 0);
+    for (i, p) in parts.iter().enumerate() {
+        let total = p.iter().fold([0.0; 3], |a, (_, f)| {
+            [a[0] + f[0], a[1] + f[1], a[2] + f[2]]
+        });
+        let d = |a: [f64; 3], b: [f64; 3]| {
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        };
+        brute = brute.max(d(total, [fd.fx[i], fd.fy[i], fd.fz[i]]));
+        if p.is_empty() {
+            continue;
+        }
+        touching += 1;
+        partners += p.len();
+        let theirs = [
+            rec.dissipative.fx[i],
+            rec.dissipative.fy[i],
+            rec.dissipative.fz[i],
+        ];
+        let mut best = (d(theirs, total), false);
+        for (_, f) in p {
+            let less = [total[0] - f[0], total[1] - f[1], total[2] - f[2]];
+            let e = d(theirs, less);
+            if e < best.0 {
+                best = (e, true);
+            }
+        }
+        worst = worst.max(best.0);
+        skipped += usize::from(best.1);
+    }
+    eprintln!(
+        "{name}: {touching} nodes with friction ({partners} node-partner pairs); on {skipped} of them \
+         CellSim3D leaves out exactly one partner; the largest difference left {:.3e} of the \
+         largest force (brute force against cellsim's own friction {:.1e})",
+        worst / max.max(f64::MIN_POSITIVE),
+        brute / max.max(f64::MIN_POSITIVE)
+    );
+    println!(
+        "{name},dissipative-less-one-partner-per-node,{worst:.3e},{max:.4e},{:.3e},,{skipped}/{touching} nodes",
+        worst / max.max(f64::MIN_POSITIVE)
+    );
     Ok(())
 }
 
@@ -374,6 +496,7 @@ fn check_steps(mesh_dir: &Path, dir: &Path) -> Result<(), String> {
         }
         let (_, mut sim, _) = load(&run, &m)?;
         let recs = records(&run)?;
+        split_check(&name, &sim, &recs);
         let mut done = 0u64;
         for target in [1u64, 100] {
             let Some(rec) = recs.iter().find(|r| r.step as u64 == target) else {
@@ -400,6 +523,62 @@ fn check_steps(mesh_dir: &Path, dir: &Path) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// Whether CellSim3D's own consecutive records follow the documented split of a step: the
+/// velocity after step s is v_half + dt/2m (Fc(x_s) + Fd(x_s, v_half)), v_half being the
+/// velocity after the first kick with the forces stored at step s - 1. Fc is CellSim3D's
+/// stored one, Fd(x_s, v_half) cellsim's (the friction aside, they agree to rounding). A step
+/// whose kick fits the dissipative force stored at s - 1 better is counted as stale.
+fn split_check(name: &str, sim: &Simulation, recs: &[Record]) {
+    let c = sim.config();
+    let h = c.run.dt / (2.0 * c.mechanics.node_mass);
+    let (mut worst, mut worst_step, mut stale, mut pairs) = (0.0f64, 0, 0, 0);
+    for w in recs.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        if b.step != a.step + 1 || a.nodes.len() != b.nodes.len() {
+            continue;
+        }
+        pairs += 1;
+        let mut at = b.nodes.clone();
+        for i in 0..at.len() {
+            at.vx[i] = a.nodes.vx[i] + h * (a.conservative.fx[i] + a.dissipative.fx[i]);
+            at.vy[i] = a.nodes.vy[i] + h * (a.conservative.fy[i] + a.dissipative.fy[i]);
+            at.vz[i] = a.nodes.vz[i] + h * (a.conservative.fz[i] + a.dissipative.fz[i]);
+        }
+        let p: Vec<f64> = b.cells.iter().map(|c| f64::from(c[4])).collect();
+        let (_, fd) = forces(sim, &at, &p);
+        let (mut fit, mut old, mut max) = (0.0f64, 0.0f64, 0.0f64);
+        for i in 0..at.len() {
+            let req = [
+                (b.nodes.vx[i] - at.vx[i]) / h - b.conservative.fx[i],
+                (b.nodes.vy[i] - at.vy[i]) / h - b.conservative.fy[i],
+                (b.nodes.vz[i] - at.vz[i]) / h - b.conservative.fz[i],
+            ];
+            let d = |f: [f64; 3]| {
+                ((req[0] - f[0]).powi(2) + (req[1] - f[1]).powi(2) + (req[2] - f[2]).powi(2)).sqrt()
+            };
+            fit = fit.max(d([fd.fx[i], fd.fy[i], fd.fz[i]]));
+            old = old.max(d([
+                a.dissipative.fx[i],
+                a.dissipative.fy[i],
+                a.dissipative.fz[i],
+            ]));
+            max = max.max((fd.fx[i].powi(2) + fd.fy[i].powi(2) + fd.fz[i].powi(2)).sqrt());
+        }
+        if old < 0.5 * fit {
+            stale += 1;
+        }
+        if fit / max > worst {
+            worst = fit / max;
+            worst_step = b.step;
+        }
+    }
+    eprintln!(
+        "{name}: over {pairs} recorded steps CellSim3D's own updates follow the split within \
+         {worst:.2e} of the largest dissipative force (worst at step {worst_step}); stale \
+         dissipative kicks: {stale}"
+    );
 }
 
 /// Runs CONFIG (cellsim's configuration, e.g. an exported one read back) to its end and writes
@@ -465,4 +644,133 @@ fn growth(config: &Path, out: &Path) -> Result<(), String> {
         }
     }
     std::fs::write(out, lines).map_err(|e| format!("{}: {e}", out.display()))
+}
+
+/// Steps of the growth stage: a lone cell divides after about 0.7 time units.
+const GROWTH_STEPS: u64 = 15_000;
+
+/// One cell at the centre of the reduced radial box (70 x 70, walls, no pins), the paper's
+/// values: without noise in `DIR/quiet`, and with the preset's noise for seeds 1..=SEEDS in
+/// `DIR/seed-K`, each with `config.toml` (CellSim3D's mesh) and `inp.json` (its export).
+fn growth_prepare(mesh_dir: &Path, dir: &Path, seeds: &str) -> Result<(), String> {
+    let seeds: u64 = seeds
+        .parse()
+        .map_err(|_| format!("not a count: {seeds:?}"))?;
+    let mesh_dir = mesh_dir
+        .canonicalize()
+        .map_err(|e| format!("{}: {e}", mesh_dir.display()))?;
+    let mut base = cellsim_sim::presets::find("radial-weak-reduced")
+        .ok_or("no preset radial-weak-reduced")?
+        .config;
+    base.disorder.placement = PinPlacement::None;
+    base.disorder.density = 0.0;
+    base.run.steps = GROWTH_STEPS;
+    base.run.output_every = GROWTH_STEPS;
+    base.mechanics.cellsim3d_mesh = mesh_dir.display().to_string();
+    let mut runs = vec![("quiet".to_string(), {
+        let mut c = base.clone();
+        c.medium.noise = NoiseKind::None;
+        c
+    })];
+    for k in 1..=seeds {
+        let mut c = base.clone();
+        c.run.seed = k;
+        runs.push((format!("seed-{k}"), c));
+    }
+    let mut list = String::new();
+    for (name, c) in runs {
+        let run = dir.join(&name);
+        std::fs::create_dir_all(&run).map_err(|e| e.to_string())?;
+        let export = cellsim_io::export::export_cellsim3d(&c).map_err(|e| e.to_string())?;
+        write_file(&run, "config.toml", c.to_toml().as_bytes())?;
+        write_file(&run, "inp.json", export.json.as_bytes())?;
+        list.push_str(&format!("{name} {}\n", export.cells));
+    }
+    write_file(dir, "runs.txt", list.as_bytes())
+}
+
+/// The first division of each run of `growth-prepare`: from CellSim3D's cell probe
+/// (`cs3d-cells.txt`) and cellsim's `growth` output (`cellsim-cells.txt`), the step, the
+/// mother's volume and pressure just before it, as CSV.
+fn growth_report(dir: &Path) -> Result<(), String> {
+    println!("run,code,first_division_step,time,volume_before,pressure_before");
+    for (run, _) in run_dirs(dir)? {
+        let name = run.file_name().unwrap().to_string_lossy().to_string();
+        for (code, file, kind) in [
+            ("CellSim3D", "cs3d-cells.txt", Some("d")),
+            ("cellsim", "cellsim-cells.txt", None),
+        ] {
+            let text = String::from_utf8(read_file(&run, file)?).map_err(|e| e.to_string())?;
+            let rows: Vec<Vec<&str>> = text
+                .lines()
+                .map(|l| l.split_whitespace().collect())
+                .collect();
+            let num = |v: &str| v.parse::<f64>().ok();
+            let first = match kind {
+                // CellSim3D: step n kind id x y z volume pressure; the 'd' line has the mother's
+                // volume before it divided, the last 'c' line before it the pressure.
+                Some(k) => rows
+                    .iter()
+                    .position(|f| f.len() == 9 && f[2] == k)
+                    .and_then(|i| {
+                        let step = rows[i][0].parse::<u64>().ok()?;
+                        let p = rows[..i]
+                            .iter()
+                            .rev()
+                            .find(|f| f.len() == 9 && f[2] == "c")
+                            .and_then(|f| num(f[8]))?;
+                        Some((step, num(rows[i][7])?, p))
+                    }),
+                // cellsim: step n cell x y z volume pressure, a division step when n > 1.
+                None => rows
+                    .iter()
+                    .find(|f| f.len() == 8 && f[1] != "1")
+                    .and_then(|f| Some((f[0].parse::<u64>().ok()?, num(f[6])?, num(f[7])?))),
+            };
+            match first {
+                Some((step, v, p)) => println!(
+                    "{name},{code},{step},{:.4},{v:.5},{p:.4}",
+                    step as f64 * 1e-4
+                ),
+                None => println!("{name},{code},,,,"),
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The reduced linear preset (`linear-weak-low-reduced`) to time T with outputs every 1,000
+/// steps: `DIR/cellsim3d/run-K/inp.json` for K < RUNS (its export, CellSim3D's seed K + 1), and
+/// `DIR/imported.toml`, the export of seed 1 read back by the importer with CellSim3D's mesh:
+/// the configuration cellsim's ensemble runs (its replicates' seeds derived from it), the same
+/// box, line of cells, pins' count and model as CellSim3D's runs.
+fn front_prepare(mesh_dir: &Path, dir: &Path, time: &str, runs: &str) -> Result<(), String> {
+    let t: f64 = time.parse().map_err(|_| format!("not a time: {time:?}"))?;
+    let runs: u64 = runs.parse().map_err(|_| format!("not a count: {runs:?}"))?;
+    let mesh_dir = mesh_dir
+        .canonicalize()
+        .map_err(|e| format!("{}: {e}", mesh_dir.display()))?;
+    let mut c = cellsim_sim::presets::find("linear-weak-low-reduced")
+        .ok_or("no preset linear-weak-low-reduced")?
+        .config;
+    c.run.steps = (t / c.run.dt).round() as u64;
+    c.run.output_every = 1000;
+    let mut cells = 0;
+    for k in 0..runs {
+        c.run.seed = k + 1;
+        let export = cellsim_io::export::export_cellsim3d(&c).map_err(|e| e.to_string())?;
+        let run = dir.join("cellsim3d").join(format!("run-{k:03}"));
+        std::fs::create_dir_all(&run).map_err(|e| e.to_string())?;
+        write_file(&run, "inp.json", export.json.as_bytes())?;
+        cells = export.cells;
+        if k == 0 {
+            let imported = cellsim_io::import::import_cellsim3d(&export.json, "inp.json")
+                .map_err(|e| e.to_string())?;
+            let mut back = imported.config;
+            back.layout.count = export.cells;
+            back.mechanics.cellsim3d_mesh = mesh_dir.display().to_string();
+            write_file(dir, "imported.toml", back.to_toml().as_bytes())?;
+        }
+    }
+    write_file(dir, "cells.txt", format!("{cells}\n").as_bytes())
 }

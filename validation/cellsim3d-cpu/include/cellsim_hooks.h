@@ -7,10 +7,13 @@
 //                               dissipative, contact and friction forces) and cell records
 //   CELLSIM3D_DUMP_STEPS=LIST   which steps get node records: "0" (after the initial force
 //                               evaluation), "0,1,100", "all", or "every:N"; default "0"
-//   CELLSIM3D_CELLS=FILE        one text line per cell every CELLSIM3D_CELLS_EVERY steps (default
-//                               1) after the division phase of the step, and at every step whose
-//                               divisions changed the number of cells:
-//                               step n_cells cell cm_x cm_y cm_z volume pressure
+//   CELLSIM3D_CELLS=FILE        after the division phase of a step, one text line per cell
+//                               every CELLSIM3D_CELLS_EVERY steps (default 1), and at a step
+//                               with divisions one line per mother and per new cell:
+//                               step n_cells kind id cm_x cm_y cm_z volume pressure
+//                               kind c: a cell; d: a mother (centre and volume before it
+//                               divided); b: a new cell (its slot's stale centre and volume);
+//                               id is CellSim3D's CellINdex (a mother's first daughter keeps it)
 //   CELLSIM3D_STOP_AFTER=STEP   exit (status 0) once that step's records are written
 //
 // Node record (little-endian): int32 magic 0x43533344, int32 step, int32 n_cells, then for each
@@ -18,40 +21,8 @@
 // Ffriction xyz; then per cell 5 float32: cm xyz, volume, pressure.
 #pragma once
 
-#include <cstdint>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <string>
-#include <vector>
 
 namespace cellsim_hooks {
-
-inline bool wants_step(int step) {
-    const char* list = std::getenv("CELLSIM3D_DUMP_STEPS");
-    std::string s = list ? list : "0";
-    if (s == "all") return true;
-    if (s.rfind("every:", 0) == 0) {
-        const int n = std::atoi(s.c_str() + 6);
-        return n > 0 && step % n == 0;
-    }
-    std::size_t pos = 0;
-    while (pos <= s.size()) {
-        std::size_t end = s.find(',', pos);
-        if (end == std::string::npos) end = s.size();
-        if (end > pos && std::atoi(s.substr(pos, end - pos).c_str()) == step) return true;
-        pos = end + 1;
-    }
-    return false;
-}
-
-inline void maybe_stop(int step) {
-    const char* stop = std::getenv("CELLSIM3D_STOP_AFTER");
-    if (stop && std::atoi(stop) == step) {
-        std::fflush(nullptr);
-        std::_Exit(0);
-    }
-}
 
 struct Arrays {
     const float *x, *y, *z, *vx, *vy, *vz;
@@ -60,57 +31,14 @@ struct Arrays {
     const float *cmx, *cmy, *cmz, *volume, *pressure;
 };
 
-inline void nodes(int step, int n_cells, const Arrays& a) {
-    const char* path = std::getenv("CELLSIM3D_DUMP");
-    if (path == nullptr || !wants_step(step)) return;
-    (void)hipDeviceSynchronize();
-    static bool first = true;
-    FILE* f = std::fopen(path, first ? "wb" : "ab");
-    first = false;
-    if (f == nullptr) {
-        std::perror(path);
-        std::exit(3);
-    }
-    const std::int32_t head[3] = {0x43533344, step, n_cells};
-    std::fwrite(head, sizeof head, 1, f);
-    const float* const arr[18] = {a.x,   a.y,   a.z,   a.vx,  a.vy,  a.vz,  a.fcx, a.fcy, a.fcz,
-                                  a.fdx, a.fdy, a.fdz, a.fex, a.fey, a.fez, a.ffx, a.ffy, a.ffz};
-    std::vector<float> buf(18);
-    for (int c = 0; c < n_cells; ++c)
-        for (int i = 0; i < 180; ++i) {
-            const std::size_t k = static_cast<std::size_t>(c) * 192 + i;
-            for (int q = 0; q < 18; ++q) buf[q] = arr[q][k];
-            std::fwrite(buf.data(), sizeof(float), 18, f);
-        }
-    for (int c = 0; c < n_cells; ++c) {
-        const float cell[5] = {a.cmx[c], a.cmy[c], a.cmz[c], a.volume[c], a.pressure[c]};
-        std::fwrite(cell, sizeof cell, 1, f);
-    }
-    std::fclose(f);
-}
-
-inline void cells(int step, int n_cells, const float* cmx, const float* cmy, const float* cmz,
-                  const float* volume, const float* pressure) {
-    const char* path = std::getenv("CELLSIM3D_CELLS");
-    if (path == nullptr) return;
-    static int last_n = -1;
-    const char* every_s = std::getenv("CELLSIM3D_CELLS_EVERY");
-    const int every = every_s ? std::atoi(every_s) : 1;
-    if (n_cells == last_n && !(every > 0 && step % every == 0)) return;
-    (void)hipDeviceSynchronize();
-    static bool first = true;
-    FILE* f = std::fopen(path, first ? "w" : "a");
-    first = false;
-    if (f == nullptr) {
-        std::perror(path);
-        std::exit(3);
-    }
-    for (int c = 0; c < n_cells; ++c)
-        std::fprintf(f, "%d %d %d %.9g %.9g %.9g %.9g %.9g\n", step, n_cells, c, cmx[c], cmy[c],
-                     cmz[c], volume[c], pressure[c]);
-    std::fclose(f);
-    last_n = n_cells;
-}
+// Exits (status 0) when CELLSIM3D_STOP_AFTER names this step.
+void maybe_stop(int step);
+// Writes a node record when CELLSIM3D_DUMP is set and CELLSIM3D_DUMP_STEPS names this step.
+void nodes(int step, int n_cells, const Arrays& a);
+// Writes cell lines when CELLSIM3D_CELLS is set.
+void cells(int step, int n_cells, const float* cmx, const float* cmy, const float* cmz,
+           const float* volume, const float* pressure, const int* cell_index, int divisions,
+           const int* mothers);
 
 }  // namespace cellsim_hooks
 
@@ -126,8 +54,11 @@ inline void cells(int step, int n_cells, const float* cmx, const float* cmy, con
     do {                                                                                        \
         cellsim_hooks::nodes((step), No_of_C180s, CELLSIM_HOOK_ARRAYS);                         \
     } while (0)
+// num_cell_div is refreshed by the division phase of each step (0 in a step without one).
 #define CELLSIM_HOOK_CELLS(step)                                                                \
     do {                                                                                        \
-        cellsim_hooks::cells((step), No_of_C180s, d_CMx, d_CMy, d_CMz, d_volume, d_pressList);  \
+        cellsim_hooks::cells((step), No_of_C180s, d_CMx, d_CMy, d_CMz, d_volume, d_pressList,   \
+                             d_CellINdex, (step) <= Time_steps ? num_cell_div : 0,              \
+                             d_cell_div_inds);                                                  \
         cellsim_hooks::maybe_stop(step);                                                        \
     } while (0)

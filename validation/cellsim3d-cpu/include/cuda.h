@@ -58,3 +58,15 @@ template <class T>
 inline T min(T a, T b) {
     return b < a ? b : a;
 }
+
+// Every kernel launch, synchronously: HIP-CPU's launch, then a wait for the device. A GPU runs
+// the kernels of one stream in order; on HIP-CPU's asynchronous runtime a kernel was seen to
+// read forces the kernel launched before it had not yet written (one step in a few hundred:
+// the dissipative kick with the previous step's dissipative force), so the CPU build waits for
+// each kernel before launching the next. The launch is one statement, usable wherever the
+// original statement stood.
+#define CELLSIM_LAUNCH(...)                                                                    \
+    do {                                                                                       \
+        hipLaunchKernelGGL(__VA_ARGS__);                                                       \
+        (void)hipDeviceSynchronize();                                                          \
+    } while (0)
