@@ -513,3 +513,24 @@ pub fn friction_by_partner(
     }
     out
 }
+
+/// A pin's nodes as CellSim3D builds them, in single precision: the mesh file's positions less
+/// their centroid (summed in order, divided by 180), plus the pin's centre.
+pub fn pin_nodes_f32(rest: &[[f32; 3]], centre: [f32; 3]) -> Vec<[f64; 3]> {
+    let mut sum = [0.0f32; 3];
+    for p in rest {
+        for d in 0..3 {
+            sum[d] += p[d];
+        }
+    }
+    let mean = sum.map(|s| (f64::from(s) / 180.0) as f32);
+    rest.iter()
+        .map(|p| {
+            let mut q = [0.0f64; 3];
+            for d in 0..3 {
+                q[d] = f64::from((p[d] - mean[d]) + centre[d]);
+            }
+            q
+        })
+        .collect()
+}

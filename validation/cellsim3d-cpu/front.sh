@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The front stage of the comparison with CellSim3D (docs/fidelity/cellsim3d-reference.md): the
 # reduced linear preset (linear-weak-low-reduced) to time T, RUNS replicates by CellSim3D (built
-# by build.sh; two at a time, each on one core) and CELLSIM_RUNS by cellsim from the same
+# by build.sh; two at a time, each pinned to one core) and CELLSIM_RUNS by cellsim from the same
 # exported configuration read back; both analysed by `cellsim analyze` from cell centres.
 #
 #   validation/cellsim3d-cpu/front.sh SCRATCH WORK T RUNS [CELLSIM_RUNS]
@@ -27,12 +27,21 @@ cargo build --release --locked -q -p cellsim-cli --manifest-path "$root/Cargo.to
 
 "$target/cellsim3d_side_by_side" front-prepare "$scratch/mesh" "$work" "$t" "$runs"
 cells="$(cat "$work/cells.txt")"
-export scratch here cells
-ls -d "$work"/cellsim3d/run-* | xargs -P 2 -I{} sh -c '
-    [ -s {}/done ] && exit 0
-    /usr/bin/time -f "wall %e user %U sys %S" -o {}/time.txt \
-        env CELLSIM3D_CELLS={}/cells.txt CELLSIM3D_CELLS_EVERY=1000 \
-        "$here/run.sh" "$scratch" {} "$cells" && date > {}/done && echo "CellSim3D finished {}"'
+# Two at a time, each pinned to one core (taskset), so that a run's CPU time is one core's.
+one() {
+    local dir="$1" core="$2"
+    [ -s "$dir/done" ] && return 0
+    /usr/bin/time -f "wall %e user %U sys %S" -o "$dir/time.txt" \
+        taskset -c "$core" env CELLSIM3D_CELLS="$dir/cells.txt" CELLSIM3D_CELLS_EVERY=1000 \
+        "$here/run.sh" "$scratch" "$dir" "$cells" && date > "$dir/done" && echo "CellSim3D finished $dir"
+}
+k=0
+for dir in "$work"/cellsim3d/run-*; do
+    one "$dir" $((k % 2)) &
+    k=$((k + 1))
+    if [ $((k % 2)) -eq 0 ]; then wait; fi
+done
+wait
 python3 "$here/cells.py" 1e-4 "$work/cellsim3d/cs3d" --swap-xy "$work"/cellsim3d/run-*/cells.txt
 
 "$target/cellsim" ensemble "$work/imported.toml" --runs "$cellsim_runs" --out "$work/cellsim" -q

@@ -27,8 +27,8 @@ use std::sync::Arc;
 
 use cellsim_benches::cellsim3d::{
     CellParams, Record, angle_forces_f32, as_buffer, c180_f32, difference, forces,
-    friction_by_partner, read_file, read_records, read_restart, rounded, simulation_at, ulp32,
-    worst_node, write_file, write_pins, write_restart,
+    friction_by_partner, pin_nodes_f32, read_file, read_records, read_restart, rounded,
+    simulation_at, ulp32, worst_node, write_file, write_pins, write_restart,
 };
 use cellsim_forces::Nodes;
 use cellsim_mesh::{CellMesh, NODES};
@@ -273,6 +273,14 @@ fn prepare(mesh_dir: &Path, dir: &Path) -> Result<(), String> {
             sim.step();
         }
         let mut nodes = sim.nodes().clone();
+        if s.name == "wall" {
+            // The relaxed cell has been pushed off the wall: move it back into the wall's range.
+            let hi = s.config.domain.x.hi;
+            let shift = hi - 0.004 - nodes.x.iter().fold(f64::MIN, |a, v| a.max(*v));
+            for x in &mut nodes.x {
+                *x += shift;
+            }
+        }
         stir(&mut nodes);
         let nodes = rounded(&nodes);
         let pins = sim.pin_centres().to_vec();
@@ -390,10 +398,37 @@ fn check_forces(mesh_dir: &Path, dir: &Path) -> Result<(), String> {
             let f32s = angle_forces_f32(&m, &c180_f32(&text)?, &nodes, 1000.0);
             let (d, max) = difference(&rec.conservative, &f32s);
             let (d64, _) = difference(&fc, &f32s);
+            // How far the angles are from their rest values: the term is proportional to
+            // theta - theta0, two single-precision angles of about 2 whose spacing is 2.4e-7.
+            let rest = m.rest().positions();
+            let mut dev: Vec<f64> = Vec::new();
+            for c in 0..nodes.cells() {
+                for an in m.topology().angles() {
+                    let at = |i: u16| {
+                        let k = c * NODES + i as usize;
+                        [nodes.x[k], nodes.y[k], nodes.z[k]]
+                    };
+                    let ang = |v: [f64; 3], p: [f64; 3], q: [f64; 3]| {
+                        let a = [p[0] - v[0], p[1] - v[1], p[2] - v[2]];
+                        let b = [q[0] - v[0], q[1] - v[1], q[2] - v[2]];
+                        let ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                        let la = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+                        let lb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+                        (ab / (la * lb)).acos()
+                    };
+                    let t = ang(at(an.vertex), at(an.ends[0]), at(an.ends[1]));
+                    let r = |i: u16| rest[i as usize];
+                    let t0 = ang(r(an.vertex), r(an.ends[0]), r(an.ends[1]));
+                    dev.push((t - t0).abs());
+                }
+            }
+            dev.sort_by(f64::total_cmp);
             eprintln!(
-                "{name}: single-precision angle term against CellSim3D {:.3e}, against cellsim's f64 {:.3e} (of the largest force)",
+                "{name}: single-precision angle term against CellSim3D {:.3e}, against cellsim's f64 {:.3e} (of the largest force); |theta - theta0| median {:.2e}, largest {:.2e} rad",
                 d / max,
-                d64 / max
+                d64 / max,
+                dev[dev.len() / 2],
+                dev[dev.len() - 1]
             );
             println!(
                 "{name},conservative-single-precision-formula,{d:.3e},{max:.4e},{:.3e},,",
@@ -402,6 +437,62 @@ fn check_forces(mesh_dir: &Path, dir: &Path) -> Result<(), String> {
         }
         if term == "friction" {
             friction_report(&name, &run, &m, &sim, &nodes, rec)?;
+        }
+        if let Ok(bytes) = read_file(&run, "inpPin.xyz") {
+            // The pin as a cell at rest whose nodes are CellSim3D's single-precision ones: the
+            // same contact and friction formulas, without the rounding of the pin's nodes.
+            let text =
+                String::from_utf8(read_file(mesh_dir, "C180")?).map_err(|e| e.to_string())?;
+            let rest = c180_f32(&text)?;
+            let mut c = sim.config().clone();
+            c.disorder.placement = PinPlacement::None;
+            c.disorder.count = 0;
+            let mut two = nodes.clone();
+            for centre in bytes[4..].chunks(12) {
+                let f = |k: usize| {
+                    f32::from_le_bytes([centre[k], centre[k + 1], centre[k + 2], centre[k + 3]])
+                };
+                for q in pin_nodes_f32(&rest, [f(0), f(4), f(8)]) {
+                    two.x.push(q[0]);
+                    two.y.push(q[1]);
+                    two.z.push(q[2]);
+                    two.vx.push(0.0);
+                    two.vy.push(0.0);
+                    two.vz.push(0.0);
+                }
+            }
+            let plain = Simulation::try_with_mesh(c, m.clone()).map_err(|e| e.to_string())?;
+            let mut p = sim.pressures().to_vec();
+            p.resize(two.cells(), 0.0);
+            let (fc2, fd2) = forces(&plain, &two, &p);
+            let own = |b: &cellsim_forces::ForceBuffer| cellsim_forces::ForceBuffer {
+                fx: b.fx[..nodes.len()].to_vec(),
+                fy: b.fy[..nodes.len()].to_vec(),
+                fz: b.fz[..nodes.len()].to_vec(),
+            };
+            for (kind, on, ours, theirs) in [
+                (
+                    "conservative-pin-nodes-in-single-precision",
+                    conservative,
+                    own(&fc2),
+                    &rec.conservative,
+                ),
+                (
+                    "dissipative-pin-nodes-in-single-precision",
+                    dissipative,
+                    own(&fd2),
+                    &rec.dissipative,
+                ),
+            ] {
+                if !on {
+                    continue;
+                }
+                let (d, max) = difference(theirs, &ours);
+                println!(
+                    "{name},{kind},{d:.3e},{max:.4e},{:.3e},,",
+                    d / max.max(f64::MIN_POSITIVE)
+                );
+            }
         }
     }
     Ok(())
@@ -529,7 +620,9 @@ fn check_steps(mesh_dir: &Path, dir: &Path) -> Result<(), String> {
 /// velocity after step s is v_half + dt/2m (Fc(x_s) + Fd(x_s, v_half)), v_half being the
 /// velocity after the first kick with the forces stored at step s - 1. Fc is CellSim3D's
 /// stored one, Fd(x_s, v_half) cellsim's (the friction aside, they agree to rounding). A step
-/// whose kick fits the dissipative force stored at s - 1 better is counted as stale.
+/// whose kick misses Fd(x_s, v_half) by more than 10^-3 of the largest force and fits the
+/// dissipative force stored at s - 1 ten times better is counted as stale (a kick with the
+/// previous step's force).
 fn split_check(name: &str, sim: &Simulation, recs: &[Record]) {
     let c = sim.config();
     let h = c.run.dt / (2.0 * c.mechanics.node_mass);
@@ -566,7 +659,7 @@ fn split_check(name: &str, sim: &Simulation, recs: &[Record]) {
             ]));
             max = max.max((fd.fx[i].powi(2) + fd.fy[i].powi(2) + fd.fz[i].powi(2)).sqrt());
         }
-        if old < 0.5 * fit {
+        if fit > 1e-3 * max && old < 0.1 * fit {
             stale += 1;
         }
         if fit / max > worst {
