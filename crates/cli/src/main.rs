@@ -11,6 +11,7 @@ mod analyze;
 mod convert;
 mod ensemble;
 mod exit;
+mod export;
 mod import;
 mod out_dir;
 mod presets;
@@ -42,6 +43,10 @@ enum Command {
     /// unsupported feature it turns on.
     #[command(name = "import-cellsim3d")]
     ImportCellsim3d(import::ImportArgs),
+    /// Write the CellSim3D input file (inp.json) that runs a configuration, naming every
+    /// setting CellSim3D cannot express.
+    #[command(name = "export-cellsim3d")]
+    ExportCellsim3d(export::ExportArgs),
     /// List the named configurations (the paper's colonies, reduced variants, a demo), or print
     /// one as a configuration file with `cellsim presets show NAME`.
     Presets(presets::PresetsArgs),
@@ -127,6 +132,7 @@ fn main() -> ExitCode {
         Command::Resume(args) => resume::resume(args, stop.clone()),
         Command::Convert(args) => convert::run(args, &stop),
         Command::ImportCellsim3d(args) => import::run(args),
+        Command::ExportCellsim3d(args) => export::run(args).map_err(Into::into),
         Command::Analyze(args) => analyze::run(args, &stop),
         Command::Presets(args) => presets::run(args),
         Command::Ensemble(args) => ensemble::run(args, stop.clone()),
