@@ -14,7 +14,9 @@
 //! [`COLONY_DENSITY`] cells per unit area, at [`NODE_STEPS_PER_CORE_SECOND`] (measured with
 //! `cellsim run` on one core of the development machine).
 
-use crate::config::{AxisSection, Boundary, Config, LayoutKind, PinPlacement, PlaneAxis};
+use crate::config::{
+    AxisSection, Boundary, Config, LayoutKind, NoiseKind, PinPlacement, PlaneAxis,
+};
 
 /// Measured engine speed used for cost estimates: node-steps per second on one core, for
 /// replicates run one per core. The fidelity campaign's 45 reduced replicates (one thread each,
@@ -310,6 +312,16 @@ pub const NODE_LINEAR: (f64, f64, f64) = (150.0, 120.0, 30.0);
 /// Node-sized radial: 150 x 150, t = 27 (a radius near 60 at the paper's velocity).
 pub const NODE_RADIAL: (f64, f64) = (150.0, 27.0);
 
+/// A preset's description with the noise its configuration uses, which the paper does not
+/// state (docs/decisions.md, "The noise amplitude").
+fn with_noise(what: &str, config: &Config) -> String {
+    match config.medium.noise {
+        NoiseKind::None => format!("{what}, no noise"),
+        NoiseKind::Gaussian => format!("{what}, noise sigma {}", config.medium.noise_sigma),
+        NoiseKind::Thermal => format!("{what}, thermal noise"),
+    }
+}
+
 /// Every preset, in the order `cellsim presets` lists them.
 pub fn all() -> Vec<Preset> {
     let lin = [
@@ -362,7 +374,7 @@ pub fn all() -> Vec<Preset> {
     for (name, what, k, d, p) in lin {
         out.push(Preset {
             name: name.into(),
-            reproduces: what.into(),
+            reproduces: with_noise(what, &linear(600.0, 1000.0, k, d, FULL_LINEAR_TIME)),
             geometry: Geometry::Linear,
             config: linear(600.0, 1000.0, k, d, FULL_LINEAR_TIME),
             paper: Some(p),
@@ -371,7 +383,7 @@ pub fn all() -> Vec<Preset> {
     for (name, what, k, d, p) in rad {
         out.push(Preset {
             name: name.into(),
-            reproduces: what.into(),
+            reproduces: with_noise(what, &radial(800.0, k, d, FULL_RADIAL_TIME)),
             geometry: Geometry::Radial,
             config: radial(800.0, k, d, FULL_RADIAL_TIME),
             paper: Some(p),

@@ -163,6 +163,26 @@ fn layouts_that_cannot_run_are_refused_before_a_cell_is_built() {
 }
 
 #[test]
+fn every_paper_preset_says_which_noise_it_uses() {
+    // The paper does not state its noise amplitude: each preset's description says the one
+    // its configuration runs with, the default 0.1.
+    for p in cellsim_sim::presets::all()
+        .into_iter()
+        .filter(|p| p.paper.is_some())
+    {
+        let sigma = p.config.medium.noise_sigma;
+        assert_eq!(sigma, 0.1, "{}", p.name);
+        assert!(
+            p.reproduces.ends_with(&format!(", noise sigma {sigma}"))
+                || p.reproduces.contains(&format!(", noise sigma {sigma} (")),
+            "{}: {}",
+            p.name,
+            p.reproduces
+        );
+    }
+}
+
+#[test]
 fn pins_beyond_the_largest_placement_are_refused_naming_the_key_they_come_from() {
     let walls = |half: f64| {
         format!(
