@@ -127,7 +127,8 @@ fn the_demo_study_produces_every_output() {
         assert!(json["measured"].get(k).is_some(), "{k}");
     }
     // The values, not only the keys: the velocity is the mean of the replicates' own fits, its
-    // error their standard error (the jackknife of a mean), the replicates' table carries the
+    // error their standard error (the jackknife of a mean) times Student's factor for one degree
+    // of freedom (1.84: one error is a 68 % interval with two runs), the replicates' table carries the
     // same per-run numbers, and each replicate's cell count is its run.json's.
     let v = &json["measured"]["velocity"];
     let per_run: Vec<f64> = serde_json::from_value(v["per_run"].clone()).unwrap();
@@ -135,7 +136,8 @@ fn the_demo_study_produces_every_output() {
     let value = v["value"].as_f64().unwrap();
     let error = v["error"].as_f64().unwrap();
     let mean = per_run.iter().sum::<f64>() / 2.0;
-    let sem = (per_run[0] - per_run[1]).abs() / 2.0;
+    let sem = (per_run[0] - per_run[1]).abs() / 2.0 * cellsim_roughness::student_factor(2);
+    assert!((cellsim_roughness::student_factor(2) - 1.837).abs() < 1e-3);
     assert!(
         (value - mean).abs() <= 1e-12 * mean.abs(),
         "{value} vs {mean}"

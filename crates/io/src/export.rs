@@ -628,7 +628,10 @@ fn close(a: f64, b: f64) -> bool {
 }
 
 fn largest_divisor_at_most(n: u64, at_most: u64) -> u64 {
-    (1..=at_most.min(n)).rev().find(|d| n % d == 0).unwrap_or(1)
+    (1..=at_most.min(n))
+        .rev()
+        .find(|d| n.is_multiple_of(*d))
+        .unwrap_or(1)
 }
 
 /// JSON with four-space indentation and whole numbers written without a fraction.

@@ -379,7 +379,7 @@ fn dialect_errors_name_the_line() {
         e.starts_with("in.csv:2:4 (column 'h')") && e.contains("not finite"),
         "{e}"
     );
-    // a tab file read with a comma delimiter: one column, and the header's columns listed
+    // a tab file read with a comma delimiter: the message says the file looks tab-separated
     let e = read_csv(
         "run\tt\tx\th\n0\t1\t2\t3\n".as_bytes(),
         "in.csv",
@@ -391,7 +391,9 @@ fn dialect_errors_name_the_line() {
     .unwrap_err()
     .to_string();
     assert!(
-        e.starts_with("in.csv:1") && e.contains("missing column"),
+        e.starts_with("in.csv:1")
+            && e.contains("looks tab-separated")
+            && e.contains("--delimiter tab"),
         "{e}"
     );
     // an unterminated quote: the line where the record starts
