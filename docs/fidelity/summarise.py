@@ -20,7 +20,7 @@ fronts (colony-end.png, fronts.png).
 linear colonies in columns of the initial line's spacing across the box, radial ones in
 angular bins of that arc length, leaving out radial replicates that never reach 32 cells and
 the times at which a kept one has fewer; up to a quarter of a front's columns or bins may be
-empty (half for the strong-adhesion circular colonies, see MAX_EMPTY_BY_ENSEMBLE). It writes docs/fidelity/NAME/replicates.csv (every
+empty (half for the second campaign's circular colonies, see MAX_EMPTY_BY_ENSEMBLE). It writes docs/fidelity/NAME/replicates.csv (every
 replicate: seed, cells, divisions, mean cell cycle, velocity and exponents, empty where a
 replicate was left out or a value is undefined), docs/fidelity/NAME/table.md, and the row of
 docs/fidelity/ensembles.csv. Errors of the ensemble's exponents are the jackknife over
@@ -45,10 +45,13 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REFERENCE = "v-base"
 MIN_RADIAL_CELLS = 32
 # The largest fraction of a front's columns or bins that may be empty (filled from their
-# neighbours): `cellsim study`'s default, and half for the branched circular colonies of strong
-# adhesion, whose arms leave whole sectors without a cell.
+# neighbours): `cellsim study`'s default, and half for every circular ensemble of the second
+# campaign: branched colonies (strong adhesion, and some at weak adhesion on the denser pins)
+# leave whole sectors without a cell, and one rule for all keeps their fronts comparable.
 MAX_EMPTY = 0.25
-MAX_EMPTY_BY_ENSEMBLE = {"rs-s0001": 0.5, "rs-s01": 0.5}
+MAX_EMPTY_BY_ENSEMBLE = {
+    name: 0.5 for name in ["rs-s0001", "rs-s01", "rw-s01", "rw-d010-s01", "rwh-s01"]
+}
 # The window over which every reduced ensemble's velocity is also fitted, linear and circular
 # alike: the circular colonies have 32 cells from about t = 6, and the reduced runs end at
 # t = 11 (circular) and 12 (linear).
