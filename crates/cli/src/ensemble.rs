@@ -79,26 +79,8 @@ pub const PICTURE_FRACTIONS: [(u64, u64); 4] = [(1, 4), (1, 2), (3, 4), (1, 1)];
 
 /// The master configuration from a file or a preset, with the command-line overrides applied.
 pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {
-    let (mut config, source) = match (&args.preset, &args.config) {
-        (Some(name), _) => {
-            let p = presets::find(name).ok_or_else(|| {
-                format!(
-                    "unknown preset '{name}'; valid presets: {}",
-                    presets::names().join(", ")
-                )
-            })?;
-            (p.config, format!("preset {name}"))
-        }
-        (None, Some(path)) => (
-            crate::run::load_config(Some(path))?,
-            path.display().to_string(),
-        ),
-        (None, None) => {
-            return Err(
-                "give a CONFIG file or --preset NAME (`cellsim presets` lists them)".into(),
-            );
-        }
-    };
+    let (mut config, source) =
+        crate::run::config_or_preset(args.preset.as_deref(), args.config.as_deref())?;
     args.overrides.apply(&mut config);
     config.validate(&source).map_err(|e| e.to_string())?;
     crate::run::preflight(&config, &source)?;

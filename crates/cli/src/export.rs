@@ -4,7 +4,6 @@ use std::path::PathBuf;
 
 use cellsim_io::export::export_cellsim3d;
 use cellsim_io::output::AtomicFile;
-use cellsim_sim::presets;
 
 /// Arguments of `cellsim export-cellsim3d`.
 #[derive(clap::Args, Debug)]
@@ -24,26 +23,8 @@ pub struct ExportArgs {
 
 /// Runs `cellsim export-cellsim3d`.
 pub fn run(args: &ExportArgs) -> Result<(), String> {
-    let (config, name) = match (&args.preset, &args.config) {
-        (Some(p), _) => {
-            let preset = presets::find(p).ok_or_else(|| {
-                format!(
-                    "unknown preset '{p}'; valid presets: {}",
-                    presets::names().join(", ")
-                )
-            })?;
-            (preset.config, format!("preset {p}"))
-        }
-        (None, Some(path)) => (
-            crate::run::load_config(Some(path))?,
-            path.display().to_string(),
-        ),
-        (None, None) => {
-            return Err(
-                "give a CONFIG file or --preset NAME (`cellsim presets` lists them)".into(),
-            );
-        }
-    };
+    let (config, name) =
+        crate::run::config_or_preset(args.preset.as_deref(), args.config.as_deref())?;
     let export = export_cellsim3d(&config).map_err(|e| e.to_string())?;
     for n in &export.no_counterpart {
         eprintln!("warning: no counterpart in CellSim3D: {n}");

@@ -146,6 +146,29 @@ fn check_memory(config: &Config) -> Result<(), String> {
     Ok(())
 }
 
+/// The configuration a command is given: the preset NAME (`--preset`), or else the CONFIG file,
+/// with the words that name its source in messages ("preset NAME" or the path).
+pub fn config_or_preset(
+    preset: Option<&str>,
+    path: Option<&Path>,
+) -> Result<(Config, String), String> {
+    match (preset, path) {
+        (Some(name), _) => {
+            let p = cellsim_sim::presets::find(name).ok_or_else(|| {
+                format!(
+                    "unknown preset '{name}'; valid presets: {}",
+                    cellsim_sim::presets::names().join(", ")
+                )
+            })?;
+            Ok((p.config, format!("preset {name}")))
+        }
+        (None, Some(path)) => Ok((load_config(Some(path))?, path.display().to_string())),
+        (None, None) => {
+            Err("give a CONFIG file or --preset NAME (`cellsim presets` lists them)".into())
+        }
+    }
+}
+
 /// Reads and validates a configuration, or returns the built-in one.
 pub fn load_config(path: Option<&Path>) -> Result<Config, String> {
     match path {

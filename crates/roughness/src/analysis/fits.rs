@@ -17,12 +17,7 @@ pub(super) fn fit_velocity(
     let n = c.x.len();
     let (t0, t1) = (c.x[0], c.x[n - 1]);
     let window = match win {
-        Some((a, b)) => Window {
-            lo: a,
-            hi: b,
-            automatic: false,
-            rule: "explicit".into(),
-        },
+        Some((a, b)) => explicit_window(a, b),
         None => Window {
             lo: t0 + 0.2 * (t1 - t0),
             hi: t1,
@@ -66,12 +61,7 @@ pub(super) fn fit_growth(
         Growth::Lambda => ("lambda", "the step height C(1,t)", zero * zero),
     };
     let window = match win {
-        Some((a, b)) => Window {
-            lo: a,
-            hi: b,
-            automatic: false,
-            rule: "explicit".into(),
-        },
+        Some((a, b)) => explicit_window(a, b),
         None => match auto_growth_window(c, czero) {
             Some((lo, hi, rule)) => Window {
                 lo,
@@ -270,4 +260,14 @@ pub(super) fn auto_growth_window(c: &Curve, zero: f64) -> Option<(f64, f64, Stri
         10f64.powf(hi) * (1.0 + 1e-12),
         rule,
     ))
+}
+
+/// The window the caller gave.
+fn explicit_window(lo: f64, hi: f64) -> Window {
+    Window {
+        lo,
+        hi,
+        automatic: false,
+        rule: "explicit".into(),
+    }
 }
