@@ -22,6 +22,31 @@ import statistics
 import sys
 
 
+
+def replicate_row(run, t_end, cells_end, divisions, cycles, first_round):
+    """One replicate's row of PREFIX-replicates.csv."""
+    fr = sorted(first_round.values())
+    return {
+        "run": run,
+        "t_end": t_end,
+        "cells_end": cells_end,
+        "divisions": divisions,
+        "mean_cycle": statistics.fmean(cycles) if cycles else float("nan"),
+        "cycles": len(cycles),
+        "first_round_mean": statistics.fmean(fr) if fr else float("nan"),
+        "first_round_sd": statistics.stdev(fr) if len(fr) > 1 else float("nan"),
+        "first_round_n": len(fr),
+    }
+
+
+def write_replicates(prefix, reps):
+    """PREFIX-replicates.csv, a row per replicate."""
+    with open(prefix + "-replicates.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(reps[0].keys()))
+        w.writeheader()
+        for r in reps:
+            w.writerow(r)
+
 def read(path):
     """Yields (step, n, kind, id, x, y, z, volume, pressure)."""
     with open(path) as f:
@@ -55,23 +80,10 @@ def cellsim_main(folder, prefix):
                 born[int(r["daughter1"])] = t
                 born[int(r["daughter2"])] = t
         times = sorted(t for (run, t) in counts if run == k)
-        fr = sorted(first_round.values())
-        reps.append({
-            "run": k,
-            "t_end": times[-1] if times else float("nan"),
-            "cells_end": counts[(k, times[-1])] if times else 0,
-            "divisions": divisions,
-            "mean_cycle": statistics.fmean(cycles) if cycles else float("nan"),
-            "cycles": len(cycles),
-            "first_round_mean": statistics.fmean(fr) if fr else float("nan"),
-            "first_round_sd": statistics.stdev(fr) if len(fr) > 1 else float("nan"),
-            "first_round_n": len(fr),
-        })
-    with open(prefix + "-replicates.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(reps[0].keys()))
-        w.writeheader()
-        for r in reps:
-            w.writerow(r)
+        reps.append(replicate_row(k, times[-1] if times else float("nan"),
+                                  counts[(k, times[-1])] if times else 0,
+                                  divisions, cycles, first_round))
+    write_replicates(prefix, reps)
     with open(prefix + "-cells.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["run", "t", "cells"])
@@ -118,23 +130,9 @@ def main():
                 born[cid] = t
             last_step = max(last_step, step)
             last_n = n
-        fr = sorted(first_round.values())
-        reps.append({
-            "run": run,
-            "t_end": last_step * dt,
-            "cells_end": last_n,
-            "divisions": divisions,
-            "mean_cycle": statistics.fmean(cycles) if cycles else float("nan"),
-            "cycles": len(cycles),
-            "first_round_mean": statistics.fmean(fr) if fr else float("nan"),
-            "first_round_sd": statistics.stdev(fr) if len(fr) > 1 else float("nan"),
-            "first_round_n": len(fr),
-        })
-    with open(prefix + "-replicates.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(reps[0].keys()))
-        w.writeheader()
-        for r in reps:
-            w.writerow(r)
+        reps.append(replicate_row(run, last_step * dt, last_n, divisions, cycles,
+                                  first_round))
+    write_replicates(prefix, reps)
     centres.close()
     counts.close()
 
