@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 
 use cellsim_sim::Config;
 
-use crate::out_dir::{claim_run_dir, lock_dir, prepare_out_dir};
+use crate::out_dir::{lock_dir, prepare_out_dir};
 
 /// Arguments of `cellsim run`.
 #[derive(clap::Args, Debug)]
@@ -205,8 +205,8 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Fai
     // Held until the run ends: a second run (even with --overwrite) or a resume of this
     // directory is refused meanwhile.
     let _lock = lock_dir(&args.out, true)?;
-    claim_run_dir(&args.out, args.overwrite)?;
-    let plan = crate::resume::Plan {
+    cellsim_io::run_dir::claim(&args.out, args.overwrite)?;
+    let plan = cellsim_io::run_dir::Plan {
         steps: config.run.steps,
         run_id: args.run_id,
         checkpoint_every: args.checkpoint_every,
@@ -215,6 +215,7 @@ pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Fai
         xyz_nodes: args.xyz_nodes,
         traj_every: args.traj_every,
         max_speed,
+        replicate: None,
     };
     crate::resume::execute(
         &args.out,

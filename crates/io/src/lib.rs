@@ -9,6 +9,10 @@
 //! - [`import`]: CellSim3D's `inp.json` as a cellsim configuration, and [`export`] the
 //!   inverse, the `inp.json` that makes CellSim3D run a configuration;
 //! - [`lock`]: the lock a process holds on an output directory while it writes there;
+//! - [`run_dir`]: a run's folder from its start to its end (outputs, checkpoints with the
+//!   run's plan, `run.json`, a resume), an ensemble's folder and its Slurm script;
+//! - [`tables`]: the small CSV tables of a run (node positions, divisions, pins) and an
+//!   ensemble's combined centres;
 //! - [`build`]: a simulation as its configuration or checkpoint asks, reading CellSim3D's mesh
 //!   files where the configuration names them.
 //!
@@ -38,5 +42,7 @@ pub mod export;
 pub mod import;
 pub mod lock;
 pub mod output;
+pub mod run_dir;
+pub mod tables;
 pub mod vtk;
 pub mod xyz;

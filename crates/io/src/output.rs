@@ -382,6 +382,27 @@ pub fn outlines(sim: &Simulation) -> Vec<Outline> {
         .collect()
 }
 
+/// Outlines of the cells (red) and of the pins (blue) of a simulation: the pictures of an
+/// ensemble's replicates, where the pins show the substrate's disorder.
+pub fn outlines_with_pins(sim: &Simulation) -> Vec<Outline> {
+    let mut out = Vec::new();
+    if let Some(pins) = sim.pins() {
+        let mut shape: Vec<[f64; 2]> = pins.shape().iter().map(|o| [o[0], o[1]]).collect();
+        let hull = convex_hull(&mut shape);
+        for c in pins.centres() {
+            out.push(Outline {
+                hull: hull.iter().map(|h| [c[0] + h[0], c[1] + h[1]]).collect(),
+                colour: [70, 110, 230],
+            });
+        }
+    }
+    out.extend(outlines(sim).into_iter().map(|o| Outline {
+        colour: [225, 60, 50],
+        ..o
+    }));
+    out
+}
+
 /// Renders outlines seen from above into an RGB image of at most `max_side` pixels a side,
 /// framing all outlines with a margin. Returns `(width, height, pixels)`.
 pub fn render_top_view(outlines: &[Outline], max_side: u32) -> (u32, u32, Vec<u8>) {

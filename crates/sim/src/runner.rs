@@ -32,6 +32,51 @@ pub fn max_speed_for(config: &Config) -> f64 {
     0.5 * config.contact.repulsion_range / config.run.dt
 }
 
+/// The worker threads of the rayon pool the caller runs in (what a run's record reports).
+pub fn current_threads() -> usize {
+    rayon::current_num_threads()
+}
+
+/// What most likely made cell `c` blow up, in words with what to check (none when nothing
+/// stands out): a centre that is not finite (an extreme or non-finite parameter), a centre
+/// closer than 0.25 to another cell's (overlapping cells from the layout), or a centre outside
+/// the walls of a walled z axis.
+pub fn likely_blow_up_cause(sim: &Simulation, c: usize) -> Option<String> {
+    let cfg = sim.config();
+    let centres = sim.centres();
+    let here = *centres.get(c)?;
+    if here.iter().any(|v| !v.is_finite()) {
+        return Some(
+            "the cell's centre is not finite: look for a non-finite or extreme parameter \
+             (pressures, stiffnesses, the time step) in the configuration"
+                .to_string(),
+        );
+    }
+    let nearest = centres
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != c)
+        .map(|(_, p)| {
+            ((p[0] - here[0]).powi(2) + (p[1] - here[1]).powi(2) + (p[2] - here[2]).powi(2)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min);
+    if nearest < 0.25 {
+        return Some(format!(
+            "likely cause: its centre is {nearest:.3} from another cell's (overlapping cells: \
+             check the layout's spacing and origin)"
+        ));
+    }
+    let z = &cfg.domain.z;
+    if z.boundary == crate::config::Boundary::Wall && (here[2] < z.lo || here[2] > z.hi) {
+        return Some(format!(
+            "likely cause: its centre z = {:.3} is outside the walls [{}, {}] (check \
+             layout.origin)",
+            here[2], z.lo, z.hi
+        ));
+    }
+    None
+}
+
 /// Why a hook ended a run: which of its duties failed, with the caller's own account of it
 /// (the file and the cause, what to do about a full disk).
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

@@ -1,0 +1,153 @@
+//! The small CSV tables of a run and of an ensemble: every node's position, the divisions, the
+//! pins, and the cell centres of every replicate combined from their time series.
+
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+use cellsim_sim::Simulation;
+
+/// Writes every node's position as `run,t,x,y` (the layout `cellsim analyze` reads), with
+/// `run` = `run_id`.
+pub fn write_node_positions(
+    out: &mut impl Write,
+    run_id: u64,
+    sim: &Simulation,
+) -> std::io::Result<()> {
+    let n = sim.nodes();
+    let t = sim.time();
+    writeln!(out, "run,t,x,y")?;
+    for i in 0..n.len() {
+        writeln!(out, "{run_id},{t},{},{}", n.x[i], n.y[i])?;
+    }
+    Ok(())
+}
+
+/// Writes every division of a run: `step,t,mother,daughter1,daughter2`.
+pub fn write_divisions(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
+    let dt = sim.config().run.dt;
+    writeln!(out, "step,t,mother,daughter1,daughter2")?;
+    for e in sim.events() {
+        writeln!(
+            out,
+            "{},{},{},{},{}",
+            e.step,
+            e.step as f64 * dt,
+            e.mother,
+            e.daughters[0],
+            e.daughters[1]
+        )?;
+    }
+    Ok(())
+}
+
+/// Writes the pins' centres: `pin,x,y,z`.
+pub fn write_pins(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
+    writeln!(out, "pin,x,y,z")?;
+    for (i, c) in sim.pin_centres().iter().enumerate() {
+        writeln!(out, "{i},{},{},{}", c[0], c[1], c[2])?;
+    }
+    Ok(())
+}
+
+/// Cell cycles from a divisions file's text ([`write_divisions`]): the mean time from a cell's
+/// birth (its mother's division) to its own division, and how many cells were both born and
+/// divided within the run. Cells still growing at the end are not counted, so long cycles are
+/// under-represented in a short run.
+pub fn mean_cycle(divisions_csv: &str) -> Option<(f64, usize)> {
+    let mut born = std::collections::HashMap::new();
+    let (mut sum, mut n) = (0.0, 0usize);
+    for line in divisions_csv.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        if v.len() < 5 {
+            continue;
+        }
+        let (Ok(t), Ok(m)) = (v[1].parse::<f64>(), v[2].parse::<u64>()) else {
+            continue;
+        };
+        if let Some(b) = born.remove(&m) {
+            sum += t - b;
+            n += 1;
+        }
+        for d in &v[3..5] {
+            if let Ok(d) = d.parse::<u64>() {
+                born.insert(d, t);
+            }
+        }
+    }
+    (n > 0).then(|| (sum / n as f64, n))
+}
+
+/// Appends the `run,t,x,y` columns of the time series at `timeseries` (read by its header) to
+/// `out`, the combined centres of an ensemble. Errors name the file: a read error, or a header
+/// without one of the columns.
+pub fn append_centres(out: &mut impl Write, timeseries: &Path) -> Result<(), CentresError> {
+    let read = |e: std::io::Error| {
+        CentresError::Read(format!("cannot read {}: {e}", timeseries.display()))
+    };
+    let file = std::fs::File::open(timeseries).map_err(read)?;
+    let mut lines = std::io::BufReader::new(file).lines();
+    let header = lines.next().transpose().map_err(read)?.unwrap_or_default();
+    let cols: Vec<&str> = header.split(',').collect();
+    let idx = |name: &str| {
+        cols.iter().position(|c| *c == name).ok_or_else(|| {
+            CentresError::Read(format!(
+                "{}: no column '{name}' in the header '{header}'",
+                timeseries.display()
+            ))
+        })
+    };
+    let (ir, it, ix, iy) = (idx("run")?, idx("t")?, idx("x")?, idx("y")?);
+    for line in lines {
+        let line = line.map_err(read)?;
+        let v: Vec<&str> = line.split(',').collect();
+        if v.len() < cols.len() {
+            continue;
+        }
+        writeln!(out, "{},{},{},{}", v[ir], v[it], v[ix], v[iy]).map_err(CentresError::Write)?;
+    }
+    Ok(())
+}
+
+/// Why the combined centres could not be written.
+#[derive(Debug)]
+pub enum CentresError {
+    /// A replicate's time series could not be read (the message names it).
+    Read(String),
+    /// The combined file could not be written.
+    Write(std::io::Error),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cycle_is_the_time_from_birth_to_division() {
+        // Cell 1 divides at t = 1 into 2 and 3; 2 divides at 3.5, 3 at 2: cycles 2.5 and 1.
+        let text = "step,t,mother,daughter1,daughter2\n10,1,1,2,3\n20,2,3,4,5\n35,3.5,2,6,7\n";
+        let (mean, n) = mean_cycle(text).unwrap();
+        assert_eq!(n, 2);
+        assert!((mean - 1.75).abs() < 1e-12, "{mean}");
+        assert_eq!(
+            mean_cycle("step,t,mother,daughter1,daughter2\n10,1,1,2,3\n"),
+            None
+        );
+    }
+
+    #[test]
+    fn the_centres_are_read_by_the_header() {
+        let dir = std::env::temp_dir().join(format!("cellsim-centres-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let ts = dir.join("timeseries.csv");
+        std::fs::write(&ts, "x,run,y,t\n1.5,3,2.5,0.1\n4,3\n").unwrap();
+        let mut out = Vec::new();
+        append_centres(&mut out, &ts).unwrap();
+        assert_eq!(String::from_utf8(out).unwrap(), "3,0.1,1.5,2.5\n");
+        std::fs::write(&ts, "run,t,x\n").unwrap();
+        let Err(CentresError::Read(e)) = append_centres(&mut Vec::new(), &ts) else {
+            panic!("a header without y is refused");
+        };
+        assert!(e.contains("no column 'y'"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
