@@ -349,7 +349,12 @@ fn a_killed_replicate_continues_from_its_checkpoint_and_equals_an_uninterrupted_
         .unwrap();
     common::kill_after_checkpoint(&mut child, &killed.join("run-000/checkpoints"), 1000);
     assert!(!child.wait().unwrap().success(), "killed mid-run");
-    assert!(!killed.join("run-000/run.json").exists());
+    // A killed replicate's record still says it is running (nothing could update it).
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(killed.join("run-000/run.json")).unwrap())
+            .unwrap();
+    assert_eq!(record["ended"], "running");
+    assert_eq!(record["replicate"], 0);
     let again = ok(&args(&killed).output().unwrap());
     assert!(!again.contains("already finished"), "{again}");
     for f in ["run-000/timeseries.csv", "centres.csv", "run-000/pins.csv"] {

@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 pub mod analysis;
 pub mod arrays;
 pub mod readers;
+pub mod run_dir;
 pub mod simulation;
 
 pyo3::create_exception!(
@@ -41,6 +42,8 @@ fn _cellsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(readers::read_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(readers::read_checkpoint, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::presets, m)?)?;
+    m.add_function(wrap_pyfunction!(run_dir::run_to, m)?)?;
+    m.add_function(wrap_pyfunction!(run_dir::resume_run, m)?)?;
     m.add_class::<simulation::Simulation>()?;
     Ok(())
 }

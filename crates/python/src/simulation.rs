@@ -39,7 +39,7 @@ fn checkpoint_error(e: CheckpointError) -> PyErr {
 }
 
 /// A configuration from what `Simulation(config)` was given, and the name for messages.
-fn config_of(config: Option<&Bound<'_, PyAny>>) -> PyResult<(Config, String)> {
+pub(crate) fn config_of(config: Option<&Bound<'_, PyAny>>) -> PyResult<(Config, String)> {
     let Some(c) = config else {
         return Ok((Config::default(), "the built-in configuration".into()));
     };
@@ -134,10 +134,7 @@ impl Simulation {
     fn advance(&mut self, py: Python<'_>, target: u64) -> PyResult<()> {
         let sim = &mut self.sim;
         py.allow_threads(|| {
-            let mut hooks = Signals {
-                since: (Instant::now(), 0),
-                error: None,
-            };
+            let mut hooks = Signals::new();
             let runner = Runner {
                 max_speed: cellsim_sim::runner::max_speed_for(sim.config()),
                 ..Runner::until_step(target)
@@ -157,13 +154,23 @@ impl Simulation {
 
 /// Checks for signals (KeyboardInterrupt) every `CHECK_EVERY_STEPS` steps or `CHECK_EVERY`,
 /// between whole steps; the Python error it finds ends the run.
-struct Signals {
+pub(crate) struct Signals {
     since: (Instant, u64),
-    error: Option<PyErr>,
+    /// The Python error a check found.
+    pub(crate) error: Option<PyErr>,
 }
 
-impl Hooks for Signals {
-    fn after_step(&mut self, _sim: &cellsim_sim::Simulation) -> Result<(), HookError> {
+impl Signals {
+    /// Nothing checked yet.
+    pub(crate) fn new() -> Signals {
+        Signals {
+            since: (Instant::now(), 0),
+            error: None,
+        }
+    }
+
+    /// Counts a step and, when a check is due, checks for a pending signal.
+    pub(crate) fn check(&mut self) -> Result<(), HookError> {
         self.since.1 += 1;
         if self.since.1 >= CHECK_EVERY_STEPS || self.since.0.elapsed() >= CHECK_EVERY {
             self.since = (Instant::now(), 0);
@@ -173,6 +180,12 @@ impl Hooks for Signals {
             }
         }
         Ok(())
+    }
+}
+
+impl Hooks for Signals {
+    fn after_step(&mut self, _sim: &cellsim_sim::Simulation) -> Result<(), HookError> {
+        self.check()
     }
 }
 

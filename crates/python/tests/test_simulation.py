@@ -1,6 +1,7 @@
 """`cellsim.Simulation` against `cellsim run`, interruption, checkpoints and the readers."""
 
 import _thread
+import json
 import signal
 import threading
 
@@ -166,3 +167,38 @@ def test_read_extended_xyz(demo_run):
         bad = out / "bad.xyz"
         bad.write_text("1\nProperties=pos:Q:3\n0 0 0\n")
         cellsim.read_trajectory(bad)
+
+
+def test_run_writes_the_folder_the_cli_writes(tmp_path, cellsim_cli):
+    """`cellsim.run` and `cellsim run` write the same files with the same bytes (run.json
+    apart, which holds timings), and `cellsim.resume` continues a checkpointed run from an
+    earlier checkpoint to the same bytes."""
+    cfg = tmp_path / "demo.toml"
+    cfg.write_text(cellsim_cli("presets", "show", "demo").stdout)
+    cli = tmp_path / "cli"
+    cellsim_cli("run", cfg, "--out", cli, "--steps", STEPS, "--seed", SEED, "--quiet",
+                "--checkpoint-every", 100, "--xyz-every", 100, "--traj-every", 100)
+    py = tmp_path / "py"
+    record = cellsim.run(str(cfg), py, steps=STEPS, seed=SEED, checkpoint_every=100,
+                         xyz_every=100, traj_every=100)
+    assert record["ended"] == "completed" and record["steps_done"] == STEPS
+    assert record["outputs"]["checkpoint_every"] == 100 and record["replicate"] is None
+    names = ["timeseries.csv", "snapshot.csv", "colony.png", "config.toml", "colony.xyz",
+             "trajectory.cellsim3d.bin"]
+    for name in names:
+        assert (py / name).read_bytes() == (cli / name).read_bytes(), name
+    with pytest.raises(cellsim.Error, match="earlier run"):
+        cellsim.run(str(cfg), py, steps=STEPS, seed=SEED)
+    with pytest.raises(cellsim.Error, match="nothing to resume"):
+        cellsim.resume(py)
+    # As if the run had been stopped after its checkpoint at step 200: the newest checkpoint
+    # gone, run.json not completed. The resume cuts the appended files back and ends with the
+    # same bytes.
+    newest = sorted((py / "checkpoints").glob("*.ckpt"))[-1]
+    assert newest.name.endswith("300.ckpt")
+    newest.unlink()
+    (py / "run.json").write_text(json.dumps({**record, "ended": "interrupted"}))
+    resumed = cellsim.resume(py)
+    assert resumed["ended"] == "completed" and resumed["resumed_from"].endswith("200.ckpt")
+    for name in names:
+        assert (py / name).read_bytes() == (cli / name).read_bytes(), name

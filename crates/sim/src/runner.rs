@@ -223,3 +223,26 @@ impl<'a> Runner<'a> {
         end(Ended::Completed, node_steps)
     }
 }
+
+#[cfg(test)]
+mod diagnosis {
+    use super::*;
+    use crate::config::LayoutKind;
+
+    #[test]
+    fn a_blow_up_of_overlapping_cells_names_the_overlap() {
+        let mut c = Config::default();
+        c.layout.kind = LayoutKind::Line;
+        c.layout.count = 2;
+        c.layout.spacing = 0.1;
+        let sim = Simulation::new(c);
+        let why = likely_blow_up_cause(&sim, 0).expect("two centres 0.1 apart");
+        assert!(why.contains("0.100 from another cell's"), "{why}");
+        // One cell alone, inside the box: nothing stands out.
+        assert_eq!(
+            likely_blow_up_cause(&Simulation::new(Config::default()), 0),
+            None
+        );
+        assert_eq!(likely_blow_up_cause(&sim, 5), None, "no such cell");
+    }
+}

@@ -30,6 +30,8 @@ __all__ = [
     "presets",
     "read_checkpoint",
     "read_trajectory",
+    "resume",
+    "run",
 ]
 __version__ = _cellsim.__version__
 
@@ -157,3 +159,40 @@ def analyze(
     return _wrap(
         _cellsim.analyze_heights(data, times, x=x, x0=x0, name=name or "<array>", **options)
     )
+
+
+def run(
+    config: Any = None,
+    out: Any = "cellsim-out",
+    *,
+    seed: Optional[int] = None,
+    steps: Optional[int] = None,
+    checkpoint_every: int = 0,
+    vtp_every: int = 0,
+    xyz_every: int = 0,
+    xyz_nodes: bool = False,
+    traj_every: int = 0,
+    max_speed: Optional[float] = None,
+    run_id: int = 0,
+    overwrite: bool = False,
+) -> Dict[str, Any]:
+    """Runs ``config`` (as :class:`Simulation` takes it) into the folder ``out``
+    with the files ``cellsim run`` writes there and the same options (its
+    ``--checkpoint-every``, ``--vtp-every``, ...), bit for bit as the command
+    writes them. Returns the run's ``run.json`` as a dict. A folder holding an
+    earlier run is refused unless ``overwrite``; Ctrl-C stops after a whole step
+    with every output complete (a checkpointed run continues with
+    :func:`resume`)."""
+    text = _cellsim.run_to(
+        config, out, seed=seed, steps=steps, checkpoint_every=checkpoint_every,
+        vtp_every=vtp_every, xyz_every=xyz_every, xyz_nodes=xyz_nodes,
+        traj_every=traj_every, max_speed=max_speed, run_id=run_id, overwrite=overwrite,
+    )
+    return json.loads(text)
+
+
+def resume(out: Any) -> Dict[str, Any]:
+    """Continues the checkpointed run in the folder ``out`` from its newest
+    checkpoint to its end, as ``cellsim resume OUT`` does; returns its
+    ``run.json`` as a dict."""
+    return json.loads(_cellsim.resume_run(out))

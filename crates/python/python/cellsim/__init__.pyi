@@ -83,5 +83,21 @@ class Simulation:
     def write_snapshot(self, path: PathLike) -> None: ...
 
 def presets() -> List[str]: ...
+def run(
+    config: Any = None,
+    out: PathLike = "cellsim-out",
+    *,
+    seed: Optional[int] = None,
+    steps: Optional[int] = None,
+    checkpoint_every: int = 0,
+    vtp_every: int = 0,
+    xyz_every: int = 0,
+    xyz_nodes: bool = False,
+    traj_every: int = 0,
+    max_speed: Optional[float] = None,
+    run_id: int = 0,
+    overwrite: bool = False,
+) -> Dict[str, Any]: ...
+def resume(out: PathLike) -> Dict[str, Any]: ...
 def read_trajectory(path: PathLike) -> Dict[str, Any]: ...
 def read_checkpoint(path: PathLike) -> Dict[str, Any]: ...
