@@ -34,6 +34,7 @@
 pub mod build;
 pub mod cellsim3d_traj;
 pub mod checkpoint;
+pub mod convert;
 pub mod export;
 pub mod import;
 pub mod lock;
