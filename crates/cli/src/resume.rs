@@ -9,7 +9,6 @@ use std::time::Instant;
 
 use cellsim_io::checkpoint::Checkpoint;
 use cellsim_io::run_dir::{self, ErrorKind, Plan, RunDir, RunEnd, RunError};
-pub use cellsim_io::run_dir::{describe, describe_io};
 use cellsim_sim::{Config, HookError, Hooks, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 

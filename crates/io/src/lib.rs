@@ -8,6 +8,7 @@
 //!   trajectory, each written from a [`Frame`](cellsim_sim::frame::Frame);
 //! - [`import`]: CellSim3D's `inp.json` as a cellsim configuration, and [`export`] the
 //!   inverse, the `inp.json` that makes CellSim3D run a configuration;
+//! - [`convert`]: a trajectory or a checkpoint converted to another format;
 //! - [`lock`]: the lock a process holds on an output directory while it writes there;
 //! - [`run_dir`]: a run's folder from its start to its end (outputs, checkpoints with the
 //!   run's plan, `run.json`, a resume), an ensemble's folder and its Slurm script;
@@ -38,6 +39,7 @@
 pub mod build;
 pub mod cellsim3d_traj;
 pub mod checkpoint;
+pub mod convert;
 pub mod export;
 pub mod import;
 pub mod lock;
