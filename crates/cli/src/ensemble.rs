@@ -66,7 +66,7 @@ pub const MAX_RUNS: u64 = 100_000;
 /// The master configuration from a file or a preset, with the command-line overrides applied.
 pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {
     let (mut config, source) =
-        crate::run::config_or_preset(args.preset.as_deref(), args.config.as_deref())?;
+        cellsim_io::build::config_or_preset(args.preset.as_deref(), args.config.as_deref())?;
     args.overrides.apply(&mut config);
     config.validate(&source).map_err(|e| e.to_string())?;
     crate::run::preflight(&config, &source)?;

@@ -24,7 +24,7 @@ pub struct ExportArgs {
 /// Runs `cellsim export-cellsim3d`.
 pub fn run(args: &ExportArgs) -> Result<(), String> {
     let (config, name) =
-        crate::run::config_or_preset(args.preset.as_deref(), args.config.as_deref())?;
+        cellsim_io::build::config_or_preset(args.preset.as_deref(), args.config.as_deref())?;
     let export = export_cellsim3d(&config).map_err(|e| e.to_string())?;
     for n in &export.no_counterpart {
         eprintln!("warning: no counterpart in CellSim3D: {n}");

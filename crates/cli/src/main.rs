@@ -137,7 +137,12 @@ fn main() -> ExitCode {
         Command::Presets(args) => presets::run(args),
         Command::Ensemble(args) => ensemble::run(args, stop.clone()),
         Command::Study(args) => study::run(args, stop.clone()),
-        Command::Config { config } => run::load_config(config.as_deref())
+        Command::Config { config } => config
+            .as_deref()
+            .map_or(
+                Ok(cellsim_sim::Config::default()),
+                cellsim_io::build::read_config,
+            )
             .map_err(exit::Failure::from)
             .and_then(|c| exit::print_out(&c.to_toml())),
     };

@@ -1,6 +1,6 @@
 //! `cellsim run`: grow a colony from a configuration file or the built-in scenario.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
@@ -86,104 +86,22 @@ impl RunOverrides {
     }
 }
 
-/// Memory this machine has available (Linux's MemAvailable), in bytes; `None` where unknown.
-fn available_memory() -> Option<u64> {
-    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib.saturating_mul(1024))
-}
-
-/// What is checked before a run starts, once its configuration is valid: prints the
-/// configuration's warnings (`Config::warnings`) naming `source`, refuses initial cells that
-/// would not fit in the memory available before any is built, and warns when `run.max_cells`
-/// allows a colony that would not.
+/// What is checked before a run starts, once its configuration is valid
+/// ([`cellsim_io::build::preflight`]): prints the warnings, refuses a run that would not fit in
+/// memory.
 pub fn preflight(config: &Config, source: &str) -> Result<(), String> {
-    for w in config.warnings() {
-        eprintln!("warning: {source}: {w}");
-    }
-    check_memory(config).map_err(|e| format!("{source}: {e}"))
-}
-
-fn check_memory(config: &Config) -> Result<(), String> {
-    use cellsim_sim::config::BYTES_PER_CELL;
-    let Some(available) = available_memory() else {
-        return Ok(());
-    };
-    let gb = |b: u64| b as f64 / 1e9;
-    let cells = config.initial_cell_count();
-    let need = cells.saturating_mul(BYTES_PER_CELL);
-    if need > available {
-        return Err(format!(
-            "the layout's {cells} initial cells need about {:.1} GB ({} kB per cell), more than the \
-             {:.1} GB this machine has available: lay out fewer cells (layout.count, or layout.nx \
-             x layout.ny)",
-            gb(need),
-            BYTES_PER_CELL / 1000,
-            gb(available)
-        ));
-    }
-    let pins = config.pin_count() as u64;
-    let pin_bytes = pins.saturating_mul(cellsim_sim::config::BYTES_PER_PIN);
-    if need.saturating_add(pin_bytes) > available && pins > 0 {
-        return Err(format!(
-            "the {pins} pins (disorder) need about {:.1} GB while they are placed, with the \
-             initial cells more than the {:.1} GB this machine has available: ask for fewer pins \
-             (disorder.density or disorder.count) or a smaller box",
-            gb(pin_bytes),
-            gb(available)
-        ));
-    }
-    let cap = config.run.max_cells.map_or(0, |n| n.get() as u64);
-    if cap > 0 && cap.saturating_mul(BYTES_PER_CELL) > available {
-        eprintln!(
-            "warning: run.max_cells = {cap} allows a colony of about {:.1} GB, more than the {:.1} GB \
-             available; the run may be killed for memory before it reaches it",
-            gb(cap.saturating_mul(BYTES_PER_CELL)),
-            gb(available)
-        );
+    for w in cellsim_io::build::preflight(config, source)? {
+        eprintln!("warning: {w}");
     }
     Ok(())
 }
 
-/// The configuration a command is given: the preset NAME (`--preset`), or else the CONFIG file,
-/// with the words that name its source in messages ("preset NAME" or the path).
-pub fn config_or_preset(
-    preset: Option<&str>,
-    path: Option<&Path>,
-) -> Result<(Config, String), String> {
-    match (preset, path) {
-        (Some(name), _) => {
-            let p = cellsim_sim::presets::find(name).ok_or_else(|| {
-                format!(
-                    "unknown preset '{name}'; valid presets: {}",
-                    cellsim_sim::presets::names().join(", ")
-                )
-            })?;
-            Ok((p.config, format!("preset {name}")))
-        }
-        (None, Some(path)) => Ok((load_config(Some(path))?, path.display().to_string())),
-        (None, None) => {
-            Err("give a CONFIG file or --preset NAME (`cellsim presets` lists them)".into())
-        }
-    }
-}
-
-/// Reads and validates a configuration, or returns the built-in one.
-pub fn load_config(path: Option<&Path>) -> Result<Config, String> {
-    match path {
-        None => Ok(Config::default()),
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| format!("cannot read the configuration file {}: {e}", p.display()))?;
-            Config::from_toml(&text, &p.display().to_string()).map_err(|e| e.to_string())
-        }
-    }
-}
-
 /// Runs `cellsim run`.
 pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Failure> {
-    let mut config = load_config(args.config.as_deref())?;
+    let mut config = match &args.config {
+        Some(p) => cellsim_io::build::read_config(p)?,
+        None => Config::default(),
+    };
     args.overrides.apply(&mut config);
     let source = args
         .config

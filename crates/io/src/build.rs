@@ -83,3 +83,60 @@ pub fn simulation_from_checkpoint(ck: &Checkpoint) -> Result<Simulation, BuildEr
         "checkpoint",
     )?)
 }
+
+/// Reads a configuration file (TOML); the errors name the file, and the key and line of a bad
+/// value.
+pub fn read_config(path: &Path) -> Result<Config, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read the configuration file {}: {e}", path.display()))?;
+    Config::from_toml(&text, &path.display().to_string()).map_err(|e| e.to_string())
+}
+
+/// The configuration a command is given: the preset `preset`, or else the file `path`, with
+/// the words that name its source in messages ("preset NAME" or the path).
+pub fn config_or_preset(
+    preset: Option<&str>,
+    path: Option<&Path>,
+) -> Result<(Config, String), String> {
+    match (preset, path) {
+        (Some(name), _) => {
+            let p = cellsim_sim::presets::find(name).ok_or_else(|| {
+                format!(
+                    "unknown preset '{name}'; valid presets: {}",
+                    cellsim_sim::presets::names().join(", ")
+                )
+            })?;
+            Ok((p.config, format!("preset {name}")))
+        }
+        (None, Some(path)) => Ok((read_config(path)?, path.display().to_string())),
+        (None, None) => {
+            Err("give a CONFIG file or --preset NAME (`cellsim presets` lists them)".into())
+        }
+    }
+}
+
+/// Memory this machine has available (Linux's MemAvailable), in bytes; `None` where unknown.
+pub fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib.saturating_mul(1024))
+}
+
+/// What is checked before a run of a valid configuration starts: its warnings
+/// (`Config::warnings`, each after `source`), and whether it fits in the memory available
+/// ([`Config::check_memory`]; its error after `source`). Returns the warnings to show.
+pub fn preflight(config: &Config, source: &str) -> Result<Vec<String>, String> {
+    let mut warnings: Vec<String> = config
+        .warnings()
+        .into_iter()
+        .map(|w| format!("{source}: {w}"))
+        .collect();
+    if let Some(available) = available_memory() {
+        let memory = config
+            .check_memory(available)
+            .map_err(|e| format!("{source}: {e}"))?;
+        warnings.extend(memory);
+    }
+    Ok(warnings)
+}

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use cellsim_io::lock::DirLock;
 use cellsim_io::run_dir::{self, ErrorKind, Plan, RunDir, RunError};
 use cellsim_sim::{Ended, HookError, Hooks, Simulation};
-use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError};
+use std::ffi::CString;
+
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyUserWarning};
 use pyo3::prelude::*;
 
 use crate::error;
@@ -102,6 +104,9 @@ pub fn run_to(
         config.run.steps = s;
     }
     config.validate(&source).map_err(|e| error(e.to_string()))?;
+    for w in cellsim_io::build::preflight(&config, &source).map_err(error)? {
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &CString::new(w)?, 1)?;
+    }
     let max_speed = max_speed.unwrap_or_else(|| cellsim_sim::runner::max_speed_for(&config));
     if !(max_speed.is_finite() && max_speed > 0.0) {
         return Err(error(format!(

@@ -40,6 +40,48 @@ pub const BYTES_PER_CELL: u64 = 40_000;
 pub const MIN_SPACING_DIAMETERS: f64 = 0.9;
 
 impl Config {
+    /// Whether the run fits in `available` bytes of memory: an error when the initial cells, or
+    /// the pins while they are placed, need more ([`BYTES_PER_CELL`], [`BYTES_PER_PIN`]); a
+    /// warning when `run.max_cells` allows a colony that would not fit.
+    pub fn check_memory(&self, available: u64) -> Result<Option<String>, String> {
+        let gb = |b: u64| b as f64 / 1e9;
+        let cells = self.initial_cell_count();
+        let need = cells.saturating_mul(BYTES_PER_CELL);
+        if need > available {
+            return Err(format!(
+                "the layout's {cells} initial cells need about {:.1} GB ({} kB per cell), more \
+                 than the {:.1} GB this machine has available: lay out fewer cells \
+                 (layout.count, or layout.nx x layout.ny)",
+                gb(need),
+                BYTES_PER_CELL / 1000,
+                gb(available)
+            ));
+        }
+        let pins = self.pin_count() as u64;
+        let pin_bytes = pins.saturating_mul(BYTES_PER_PIN);
+        if need.saturating_add(pin_bytes) > available && pins > 0 {
+            return Err(format!(
+                "the {pins} pins (disorder) need about {:.1} GB while they are placed, with the \
+                 initial cells more than the {:.1} GB this machine has available: ask for fewer \
+                 pins (disorder.density or disorder.count) or a smaller box",
+                gb(pin_bytes),
+                gb(available)
+            ));
+        }
+        let cap = self.run.max_cells.map_or(0, |n| n.get() as u64);
+        if cap > 0 && cap.saturating_mul(BYTES_PER_CELL) > available {
+            return Ok(Some(format!(
+                "run.max_cells = {cap} allows a colony of about {:.1} GB, more than the {:.1} GB \
+                 available; the run may be killed for memory before it reaches it",
+                gb(cap.saturating_mul(BYTES_PER_CELL)),
+                gb(available)
+            )));
+        }
+        Ok(None)
+    }
+}
+
+impl Config {
     /// Settings that are valid but cannot do what they seem to ask for, one sentence each: the
     /// run goes ahead, and the command line prints them as warnings.
     pub fn warnings(&self) -> Vec<String> {
