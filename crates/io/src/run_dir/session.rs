@@ -569,7 +569,10 @@ pub fn load_for_resume(dir: &Path) -> Result<Resumable, RunError> {
         checkpoint::load_latest(&ckdir).map_err(|e| RunError::invalid(e.to_string()))?;
     let steps = ck.meta("plan.steps").and_then(|v| v.parse::<u64>().ok());
     let record = RunRecord::read(dir);
-    let recorded = record.as_ref().map(|r| r.run_identity.clone());
+    let recorded = record
+        .as_ref()
+        .map(|r| r.run_identity.clone())
+        .filter(|id| !id.is_empty());
     if ck.meta(IDENTITY).map(str::to_owned) != recorded {
         return Err(RunError::invalid(format!(
             "{} belongs to another run than {} (run identity {} against {}): the directory \
