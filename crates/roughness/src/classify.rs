@@ -1,6 +1,6 @@
 //! Universality classes and anomalous-roughening flags.
 
-use crate::estimate::Exponents;
+use crate::estimate::{Exponent, Exponents};
 use serde::Serialize;
 
 /// Reference exponents of a universality class in 1+1 dimensions.
@@ -14,6 +14,19 @@ pub struct ClassExponents {
     pub alpha_loc: f64,
     /// Growth exponent beta.
     pub beta: f64,
+}
+
+impl ClassExponents {
+    /// The class's value of an exponent; `None` for those it does not fix (all but alpha,
+    /// alpha_loc and beta).
+    pub fn value(&self, x: Exponent) -> Option<f64> {
+        match x {
+            Exponent::Alpha => Some(self.alpha),
+            Exponent::AlphaLoc => Some(self.alpha_loc),
+            Exponent::Beta => Some(self.beta),
+            _ => None,
+        }
+    }
 }
 
 /// The reference table: KPZ, qKPZ (the paper's Table III values), EW and linear MBE.

@@ -159,6 +159,18 @@ pub enum RoughnessError {
         /// Points needed.
         need: usize,
     },
+    /// Fewer than two replicates of a radial colony grew to the cells a front needs
+    /// ([`crate::radial_selection`]).
+    #[error(
+        "fewer than 2 replicates reach {min_cells} cells, the fewest a radial front can be analysed with ({} did not)",
+        .left_out.join(", ")
+    )]
+    TooFewGrownRuns {
+        /// The fewest cells a radial front is analysed with.
+        min_cells: usize,
+        /// The replicates that never reached them, in words.
+        left_out: Vec<String>,
+    },
     /// An invalid argument (option, window, …).
     #[error("invalid {what}: {message}")]
     InvalidArgument {

@@ -218,18 +218,108 @@ pub struct Exponents {
     pub df_colony: Estimate,
 }
 
+/// One exponent of [`Exponents`] as a column of a table: its name, its symbol and how it is read.
+/// Every table of the exponents (the summary, a study's Table III, the replicates' table) takes
+/// its columns from this one list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Exponent {
+    /// [`Exponents::velocity`].
+    Velocity,
+    /// [`Exponents::beta`].
+    Beta,
+    /// [`Exponents::alpha`].
+    Alpha,
+    /// [`Exponents::alpha_loc`].
+    AlphaLoc,
+    /// [`Exponents::zeta`].
+    Zeta,
+    /// [`Exponents::lambda`].
+    Lambda,
+    /// [`Exponents::df_front`].
+    DfFront,
+    /// [`Exponents::df_colony`].
+    DfColony,
+    /// The fractal dimension a study reports: the front's where it is measured, else the
+    /// colony's.
+    Df,
+}
+
+impl Exponent {
+    /// Every exponent of [`Exponents`], in the order of the reports.
+    pub const ALL: [Exponent; 8] = [
+        Exponent::Velocity,
+        Exponent::Beta,
+        Exponent::Alpha,
+        Exponent::AlphaLoc,
+        Exponent::Zeta,
+        Exponent::Lambda,
+        Exponent::DfFront,
+        Exponent::DfColony,
+    ];
+
+    /// The columns of the paper's Table III, in its order.
+    pub const TABLE_III: [Exponent; 7] = [
+        Exponent::Df,
+        Exponent::AlphaLoc,
+        Exponent::Zeta,
+        Exponent::Alpha,
+        Exponent::Beta,
+        Exponent::Lambda,
+        Exponent::Velocity,
+    ];
+
+    /// The name (a column name of tables and a key of JSON objects).
+    pub fn name(self) -> &'static str {
+        match self {
+            Exponent::Velocity => "velocity",
+            Exponent::Beta => "beta",
+            Exponent::Alpha => "alpha",
+            Exponent::AlphaLoc => "alpha_loc",
+            Exponent::Zeta => "zeta",
+            Exponent::Lambda => "lambda",
+            Exponent::DfFront => "d_f front",
+            Exponent::DfColony => "d_f colony",
+            Exponent::Df => "d_f",
+        }
+    }
+
+    /// The symbol of the column in the paper's Table III.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Exponent::Velocity => "⟨v⟩",
+            Exponent::Beta => "β",
+            Exponent::Alpha => "α",
+            Exponent::AlphaLoc => "α_loc",
+            Exponent::Zeta => "ζ",
+            Exponent::Lambda => "λ",
+            Exponent::DfFront => "d_f front",
+            Exponent::DfColony => "d_f colony",
+            Exponent::Df => "d_f",
+        }
+    }
+
+    /// The estimate of this exponent in `e`.
+    pub fn of(self, e: &Exponents) -> &Estimate {
+        match self {
+            Exponent::Velocity => &e.velocity,
+            Exponent::Beta => &e.beta,
+            Exponent::Alpha => &e.alpha,
+            Exponent::AlphaLoc => &e.alpha_loc,
+            Exponent::Zeta => &e.zeta,
+            Exponent::Lambda => &e.lambda,
+            Exponent::DfFront => &e.df_front,
+            Exponent::DfColony => &e.df_colony,
+            Exponent::Df => match e.df_front {
+                Estimate::Measured(_) => &e.df_front,
+                Estimate::Undefined { .. } => &e.df_colony,
+            },
+        }
+    }
+}
+
 impl Exponents {
-    /// Every exponent with its name, in the order of the reports.
+    /// Every exponent with its name, in the order of the reports ([`Exponent::ALL`]).
     pub fn named(&self) -> [(&'static str, &Estimate); 8] {
-        [
-            ("velocity", &self.velocity),
-            ("beta", &self.beta),
-            ("alpha", &self.alpha),
-            ("alpha_loc", &self.alpha_loc),
-            ("zeta", &self.zeta),
-            ("lambda", &self.lambda),
-            ("d_f front", &self.df_front),
-            ("d_f colony", &self.df_colony),
-        ]
+        Exponent::ALL.map(|x| (x.name(), x.of(self)))
     }
 }

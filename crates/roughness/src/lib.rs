@@ -29,6 +29,10 @@
 //! crate shows the errors cover the known values of model ensembles at the
 //! nominal rates.
 //!
+//! A study of replicates gets its results in the form of the paper's Table III ([`table`]),
+//! beside the paper's values and the classes, with a table of each replicate's own exponents;
+//! [`radial_selection`] leaves out the replicates of a radial colony too small for a front.
+//!
 //! Files are the [`io`] module's: the CSV readers (feature `csv`), `exponents.json`
 //! (feature `json`) and the plots (feature `plots`), all on by default; with
 //! `default-features = false` the crate is the statistics alone.
@@ -95,7 +99,9 @@ pub mod fit;
 pub mod front;
 pub mod io;
 mod resample;
+pub mod selection;
 pub mod stats;
+pub mod table;
 
 pub use analysis::{
     Analysis, AnalysisOptions, BoxCounts, CurveTimes, FitWindows, Fluctuations, TimeCurves,
@@ -105,7 +111,7 @@ pub use classify::{CLASSES, ClassExponents, Classification, ClassifyOptions, cla
 pub use distribution::{Covariance, DistributionSummary, Moments, REFERENCE_DISTRIBUTIONS};
 pub use error::{Location, Result, RoughnessError};
 pub use estimate::{
-    Curve, ErrorMethod, Estimate, Exponents, Measurement, PerRun, TwoRegime, Window,
+    Curve, ErrorMethod, Estimate, Exponent, Exponents, Measurement, PerRun, TwoRegime, Window,
 };
 pub use fit::{
     BrokenLineFit, FitError, Goodness, LineFit, chi2_survival, fit_broken_line, fit_line, line_test,
@@ -115,6 +121,12 @@ pub use front::{
     PointEnsemble, PointSnapshot, Snapshot, extract_fronts,
 };
 pub use resample::student_factor;
+pub use selection::{MIN_RADIAL_CELLS, radial_selection};
 pub use stats::{Detrend, Spectral};
+#[cfg(feature = "json")]
+pub use table::table_json;
+pub use table::{
+    PaperValues, REPLICATES_FILE, ReplicateRecord, Study, replicates_csv, table_markdown,
+};
 
 mod report;

@@ -2,7 +2,7 @@
 
 use crate::analysis::Analysis;
 use crate::classify::CLASSES;
-use crate::estimate::{ErrorMethod, Estimate, TwoRegime};
+use crate::estimate::{ErrorMethod, Estimate, Exponent, TwoRegime};
 #[cfg(feature = "json")]
 use serde_json::{Value, json};
 
@@ -24,6 +24,15 @@ fn fmt_est(e: &Estimate) -> [String; 4] {
             ),
         ],
         Estimate::Undefined { .. } => ["undefined".into(), "-".into(), "-".into(), "-".into()],
+    }
+}
+
+/// The name of an exponent in the summary table: the structure factor's alpha is told from the
+/// local one.
+fn summary_name(x: Exponent) -> &'static str {
+    match x {
+        Exponent::Alpha => "alpha (S(k))",
+        other => other.name(),
     }
 }
 
@@ -73,20 +82,6 @@ impl Analysis {
     /// followed by the classification and the notes.
     pub fn summary_table(&self) -> String {
         let e = &self.exponents;
-        let cls = |f: fn(&crate::ClassExponents) -> f64| -> Vec<String> {
-            CLASSES.iter().map(|c| format!("{:.3}", f(c))).collect()
-        };
-        let none = || vec!["-".to_string(); CLASSES.len()];
-        let rows: Vec<(&str, &Estimate, Vec<String>)> = vec![
-            ("velocity", &e.velocity, none()),
-            ("beta", &e.beta, cls(|c| c.beta)),
-            ("alpha (S(k))", &e.alpha, cls(|c| c.alpha)),
-            ("alpha_loc", &e.alpha_loc, cls(|c| c.alpha_loc)),
-            ("zeta", &e.zeta, none()),
-            ("lambda", &e.lambda, none()),
-            ("d_f front", &e.df_front, none()),
-            ("d_f colony", &e.df_colony, none()),
-        ];
         let mut s = format!(
             "{} fronts, {} run(s), {} time(s); fits at t = {}; errors: {}; p: {}\n",
             self.geometry,
@@ -112,10 +107,12 @@ impl Analysis {
             s.push_str(&format!(" {:>6}", c.name));
         }
         s.push('\n');
-        for (name, est, refs) in rows {
-            let [v, p, pr, w] = fmt_est(est);
+        for x in Exponent::ALL {
+            let [v, p, pr, w] = fmt_est(x.of(e));
+            let name = summary_name(x);
             s.push_str(&format!("{name:<13} {v:>22} {p:>8} {pr:>22} {w:>27}"));
-            for r in refs {
+            for c in CLASSES.iter() {
+                let r = c.value(x).map_or("-".to_string(), |v| format!("{v:.3}"));
                 s.push_str(&format!(" {r:>6}"));
             }
             s.push('\n');
@@ -176,16 +173,7 @@ impl Analysis {
                 100.0 * x.worst_fraction
             ));
         }
-        for (name, est) in [
-            ("velocity", &e.velocity),
-            ("beta", &e.beta),
-            ("alpha", &e.alpha),
-            ("alpha_loc", &e.alpha_loc),
-            ("zeta", &e.zeta),
-            ("lambda", &e.lambda),
-            ("d_f front", &e.df_front),
-            ("d_f colony", &e.df_colony),
-        ] {
+        for (name, est) in e.named() {
             if let Estimate::Undefined { reason } = est {
                 s.push_str(&format!("note: {name}: {reason}\n"));
             }
