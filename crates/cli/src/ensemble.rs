@@ -15,7 +15,7 @@ use cellsim_io::lock::DirLock;
 use cellsim_sim::Config;
 use cellsim_sim::ensemble::replicate_config;
 
-/// Arguments shared by `cellsim ensemble` and `cellsim study`.
+/// Arguments of `cellsim ensemble`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct EnsembleArgs {
     /// Configuration file (TOML); its `run.seed` is the master seed. Or use --preset.
@@ -23,15 +23,24 @@ pub struct EnsembleArgs {
     /// A named preset instead of a CONFIG (`cellsim presets` lists them).
     #[arg(long, conflicts_with = "config")]
     pub preset: Option<String>,
+    /// Run only replicate K (0-based), for example as one task of a job array.
+    #[arg(long)]
+    pub only_run: Option<u64>,
+    /// The replicates, where they go and how they run.
+    #[command(flatten)]
+    pub replicates: ReplicatesArgs,
+}
+
+/// The arguments `cellsim ensemble` and `cellsim study` share: the replicates, where they go
+/// and how they run.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ReplicatesArgs {
     /// Number of replicates.
     #[arg(long, default_value_t = 10)]
     pub runs: u64,
     /// Output directory: DIR/run-000, DIR/run-001, ..., DIR/centres.csv.
     #[arg(long, short)]
     pub out: PathBuf,
-    /// Run only replicate K (0-based), for example as one task of a job array.
-    #[arg(long)]
-    pub only_run: Option<u64>,
     /// Write a Slurm job-array script to FILE (one replicate per array task, then a dependent
     /// analysis job) instead of running.
     #[arg(long)]
@@ -51,7 +60,7 @@ pub struct EnsembleArgs {
     /// cells' outlines beside those from their centres.
     #[arg(long)]
     pub node_snapshots: bool,
-    /// Print nothing but errors.
+    /// Print nothing but errors (and, for `study`, the table).
     #[arg(long, short)]
     pub quiet: bool,
 }
@@ -67,7 +76,7 @@ pub const MAX_RUNS: u64 = 100_000;
 pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {
     let (mut config, source) =
         cellsim_io::build::config_or_preset(args.preset.as_deref(), args.config.as_deref())?;
-    args.overrides.apply(&mut config);
+    args.replicates.overrides.apply(&mut config);
     config.validate(&source).map_err(|e| e.to_string())?;
     crate::run::preflight(&config, &source)?;
     Ok((config, source))
@@ -203,59 +212,70 @@ pub fn run_ensemble(
     stop: Arc<AtomicBool>,
     study: bool,
 ) -> Result<(Config, Option<PathBuf>, Option<DirLock>), Failure> {
-    if args.runs == 0 {
+    if args.replicates.runs == 0 {
         return Err("--runs must be at least 1".into());
     }
-    if args.runs > MAX_RUNS {
+    if args.replicates.runs > MAX_RUNS {
         return Err(format!(
             "--runs {}: at most {MAX_RUNS} replicates in one ensemble (split a larger campaign \
              into several ensembles, each with its own --out and seed)",
-            args.runs
+            args.replicates.runs
         )
         .into());
     }
     let threads = args
+        .replicates
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     crate::exit::check_threads("-j/--threads", threads)?;
-    let parallel = args.parallel.unwrap_or(threads);
+    let parallel = args.replicates.parallel.unwrap_or(threads);
     crate::exit::check_threads("--parallel", parallel)?;
     let (master, _source) = master_config(args)?;
-    crate::out_dir::create_out_dir(&args.out, "--out")?;
-    if let Some(file) = &args.emit_slurm {
-        let master_path = ensemble_dir::claim(&args.out, &master)?;
-        emit_slurm(file, &master_path, &args.out, args.runs, &master, study)?;
-        if !args.quiet {
+    crate::out_dir::create_out_dir(&args.replicates.out, "--out")?;
+    if let Some(file) = &args.replicates.emit_slurm {
+        let master_path = ensemble_dir::claim(&args.replicates.out, &master)?;
+        emit_slurm(
+            file,
+            &master_path,
+            &args.replicates.out,
+            args.replicates.runs,
+            &master,
+            study,
+        )?;
+        if !args.replicates.quiet {
             eprintln!(
                 "wrote {}: submit it with `bash {}` ({} array tasks, then the analysis)",
                 file.display(),
                 file.display(),
-                args.runs
+                args.replicates.runs
             );
         }
         return Ok((master, None, None));
     }
-    let lock = crate::out_dir::lock_dir(&args.out, args.only_run.is_none())?;
-    ensemble_dir::claim(&args.out, &master)?;
+    let lock = crate::out_dir::lock_dir(&args.replicates.out, args.only_run.is_none())?;
+    ensemble_dir::claim(&args.replicates.out, &master)?;
     let all: Vec<u64> = match args.only_run {
-        Some(k) if k >= args.runs => {
+        Some(k) if k >= args.replicates.runs => {
             return Err(format!(
                 "--only-run {k} is not a replicate; expected 0..{}",
-                args.runs - 1
+                args.replicates.runs - 1
             )
             .into());
         }
         Some(k) => vec![k],
-        None => (0..args.runs).collect(),
+        None => (0..args.replicates.runs).collect(),
     };
     let todo: Vec<u64> = all
         .iter()
         .copied()
         .filter(|&k| {
-            !ensemble_dir::finished(&replicate_dir(&args.out, k), &replicate_config(&master, k))
+            !ensemble_dir::finished(
+                &replicate_dir(&args.replicates.out, k),
+                &replicate_config(&master, k),
+            )
         })
         .collect();
-    if !args.quiet && todo.len() < all.len() {
+    if !args.replicates.quiet && todo.len() < all.len() {
         eprintln!(
             "{} replicate(s) already finished, skipped",
             all.len() - todo.len()
@@ -265,19 +285,19 @@ pub fn run_ensemble(
         run_replicates(
             &master,
             &todo,
-            &args.out,
+            &args.replicates.out,
             threads,
             parallel,
-            args.node_snapshots,
-            args.quiet,
+            args.replicates.node_snapshots,
+            args.replicates.quiet,
             &stop,
         )?;
     }
     if args.only_run.is_some() {
         return Ok((master, None, lock));
     }
-    let centres = combine(&args.out, args.runs)?;
-    if !args.quiet {
+    let centres = combine(&args.replicates.out, args.replicates.runs)?;
+    if !args.replicates.quiet {
         eprintln!("combined cell centres: {}", centres.display());
     }
     Ok((master, Some(centres), lock))

@@ -16,30 +16,17 @@ use cellsim_roughness::{
 use cellsim_sim::Config;
 use cellsim_sim::presets;
 
-use crate::ensemble::{self, EnsembleArgs};
+use crate::ensemble::{self, EnsembleArgs, ReplicatesArgs};
 use crate::exit::Failure;
-use crate::run::RunOverrides;
 
 /// Arguments of `cellsim study`.
 #[derive(clap::Args, Debug)]
 pub struct StudyArgs {
     /// A preset name (`cellsim presets`) or a configuration file (TOML).
     pub target: String,
-    /// Number of replicates.
-    #[arg(long, default_value_t = 10)]
-    pub runs: u64,
-    /// Output directory.
-    #[arg(long, short)]
-    pub out: PathBuf,
-    /// Total worker threads (default: all cores).
-    #[arg(long, short = 'j')]
-    pub threads: Option<usize>,
-    /// Replicates run at the same time (default: one per thread).
-    #[arg(long)]
-    pub parallel: Option<usize>,
-    /// Overrides of the configuration's `[run]` section.
+    /// The replicates, where they go and how they run.
     #[command(flatten)]
-    pub overrides: RunOverrides,
+    pub replicates: ReplicatesArgs,
     /// Column width of linear front extraction, and the arc length of the angular bins of a
     /// radial one at the front's mean radius (default: the initial line's spacing, 2.5 in the
     /// paper's configurations, so that both geometries' fronts have the same lateral step).
@@ -49,16 +36,6 @@ pub struct StudyArgs {
     /// from their neighbours).
     #[arg(long, default_value_t = 0.25)]
     pub max_empty: f64,
-    /// Write a Slurm job-array script for the replicates and a dependent study job, instead of
-    /// running.
-    #[arg(long)]
-    pub emit_slurm: Option<PathBuf>,
-    /// Also write node snapshots at the picture times (see `cellsim ensemble --help`).
-    #[arg(long)]
-    pub node_snapshots: bool,
-    /// Print nothing but errors and the table.
-    #[arg(long, short)]
-    pub quiet: bool,
 }
 
 fn ensemble_args(a: &StudyArgs) -> EnsembleArgs {
@@ -67,15 +44,8 @@ fn ensemble_args(a: &StudyArgs) -> EnsembleArgs {
     EnsembleArgs {
         config: is_file.then_some(path),
         preset: (!is_file).then(|| a.target.clone()),
-        runs: a.runs,
-        out: a.out.clone(),
         only_run: None,
-        emit_slurm: a.emit_slurm.clone(),
-        threads: a.threads,
-        parallel: a.parallel,
-        overrides: a.overrides.clone(),
-        node_snapshots: a.node_snapshots,
-        quiet: a.quiet,
+        replicates: a.replicates.clone(),
     }
 }
 
@@ -152,7 +122,7 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     let Some(centres) = centres else {
         return Ok(());
     };
-    let out = &args.out;
+    let out = &args.replicates.out;
     let geometry = presets::Geometry::of(&master);
     let input = io::read_csv_path(
         &centres,
@@ -240,7 +210,7 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         files.push(to);
     }
     crate::exit::print_out(&md)?;
-    if !args.quiet {
+    if !args.replicates.quiet {
         eprintln!("wrote {} files to {}", files.len(), out.display());
     }
     Ok(())
