@@ -76,6 +76,7 @@ pub fn step_params() -> StepParams {
         mass: MASS,
         pressure_growth: 0.0,
         pressure_max: 0.0,
+        squeeze_rate: 0.0,
         noise: Noise::None,
         seed: 0,
     }

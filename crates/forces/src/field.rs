@@ -226,6 +226,15 @@ impl CellSim3dField {
         self.contacts.cells_reordered(nodes);
     }
 
+    /// After cells were removed (every per-node array kept only the survivors' blocks, in
+    /// their order): rebuilds the contact pairs, which name their partners by index, as
+    /// [`CellSim3dField::cells_reordered`] does. The survivors' pairs are those they had less
+    /// those with the removed cells, in the same order; the cells that lost a partner need their
+    /// stored forces recomputed ([`ForceField::refresh_cells`]).
+    pub fn cells_removed(&mut self, nodes: &Nodes) {
+        self.contacts.cells_reordered(nodes);
+    }
+
     /// Adds immobile contact partners (pinned cells).
     pub fn with_static_contacts(mut self, s: Arc<dyn StaticContacts>) -> CellSim3dField {
         self.contacts.set_static_contacts(s);

@@ -16,6 +16,9 @@ pub struct StepParams {
     pub pressure_growth: f64,
     /// Pressure cap (growth stops once P >= this). Paper: 65.
     pub pressure_max: f64,
+    /// Pressure lost per step by a dying cell ([`crate::Dynamics::set_dying`]), with no floor
+    /// and no cap. 0 unless apoptosis is on.
+    pub squeeze_rate: f64,
     /// The random force.
     pub noise: Noise,
     /// Master seed of every random stream.
@@ -29,6 +32,7 @@ impl Default for StepParams {
             mass: 0.04,
             pressure_growth: 0.002,
             pressure_max: 65.0,
+            squeeze_rate: 0.0,
             noise: Noise::Gaussian { sigma: 0.1 },
             seed: 1,
         }
@@ -37,7 +41,7 @@ impl Default for StepParams {
 
 impl StepParams {
     /// Checks every parameter: dt and the mass finite and greater than 0; the pressure's
-    /// increment and cap, and the noise's sigma, temperature and drag, finite and at least 0.
+    /// increment, cap and squeeze rate, and the noise's sigma, temperature and drag, finite and at least 0.
     /// (The stability of dt against the stiffnesses is the configuration's check, which knows
     /// both.)
     pub fn validate(&self) -> Result<(), ParamError> {
@@ -45,6 +49,7 @@ impl StepParams {
         let mut non_negative = vec![
             ("pressure_growth", self.pressure_growth),
             ("pressure_max", self.pressure_max),
+            ("squeeze_rate", self.squeeze_rate),
         ];
         match self.noise {
             Noise::None => {}

@@ -4,7 +4,9 @@
 //! output files at the checkpoint, so that a resumed run writes each frame exactly once).
 //!
 //! File layout (little-endian): the 16-byte magic `CELLSIM-CKPT-v1\n`, a u64 payload length, the
-//! payload, and a u64 FNV-1a checksum of the payload. A truncated or corrupted file is detected
+//! payload, and a u64 FNV-1a checksum of the payload. The payload of a run with apoptosis under
+//! way ends with a section of its own ([`APOPTOSIS_TAG`]), which the checkpoints of other runs
+//! do not have. A truncated or corrupted file is detected
 //! by [`Checkpoint::decode`]; [`load_latest`] then falls back to the previous checkpoint.
 
 use std::io::Write;
@@ -14,10 +16,14 @@ use cellsim_forces::{ForceBuffer, Nodes};
 use cellsim_mesh::{NODES, Vec3};
 
 use crate::output::AtomicFile;
-use cellsim_sim::{DivisionEvent, Simulation, State};
+use cellsim_sim::{ApoptosisRecord, DeathEvent, DivisionEvent, Simulation, State};
 
 /// The magic bytes that open a checkpoint.
 pub const MAGIC: &[u8; 16] = b"CELLSIM-CKPT-v1\n";
+
+/// The word that opens the optional last section of a payload: apoptosis (whether it started,
+/// the indices of the dying cells, the removals as step and id). The ASCII of `APOPTOSI`.
+pub const APOPTOSIS_TAG: u64 = u64::from_le_bytes(*b"APOPTOSI");
 
 /// A checkpoint error, naming the file where there is one.
 #[derive(Debug, thiserror::Error)]
@@ -217,6 +223,19 @@ impl Checkpoint {
             e.str(k);
             e.str(v);
         }
+        if st.dying.contains(&true) || !st.apoptosis.is_empty() {
+            e.u64(APOPTOSIS_TAG);
+            e.u64(u64::from(st.apoptosis.started));
+            let dying: Vec<u64> = (0..st.dying.len() as u64)
+                .filter(|&c| st.dying[c as usize])
+                .collect();
+            e.u64s(&dying);
+            e.u64(st.apoptosis.deaths.len() as u64);
+            for d in &st.apoptosis.deaths {
+                e.u64(d.step);
+                e.u64(d.id);
+            }
+        }
         let payload = e.0;
         let mut out = Vec::with_capacity(payload.len() + 32);
         out.extend_from_slice(MAGIC);
@@ -314,10 +333,15 @@ impl Checkpoint {
         for _ in 0..n_meta {
             meta.push((d.str()?, d.str()?));
         }
+        let cells = ids.len();
+        let (dying, apoptosis) = if d.at < payload.len() {
+            decode_apoptosis(&mut d, cells)?
+        } else {
+            (Vec::new(), ApoptosisRecord::default())
+        };
         if d.at != payload.len() {
             return Err(format!("{} unread bytes", payload.len() - d.at));
         }
-        let cells = ids.len();
         let n = cells * NODES;
         let lens_ok = [
             &nodes.x, &nodes.y, &nodes.z, &nodes.vx, &nodes.vy, &nodes.vz,
@@ -355,10 +379,52 @@ impl Checkpoint {
                 dissipative,
                 random,
                 events,
+                dying,
+                apoptosis,
             },
             meta,
         })
     }
+}
+
+/// The apoptosis section of a payload (after [`APOPTOSIS_TAG`]): the dying flags of the `cells`
+/// cells and the record.
+fn decode_apoptosis(d: &mut Dec<'_>, cells: usize) -> Result<(Vec<bool>, ApoptosisRecord), String> {
+    let tag = d.u64()?;
+    if tag != APOPTOSIS_TAG {
+        return Err(format!(
+            "an unknown section {tag:#018x} after the bookkeeping (the apoptosis section opens \
+             with {APOPTOSIS_TAG:#018x})"
+        ));
+    }
+    let started = match d.u64()? {
+        0 => false,
+        1 => true,
+        v => return Err(format!("the apoptosis start flag is {v}, not 0 or 1")),
+    };
+    let mut dying = vec![false; cells];
+    for c in d.u64s()? {
+        match dying.get_mut(c as usize) {
+            Some(f) if !*f => *f = true,
+            _ => {
+                return Err(format!(
+                    "dying cell {c} is repeated or not among the {cells} cells"
+                ));
+            }
+        }
+    }
+    if !dying.contains(&true) {
+        dying.clear();
+    }
+    let n = d.len(16)?;
+    let mut deaths = Vec::with_capacity(n);
+    for _ in 0..n {
+        deaths.push(DeathEvent {
+            step: d.u64()?,
+            id: d.u64()?,
+        });
+    }
+    Ok((dying, ApoptosisRecord { started, deaths }))
 }
 
 /// The file name of the checkpoint of `step`.

@@ -1,5 +1,6 @@
 //! The small CSV tables of a run and of an ensemble: every node's position, the divisions, the
-//! pins, and the cell centres of every replicate combined from their time series.
+//! deaths (apoptosis), the pins, and the cell centres of every replicate combined from their
+//! time series.
 
 use std::io::{BufRead, Write};
 use std::path::Path;
@@ -36,6 +37,17 @@ pub fn write_divisions(out: &mut impl Write, sim: &Simulation) -> std::io::Resul
             e.daughters[0],
             e.daughters[1]
         )?;
+    }
+    Ok(())
+}
+
+/// Writes every removal of a dying cell (apoptosis): `step,t,cell`, `cell` the stable id, in
+/// the order of the removals (by step, then by id).
+pub fn write_deaths(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
+    let dt = sim.config().run.dt;
+    writeln!(out, "step,t,cell")?;
+    for d in sim.deaths() {
+        writeln!(out, "{},{},{}", d.step, d.step as f64 * dt, d.id)?;
     }
     Ok(())
 }

@@ -32,5 +32,5 @@ pub mod state;
 pub use cellsim_forces::simd::{BASELINE_ENV, Kernels, set_kernels};
 pub use config::{Config, ConfigError};
 pub use runner::{Ended, HookError, Hooks, RunOutcome, Runner};
-pub use simulation::{BlowUp, DivisionEvent, NO_PARENT, Simulation};
+pub use simulation::{ApoptosisRecord, BlowUp, DeathEvent, DivisionEvent, NO_PARENT, Simulation};
 pub use state::{State, StateError};

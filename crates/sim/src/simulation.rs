@@ -11,6 +11,9 @@ use rayon::prelude::*;
 
 use crate::config::Config;
 
+mod apoptosis;
+pub use apoptosis::{ApoptosisRecord, DeathEvent, starts_dying};
+
 /// Sentinel parent id of the initial cells.
 pub const NO_PARENT: u64 = u64::MAX;
 
@@ -44,6 +47,8 @@ pub struct Simulation {
     /// Per cell: its volume and what bounds it, from the last time the division trigger
     /// computed it (with [`Dynamics::moved`], the nodes' displacement since then).
     volume_bounds: Vec<VolumeBound>,
+    /// Apoptosis: whether it has started, and the removals.
+    pub(crate) apoptosis: ApoptosisRecord,
 }
 
 /// The bound of a cell whose volume has not been computed: no displacement lets it be skipped.
@@ -128,6 +133,7 @@ impl Simulation {
             events: Vec::new(),
             pins,
             volume_bounds: Vec::new(),
+            apoptosis: ApoptosisRecord::default(),
         };
         sim.dynamics.initialise(&mut sim.field, &sim.step_params);
         sim
@@ -181,7 +187,8 @@ impl Simulation {
             .collect()
     }
 
-    /// Advances one step: the integrator step, then divisions, then periodic wrapping.
+    /// Advances one step: the integrator step, then divisions, then apoptosis (removals and new
+    /// dying cells, when enabled), then periodic wrapping.
     pub fn step(&mut self) {
         // On a thread of the pool, so that the parallel loops of the step and of the divisions
         // run without a round trip from the caller's thread each (see `Dynamics::step`).
@@ -190,6 +197,9 @@ impl Simulation {
             self.dynamics.step(&mut self.field, &self.step_params);
             if self.config.division.enabled {
                 self.divide();
+            }
+            if self.config.apoptosis.enabled {
+                self.apoptosis_step();
             }
             self.wrap_periodic();
             if crate::order::reorder_due(before, self.cells()) {

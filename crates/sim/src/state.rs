@@ -4,7 +4,8 @@
 //! Random numbers are pure functions of (seed, purpose, step, stable id), so the state is the
 //! configuration, the step, every node's position and velocity, the cells' centres, pressures,
 //! ids and parents, the three stored forces of the last evaluation, the division history and the
-//! next id. [`Simulation::state`] takes it; [`Simulation::restore`] rebuilds a simulation from
+//! next id, and with apoptosis the cells' dying flags, whether dying has started and the
+//! removals. [`Simulation::state`] takes it; [`Simulation::restore`] rebuilds a simulation from
 //! it. How it is laid out in a file is `cellsim-io`'s business (its `checkpoint` module).
 
 use std::sync::Arc;
@@ -14,7 +15,7 @@ use cellsim_integrator::{Dynamics, DynamicsParts};
 use cellsim_mesh::{CellMesh, Vec3};
 
 use crate::config::{Config, ConfigError};
-use crate::simulation::{DivisionEvent, Simulation};
+use crate::simulation::{ApoptosisRecord, DivisionEvent, Simulation};
 
 /// Why a [`State`] cannot be restored.
 #[derive(Debug, thiserror::Error)]
@@ -59,6 +60,10 @@ pub struct State {
     pub random: ForceBuffer,
     /// Every division so far.
     pub events: Vec<DivisionEvent>,
+    /// Per-cell dying flags (apoptosis); empty when no cell is dying.
+    pub dying: Vec<bool>,
+    /// Apoptosis: whether it has started, and every removal so far.
+    pub apoptosis: ApoptosisRecord,
 }
 
 impl State {
@@ -84,12 +89,14 @@ impl State {
         next_id: u64,
         parents: Vec<u64>,
         events: Vec<DivisionEvent>,
+        apoptosis: ApoptosisRecord,
     ) -> State {
         let DynamicsParts {
             nodes,
             centres,
             pressures,
             ids,
+            dying,
             conservative,
             dissipative,
             random,
@@ -108,6 +115,8 @@ impl State {
             dissipative,
             random,
             events,
+            dying,
+            apoptosis,
         }
     }
 
@@ -127,12 +136,15 @@ impl State {
             dissipative,
             random,
             events: _,
+            dying,
+            apoptosis: _,
         } = self;
         DynamicsParts {
             nodes: nodes.clone(),
             centres: centres.clone(),
             pressures: pressures.clone(),
             ids: ids.clone(),
+            dying: dying.clone(),
             conservative: conservative.clone(),
             dissipative: dissipative.clone(),
             random: random.clone(),
@@ -150,6 +162,7 @@ impl Simulation {
             self.next_id,
             self.parents.clone(),
             self.events.clone(),
+            self.apoptosis.clone(),
         )
     }
 
@@ -205,6 +218,7 @@ impl Simulation {
         sim.parents = state.parents.clone();
         sim.next_id = state.next_id;
         sim.events = state.events.clone();
+        sim.apoptosis = state.apoptosis.clone();
         Ok(sim)
     }
 }

@@ -11,16 +11,20 @@ use rayon::prelude::*;
 use crate::noise::{CounterNoise, NoiseSource};
 use crate::params::StepParams;
 
-/// The dynamic state of all cells: nodes, per-cell centres, pressures and stable ids, and the
-/// stored forces of the last evaluation. Read through its accessors; changed only by the
-/// integrator's own steps and by the cell operations below (append, replace, shift, permute,
-/// refresh), so that the stored forces always belong to the positions they were computed at.
+/// The dynamic state of all cells: nodes, per-cell centres, pressures, stable ids and whether
+/// each is dying, and the stored forces of the last evaluation. Read through its accessors;
+/// changed only by the integrator's own steps and by the cell operations below (append,
+/// replace, shift, permute, remove, refresh), so that the stored forces always belong to the
+/// positions they were computed at.
 #[derive(Clone, Debug, Default)]
 pub struct Dynamics {
     nodes: Nodes,
     centres: Vec<Vec3>,
     pressures: Vec<f64>,
     ids: Vec<u64>,
+    /// Per cell: whether it is dying (its pressure falls by [`StepParams::squeeze_rate`] every
+    /// step instead of growing).
+    dying: Vec<bool>,
     conservative: ForceBuffer,
     dissipative: ForceBuffer,
     random: ForceBuffer<f32>,
@@ -45,6 +49,8 @@ pub struct DynamicsParts {
     pub pressures: Vec<f64>,
     /// Stable id of each cell (keys its random numbers).
     pub ids: Vec<u64>,
+    /// Whether each cell is dying ([`Dynamics::set_dying`]); empty for no dying cell.
+    pub dying: Vec<bool>,
     /// Stored conservative (and driving) forces.
     pub conservative: ForceBuffer,
     /// Stored dissipative forces.
@@ -75,8 +81,8 @@ impl Dynamics {
     }
 
     /// A state from its arrays, as [`Dynamics::parts`] gave them; refused when their lengths
-    /// do not agree (one centre, pressure and id per cell, [`NODES`] entries per cell in every
-    /// node and force array).
+    /// do not agree (one centre, pressure and id per cell, one dying flag per cell or none,
+    /// [`NODES`] entries per cell in every node and force array).
     pub fn from_parts(p: DynamicsParts) -> Result<Dynamics, PartsError> {
         let cells = p.ids.len();
         let n = cells * NODES;
@@ -94,16 +100,23 @@ impl Dynamics {
         if !nodes.into_iter().chain(forces).all(|v| v.len() == n)
             || p.centres.len() != cells
             || p.pressures.len() != cells
+            || !(p.dying.is_empty() || p.dying.len() == cells)
         {
             return Err(PartsError(format!(
                 "the arrays do not describe {cells} cells of {NODES} nodes"
             )));
         }
+        let dying = if p.dying.is_empty() {
+            vec![false; cells]
+        } else {
+            p.dying
+        };
         Ok(Dynamics {
             nodes: p.nodes,
             centres: p.centres,
             pressures: p.pressures,
             ids: p.ids,
+            dying,
             conservative: p.conservative,
             dissipative: p.dissipative,
             random: p.random.map(|v| v as f32),
@@ -113,13 +126,19 @@ impl Dynamics {
         })
     }
 
-    /// A copy of every array (the inverse of [`Dynamics::from_parts`]).
+    /// A copy of every array (the inverse of [`Dynamics::from_parts`]; `dying` is empty when no
+    /// cell is dying).
     pub fn parts(&self) -> DynamicsParts {
         DynamicsParts {
             nodes: self.nodes.clone(),
             centres: self.centres.clone(),
             pressures: self.pressures.clone(),
             ids: self.ids.clone(),
+            dying: if self.dying.contains(&true) {
+                self.dying.clone()
+            } else {
+                Vec::new()
+            },
             conservative: self.conservative.clone(),
             dissipative: self.dissipative.clone(),
             random: self.random.map(f64::from),
@@ -145,6 +164,19 @@ impl Dynamics {
     /// Stable id of each cell (keys its random numbers).
     pub fn ids(&self) -> &[u64] {
         &self.ids
+    }
+
+    /// Whether each cell is dying (see [`Dynamics::set_dying`]).
+    pub fn dying(&self) -> &[bool] {
+        &self.dying
+    }
+
+    /// Marks cell `c` as dying: from the next step on its pressure falls by
+    /// [`StepParams::squeeze_rate`] every step, below 0 if it lasts (CellSim3D's negative
+    /// growth rate), instead of growing towards the cap. Its stored forces stay those of its
+    /// present pressure.
+    pub fn set_dying(&mut self, c: usize) {
+        self.dying[c] = true;
     }
 
     /// The stored forces of the last evaluation: conservative (and driving), dissipative.
@@ -182,7 +214,7 @@ impl Dynamics {
     }
 
     /// Puts the cells in the order `order`: cell `k` afterwards is cell `order[k]` before, with
-    /// its nodes, stored forces, centre, pressure, id and displacement bound. No value changes;
+    /// its nodes, stored forces, centre, pressure, id, dying flag and displacement bound. No value changes;
     /// a force field that names nodes by index must be told (for [`cellsim_forces::CellSim3dField`],
     /// `cells_reordered`). The next evaluation sums each node's contacts in the partners' new
     /// order, so results differ at rounding from the next step on.
@@ -206,7 +238,58 @@ impl Dynamics {
         cellsim_forces::permute_blocks(&mut self.centres, order, 1);
         cellsim_forces::permute_blocks(&mut self.pressures, order, 1);
         cellsim_forces::permute_blocks(&mut self.ids, order, 1);
+        cellsim_forces::permute_blocks(&mut self.dying, order, 1);
         cellsim_forces::permute_blocks(&mut self.moved, order, 1);
+    }
+
+    /// Removes the cells `dead` (indices, in any order, each at most once), with every per-node
+    /// and per-cell array of theirs; the other cells keep their relative order (cell `k`
+    /// afterwards is the `k`-th survivor), their values and their stored forces, which a force
+    /// field must be told of: the survivors that were in contact with a removed cell need their
+    /// forces recomputed ([`Dynamics::refresh_cells`]), and a field that names nodes by index
+    /// must drop those names (for [`cellsim_forces::CellSim3dField`], `cells_removed`). Returns
+    /// the new index of every old cell (`None` for a removed one).
+    ///
+    /// # Panics
+    /// When an index is out of range or repeated.
+    pub fn remove_cells(&mut self, dead: &[usize]) -> Vec<Option<usize>> {
+        let cells = self.cells();
+        let mut keep = vec![true; cells];
+        for &c in dead {
+            assert!(
+                c < cells && std::mem::replace(&mut keep[c], false),
+                "cell {c} to remove is out of the {cells} cells or named twice"
+            );
+        }
+        let mut new_index = Vec::with_capacity(cells);
+        let mut next = 0;
+        for &k in &keep {
+            new_index.push(k.then(|| {
+                next += 1;
+                next - 1
+            }));
+        }
+        let n = &mut self.nodes;
+        for v in [
+            &mut n.x, &mut n.y, &mut n.z, &mut n.vx, &mut n.vy, &mut n.vz,
+        ] {
+            retain_blocks(v, &keep, NODES);
+        }
+        for b in [&mut self.conservative, &mut self.dissipative] {
+            for v in [&mut b.fx, &mut b.fy, &mut b.fz] {
+                retain_blocks(v, &keep, NODES);
+            }
+        }
+        let r = &mut self.random;
+        for v in [&mut r.fx, &mut r.fy, &mut r.fz] {
+            retain_blocks(v, &keep, NODES);
+        }
+        retain_blocks(&mut self.centres, &keep, 1);
+        retain_blocks(&mut self.pressures, &keep, 1);
+        retain_blocks(&mut self.ids, &keep, 1);
+        retain_blocks(&mut self.dying, &keep, 1);
+        retain_blocks(&mut self.moved, &keep, 1);
+        new_index
     }
 
     /// A bound on how far any node of cell `c` has moved since [`Dynamics::clear_moved`] was
@@ -268,13 +351,15 @@ impl Dynamics {
         self.centres.reserve_exact(cells);
         self.pressures.reserve_exact(cells);
         self.ids.reserve_exact(cells);
+        self.dying.reserve_exact(cells);
         self.moved.reserve_exact(cells);
     }
 
-    /// Records a cell's pressure and id and gives its nodes zero stored forces.
+    /// Records a cell's pressure and id (not dying) and gives its nodes zero stored forces.
     fn register_cell(&mut self, id: u64, pressure: f64) {
         self.pressures.push(pressure);
         self.ids.push(id);
+        self.dying.push(false);
         self.moved.push(f64::INFINITY);
         let n = self.nodes.len();
         self.conservative.resize(n);
@@ -313,7 +398,7 @@ impl Dynamics {
 
     /// Moves the nodes of cell `c` to `pos` (velocities kept) and gives the cell a new stable
     /// id and pressure (the first daughter of a division takes its mother's slot). Its centre
-    /// is recomputed by [`Dynamics::update_centres`].
+    /// is recomputed by [`Dynamics::update_centres`]. A dying cell stays dying.
     pub fn replace_cell_positions(&mut self, c: usize, pos: [&[f64]; 3], id: u64, pressure: f64) {
         let r = Nodes::range(c);
         let n = &mut self.nodes;
@@ -411,5 +496,19 @@ impl Dynamics {
             + self.centres.capacity() * 24
             + self.pressures.capacity() * 8
             + self.ids.capacity() * 8
+            + self.dying.capacity()
     }
+}
+
+/// Keeps the blocks of `block` entries of `v` whose flag in `keep` is set, in their order.
+fn retain_blocks<T: Copy>(v: &mut Vec<T>, keep: &[bool], block: usize) {
+    debug_assert_eq!(v.len(), keep.len() * block);
+    let mut to = 0;
+    for (b, &k) in keep.iter().enumerate() {
+        if k {
+            v.copy_within(b * block..(b + 1) * block, to);
+            to += block;
+        }
+    }
+    v.truncate(to);
 }

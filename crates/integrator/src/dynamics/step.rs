@@ -82,9 +82,11 @@ impl Dynamics {
             }
             motions
         };
-        // 2. Pressure growth.
-        for p in &mut self.pressures {
-            if *p < params.pressure_max {
+        // 2. Pressure growth; a dying cell loses `squeeze_rate` instead, with no floor.
+        for (p, &dying) in self.pressures.iter_mut().zip(&self.dying) {
+            if dying {
+                *p -= params.squeeze_rate;
+            } else if *p < params.pressure_max {
                 *p += params.pressure_growth;
             }
         }

@@ -113,11 +113,12 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
         (
             "apoptosis",
             section(vec![
-                ("apoptosis", json!(0)),
-                ("popToStartApo", json!(0)),
-                ("Apo_ratio", json!(0.0)),
-                ("squeeze_rate", json!(0.0)),
-                ("apoptosis_Vol", json!(0.0)),
+                ("apoptosis", json!(i32::from(c.apoptosis.enabled))),
+                ("popToStartApo", json!(c.apoptosis.start_population)),
+                ("Apo_ratio", json!(c.apoptosis.rate)),
+                // Positive, as CellSim3D's file holds it (its code negates it).
+                ("squeeze_rate", json!(c.apoptosis.squeeze_rate)),
+                ("apoptosis_Vol", json!(c.apoptosis.death_volume)),
             ]),
         ),
         (

@@ -82,6 +82,7 @@ pub(super) fn map(c: &Config, none: &mut Vec<String>, notes: &mut Vec<String>) -
     let (line, line_center) = layout(c, &domain, none);
     let (impurity, pins) = pins(c, none, notes);
     let capacity = capacity(&domain, notes);
+    apoptosis(c, notes);
     Mapped {
         e,
         angles,
@@ -448,6 +449,18 @@ fn capacity(domain: &Domain, notes: &mut Vec<String>) -> usize {
 }
 
 /// Whether two settings are equal up to their decimal rounding.
+/// Apoptosis has its keys in CellSim3D; what differs is named.
+fn apoptosis(c: &Config, notes: &mut Vec<String>) {
+    if c.apoptosis.enabled {
+        notes.push(
+            "apoptosis: CellSim3D draws which cells start dying with its own generator (runs \
+             agree in distribution), and removes a cell found below apoptosis_Vol at the next \
+             step's start instead of at the end of the step that found it"
+                .into(),
+        );
+    }
+}
+
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
 }

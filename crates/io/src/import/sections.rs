@@ -1,6 +1,6 @@
 //! The mapping of each section of the parameter table to the configuration: stiffnesses as
 //! multiples of `Youngs_mod`, the steps, the division-plane basis, the box and its walls, the
-//! initial layout and the pins, the noise and the seed.
+//! initial layout and the pins, the noise and the seed, apoptosis.
 
 use cellsim_sim::config::{
     Boundary, Config, LayoutKind, NoiseKind, PinPlacement, PlaneAxis, PlaneChoice,
@@ -17,7 +17,8 @@ pub(super) fn map_sections(r: &mut Reader<'_>, c: &mut Config) -> Result<(), Imp
     let (len, min) = domain(r, c, e)?;
     layout(r, c, len, min)?;
     pins(r, c)?;
-    noise_and_seed(r, c)
+    noise_and_seed(r, c)?;
+    apoptosis(r, c)
 }
 
 /// The mechanics (the stiffnesses as multiples of `Youngs_mod`, which it returns), the contact
@@ -336,6 +337,10 @@ pub(super) fn origin_hint(key: &str, missing: &[String]) -> String {
             "boxParams.BoxMin_z",
         ],
         "disorder.count" | "disorder.density" => &["boxParams.impurityNum"],
+        "apoptosis.start_population" => &["apoptosis.popToStartApo"],
+        "apoptosis.rate" => &["apoptosis.Apo_ratio"],
+        "apoptosis.squeeze_rate" => &["apoptosis.squeeze_rate"],
+        "apoptosis.death_volume" => &["apoptosis.apoptosis_Vol"],
         _ if section("domain.x") => &["boxParams.box_len_x", "boxParams.BoxMin_x"],
         _ if section("domain.y") => &["boxParams.box_len_y", "boxParams.BoxMin_y"],
         _ if section("domain.z") => &["boxParams.box_len_z", "boxParams.BoxMin_z"],
@@ -357,4 +362,72 @@ pub(super) fn origin_hint(key: &str, missing: &[String]) -> String {
         ));
     }
     s
+}
+
+/// Apoptosis (`apoptosis`): the switch `apoptosis.apoptosis`, the start population
+/// `popToStartApo` (CellSim3D reads it into an integer: its whole part), the rate `Apo_ratio`,
+/// `squeeze_rate` (the file's positive number, which CellSim3D negates into the dying cells'
+/// growth rate, is cellsim's `squeeze_rate` as it stands) and the death volume
+/// `apoptosis_Vol`. With the switch on, a missing parameter reads as 0 as in CellSim3D; with it
+/// off, the parameters present are kept and the others keep cellsim's defaults.
+fn apoptosis(r: &mut Reader<'_>, c: &mut Config) -> Result<(), ImportError> {
+    const S: &str = "apoptosis";
+    if r.root.get(S).is_none() {
+        return Ok(());
+    }
+    let on = r.opt(S, "apoptosis").is_some_and(|v| v != 0.0);
+    c.apoptosis.enabled = on;
+    let read = |r: &mut Reader<'_>, key: &str| -> Result<Option<f64>, ImportError> {
+        if on || r.get(S, key).is_some() {
+            r.num(S, key).map(Some)
+        } else {
+            Ok(None)
+        }
+    };
+    if let Some(n) = read(r, "popToStartApo")? {
+        if !(n.is_finite() && n.abs() <= 9e18) {
+            return Err(ImportError::Type {
+                file: r.file.to_string(),
+                key: "apoptosis.popToStartApo".into(),
+                value: r.shown(S, "popToStartApo", n),
+                expected: "must be a number of cells from 0 to 9e18".into(),
+            });
+        }
+        // CellSim3D compares the cell count with the whole part; a negative one is passed at
+        // once, as 0 is.
+        let whole = n.trunc().max(0.0);
+        if whole != n {
+            r.notes.push(format!(
+                "apoptosis.popToStartApo = {n}: CellSim3D compares the cell count with its whole \
+                 part, {}, and so does cellsim (apoptosis.start_population)",
+                whole
+            ));
+        }
+        c.apoptosis.start_population = whole as u64;
+    }
+    if let Some(v) = read(r, "Apo_ratio")? {
+        c.apoptosis.rate = v;
+    }
+    if let Some(v) = read(r, "squeeze_rate")? {
+        c.apoptosis.squeeze_rate = v;
+    }
+    if let Some(v) = read(r, "apoptosis_Vol")? {
+        c.apoptosis.death_volume = v;
+    }
+    if on {
+        r.notes.push(format!(
+            "apoptosis.apoptosis = 1: cells start dying at random once the colony has more than \
+             {} cells; their pressure falls by squeeze_rate = {} per step and they are removed \
+             below apoptosis_Vol = {}, tested every step (not only in the division phase) \
+             ([apoptosis])",
+            c.apoptosis.start_population, c.apoptosis.squeeze_rate, c.apoptosis.death_volume
+        ));
+    } else {
+        r.notes.push(format!(
+            "section \"apoptosis\" (cell death and removal) is present but off \
+             (apoptosis.apoptosis = {}); its parameters are kept in [apoptosis]",
+            r.opt(S, "apoptosis").unwrap_or(0.0)
+        ));
+    }
+    Ok(())
 }

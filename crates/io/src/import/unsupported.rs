@@ -111,6 +111,16 @@ const KNOWN: &[(&str, &[&str])] = &[
         "rand_params",
         &["add_rands", "rand_scale_factor", "rand_seed", "rand_dist"],
     ),
+    (
+        "apoptosis",
+        &[
+            "apoptosis",
+            "popToStartApo",
+            "Apo_ratio",
+            "squeeze_rate",
+            "apoptosis_Vol",
+        ],
+    ),
 ];
 
 /// Sections that hold a feature cellsim does not implement, each with the switch keys that turn
@@ -119,11 +129,6 @@ const KNOWN: &[(&str, &[&str])] = &[
 const FEATURE_SECTIONS: &[(&str, &[&str], &str)] = &[
     ("ECMparams", &["ECM"], "extracellular matrix (ECM)"),
     ("ColloidParams", &["colloidal_dynamics"], "colloid mode"),
-    (
-        "apoptosis",
-        &["apoptosis"],
-        "apoptosis (cell death and removal)",
-    ),
     ("NewCell", &["useDifferentCell"], "a second cell type"),
     (
         "stiffnessParams",

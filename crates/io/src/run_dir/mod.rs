@@ -27,6 +27,7 @@ mod meta;
 pub mod names;
 mod outputs;
 mod record;
+mod resume;
 mod session;
 pub mod slurm;
 
@@ -35,7 +36,8 @@ use std::path::Path;
 pub use claim::{claim, run_outputs_in};
 pub use meta::{CheckpointMeta, Lengths, Plan, ReplicatePlan};
 pub use record::RunRecord;
-pub use session::{Finished, Resumable, RunDir, RunEnd, load_for_resume, resumable};
+pub use resume::{Resumable, load_for_resume, resumable};
+pub use session::{Finished, RunDir, RunEnd};
 
 use crate::output::OutputError;
 

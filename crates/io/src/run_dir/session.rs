@@ -7,17 +7,16 @@ use std::time::Instant;
 use cellsim_sim::runner::likely_blow_up_cause;
 use cellsim_sim::{Config, Ended, HookError, Hooks, RunOutcome, Runner, Simulation};
 
-use super::meta::{CheckpointMeta, IDENTITY, Plan};
+use super::meta::{CheckpointMeta, Plan};
 use super::names::{
-    BLOWUP_SNAPSHOT, CHECKPOINTS, CONFIG, DIVISIONS, FRAMES, PICTURE, PINS, RUN_FILES, RUN_JSON,
-    SNAPSHOT,
+    BLOWUP_SNAPSHOT, CHECKPOINTS, CONFIG, DEATHS, DIVISIONS, PICTURE, PINS, RUN_JSON, SNAPSHOT,
 };
 use super::outputs::Outputs;
 use super::record::{OutputsRecord, RunRecord};
-use super::{ErrorKind, RunError, describe, describe_differences, describe_io, write_whole};
+use super::{ErrorKind, RunError, describe, describe_io, write_whole};
 use crate::checkpoint::{self, Checkpoint, fnv1a64};
 use crate::output::{AtomicFile, save_top_view, write_snapshot, write_timeseries_rows};
-use crate::tables::{write_divisions, write_pins};
+use crate::tables::{write_deaths, write_divisions, write_pins};
 
 /// A run's folder while the run is under way: its plan, its open outputs and what its
 /// `run.json` and checkpoints record. It is the run's [`Hooks`]: after each step it writes what
@@ -222,7 +221,8 @@ impl RunDir {
     }
 
     /// Ends the run after the loop returned `outcome`: writes the final outputs (the last time
-    /// series row, the snapshot and picture of a single run, a replicate's divisions), renames
+    /// series row, the snapshot and picture of a single run, a replicate's divisions, the deaths
+    /// of a run or replicate with apoptosis), renames
     /// the appended files, and writes `run.json` with how it ended. A blow-up leaves the state
     /// in `blowup-snapshot.csv`; an output that could not be written leaves the appended files
     /// under their `.partial` names, with what to do next in the message.
@@ -285,6 +285,12 @@ impl RunDir {
                 return Ok(written);
             }
             let every = sim.config().run.output_every;
+            if sim.config().apoptosis.enabled {
+                let path = run.dir.join(DEATHS);
+                let mut f = AtomicFile::create(&path).map_err(describe)?;
+                write_deaths(f.writer(), sim).map_err(|e| describe_io(&path, &e))?;
+                written.push(f.finish().map_err(describe)?);
+            }
             if run.plan.replicate.is_some() {
                 let path = run.dir.join(DIVISIONS);
                 let mut f = AtomicFile::create(&path).map_err(describe)?;
@@ -503,131 +509,4 @@ impl Hooks for RunDir {
             .map(|_| ())
             .map_err(|e| HookError::Checkpoint(e.to_string()))
     }
-}
-
-/// A checkpointed run in `dir` that `cellsim resume` may continue: its newest good
-/// checkpoint, loaded from `path`, the checkpoints that were passed over as damaged, and
-/// whether the run already reached its last step (only its final outputs are missing).
-pub struct Resumable {
-    /// The checkpoint.
-    pub checkpoint: Checkpoint,
-    /// Where it was loaded from.
-    pub path: PathBuf,
-    /// Newer checkpoints that could not be read, in words.
-    pub rejected: Vec<String>,
-    /// Whether the checkpoint is at the run's last step.
-    pub at_end: bool,
-}
-
-/// Whether `dir` holds a run with a checkpoint to continue from; the error says why not, from
-/// what its `run.json` says. Checked before the folder is locked.
-pub fn resumable(dir: &Path) -> Result<(), RunError> {
-    if !dir.is_dir() {
-        return Err(RunError::invalid(format!(
-            "{} is not a directory (give the --out directory of the run)",
-            dir.display()
-        )));
-    }
-    let ckdir = dir.join(CHECKPOINTS);
-    if !checkpoint::list(&ckdir).map_or(true, |l| l.is_empty()) {
-        return Ok(());
-    }
-    let Some(run) = RunRecord::read(dir) else {
-        return Err(RunError::invalid(format!(
-            "{} holds no run to continue (no readable run.json, no checkpoints): give the --out \
-             directory of a run started with --checkpoint-every",
-            dir.display()
-        )));
-    };
-    let every = run.outputs.checkpoint_every;
-    let (done, ended) = (run.steps_done, serde_json::Value::from(run.ended));
-    Err(RunError::invalid(if every == 0 {
-        format!(
-            "the run in {} (ended {ended} at step {done}) wrote no checkpoints: it was started \
-             without --checkpoint-every, so it cannot be continued; run it again with \
-             --checkpoint-every N (and --overwrite)",
-            dir.display()
-        )
-    } else {
-        format!(
-            "the run in {} stopped at step {done} (ended {ended}) before its first checkpoint \
-             (every {every} steps), so {} holds none to continue from; run it again with \
-             --overwrite",
-            dir.display(),
-            ckdir.display()
-        )
-    }))
-}
-
-/// Loads the newest good checkpoint of the run in `dir` for a resume, once the caller holds
-/// the folder's lock: refuses a checkpoint of another run than `run.json`'s, a `config.toml`
-/// edited after the run started, and a run that completed; removes the temporary files a
-/// killed process left behind.
-pub fn load_for_resume(dir: &Path) -> Result<Resumable, RunError> {
-    let ckdir = dir.join(CHECKPOINTS);
-    let (ck, path, rejected) =
-        checkpoint::load_latest(&ckdir).map_err(|e| RunError::invalid(e.to_string()))?;
-    let steps = ck.meta("plan.steps").and_then(|v| v.parse::<u64>().ok());
-    let record = RunRecord::read(dir);
-    let recorded = record.as_ref().map(|r| r.run_identity.clone());
-    if ck.meta(IDENTITY).map(str::to_owned) != recorded {
-        return Err(RunError::invalid(format!(
-            "{} belongs to another run than {} (run identity {} against {}): the directory \
-             holds files of two runs, so resuming could splice them; start the run again with \
-             --overwrite, or into a new --out",
-            path.display(),
-            dir.join(RUN_JSON).display(),
-            ck.meta(IDENTITY).unwrap_or("none"),
-            recorded.as_deref().unwrap_or("none")
-        )));
-    }
-    check_config_unchanged(dir, &ck, &path).map_err(RunError::invalid)?;
-    let at_end = steps.is_some_and(|s| ck.state.step >= s);
-    if at_end && record.as_ref().is_some_and(RunRecord::completed) {
-        return Err(RunError::invalid(format!(
-            "the run in {} completed (run.json) and its newest checkpoint {} is at step {}, the \
-             end of the run: nothing to resume",
-            dir.display(),
-            path.display(),
-            ck.state.step
-        )));
-    }
-    // Temporary files of whole-file writes a killed process left behind (checkpoints, frames,
-    // run.json): no live writer has them, since the caller holds the lock.
-    checkpoint::remove_stale_temporaries(&ckdir);
-    AtomicFile::remove_stale(&dir.join(FRAMES), |b| b.ends_with(".vtp"));
-    AtomicFile::remove_stale(dir, |b| RUN_FILES.contains(&b));
-    Ok(Resumable {
-        checkpoint: ck,
-        path,
-        rejected,
-        at_end,
-    })
-}
-
-/// Refuses a `config.toml` in `dir` that is not the configuration the checkpoint continues (an
-/// edit after the run started would sit beside a run.json and outputs that say otherwise).
-fn check_config_unchanged(dir: &Path, ck: &Checkpoint, ck_path: &Path) -> Result<(), String> {
-    let path = dir.join(CONFIG);
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        return Ok(());
-    };
-    let shown = path.display().to_string();
-    let advice = format!(
-        "`resume` continues the configuration stored in the checkpoint {}: put {shown} back as \
-         it was, or start a new run of the edited file (`cellsim run {shown} --out NEW`)",
-        ck_path.display()
-    );
-    let theirs = Config::from_toml(&text, &shown)
-        .map_err(|e| format!("{shown} was changed after the run started: {e}\n{advice}"))?;
-    let ours = Config::from_toml(&ck.state.config_toml, &ck_path.display().to_string())
-        .map_err(|e| e.to_string())?;
-    let changed = ours.differences(&theirs);
-    if changed.is_empty() {
-        return Ok(());
-    }
-    Err(format!(
-        "{shown} was changed after the run started: {}; {advice}",
-        describe_differences(&changed, "the checkpoint", "config.toml")
-    ))
 }

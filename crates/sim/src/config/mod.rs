@@ -7,15 +7,18 @@
 //!
 //! Files: `sections.rs` (the sections and their defaults), `choices.rs` (the keys with a few
 //! named values), `forms.rs` (how the three optional keys are written), `validate.rs` (ranges, stability, layout, warnings), `suggest.rs` (the
-//! parser's messages with a suggestion and the dotted key), and here the whole [`Config`], its
-//! TOML form and the parameters of the crates below.
+//! parser's messages with a suggestion and the dotted key), `apoptosis.rs` (the `[apoptosis]`
+//! section, its checks and warning), and here the whole [`Config`], its TOML form and the
+//! parameters of the crates below.
 
+mod apoptosis;
 mod choices;
 mod forms;
 mod sections;
 mod suggest;
 mod validate;
 
+pub use apoptosis::ApoptosisSection;
 pub use choices::{
     Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneAxis, PlaneChoice, PressureForm,
 };
@@ -83,6 +86,9 @@ pub struct Config {
     pub layout: LayoutSection,
     /// Pinned cells (quenched disorder).
     pub disorder: DisorderSection,
+    /// Cell death and removal (off by default; not written while every key has its default).
+    #[serde(skip_serializing_if = "ApoptosisSection::is_default")]
+    pub apoptosis: ApoptosisSection,
 }
 
 impl Config {
@@ -206,6 +212,11 @@ impl Config {
             mass: self.mechanics.node_mass,
             pressure_growth: self.growth.pressure_growth,
             pressure_max: self.growth.max_pressure,
+            squeeze_rate: if self.apoptosis.enabled {
+                self.apoptosis.squeeze_rate
+            } else {
+                0.0
+            },
             noise: match self.medium.noise {
                 NoiseKind::None => Noise::None,
                 NoiseKind::Thermal => Noise::Thermal {
