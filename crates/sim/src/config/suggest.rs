@@ -72,6 +72,16 @@ const SECTIONS: &[(&str, &[&str])] = &[
             "seed_offset",
         ],
     ),
+    (
+        "apoptosis",
+        &[
+            "enabled",
+            "start_population",
+            "rate",
+            "squeeze_rate",
+            "death_volume",
+        ],
+    ),
 ];
 
 fn suggest(unknown: &str) -> Option<String> {
