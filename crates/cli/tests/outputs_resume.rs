@@ -615,7 +615,7 @@ fn import_cellsim3d_writes_a_config_that_runs_and_lists_unsupported_features() {
   "divParams": {"useDivPlaneBasis": 1, "divPlaneBasisZ": 1},
   "boxParams": {"useRigidSimulationBox": 1, "box_len_x": 20, "box_len_y": 20, "box_len_z": 1.8, "threshDist": 0.01},
   "rand_params": {"add_rands": 1, "rand_scale_factor": 0.001, "rand_seed": 3},
-  "apoptosis": {"apoptosis": 1}
+  "ECMparams": {"ECM": 1}
 }"#,
     )
     .unwrap();
@@ -628,7 +628,7 @@ fn import_cellsim3d_writes_a_config_that_runs_and_lists_unsupported_features() {
             .arg(&cfg),
     );
     assert!(
-        e.contains("warning: not supported, not simulated: apoptosis"),
+        e.contains("warning: not supported, not simulated: extracellular matrix"),
         "{e}"
     );
     run_ok(

@@ -94,7 +94,11 @@ fn a_dying_cell_loses_the_squeeze_rate_every_step_without_a_floor() {
     assert_eq!(sim.dying(), [true]);
     for k in 2..=30u32 {
         sim.step();
-        assert_eq!(sim.pressures()[0], 2.5 - 0.25 * f64::from(k - 1), "step {k}");
+        assert_eq!(
+            sim.pressures()[0],
+            2.5 - 0.25 * f64::from(k - 1),
+            "step {k}"
+        );
     }
     assert_eq!(sim.pressures()[0], -4.75);
     assert_eq!(sim.cells(), 1);
@@ -152,7 +156,11 @@ fn dying_cells_below_the_death_volume_are_removed_and_recorded() {
         let n = sim.cells();
         assert_eq!(n, before.len() - gone.len());
         assert_eq!(
-            (sim.pressures().len(), sim.centres().len(), sim.parents().len()),
+            (
+                sim.pressures().len(),
+                sim.centres().len(),
+                sim.parents().len()
+            ),
             (n, n, n)
         );
         assert_eq!((sim.dying().len(), sim.nodes().len()), (n, n * 180));
@@ -170,7 +178,11 @@ fn dying_cells_below_the_death_volume_are_removed_and_recorded() {
             sim.field()
                 .conservative(d.nodes(), d.centres(), d.pressures(), &mut fresh);
             let worst = (0..fresh.fx.len())
-                .map(|i| (fresh.fx[i] - fc.fx[i]).abs().max((fresh.fz[i] - fc.fz[i]).abs()))
+                .map(|i| {
+                    (fresh.fx[i] - fc.fx[i])
+                        .abs()
+                        .max((fresh.fz[i] - fc.fz[i]).abs())
+                })
                 .fold(0.0f64, f64::max);
             assert!(worst < 1e-9, "stored forces off by {worst} at step {step}");
         }
@@ -234,7 +246,10 @@ fn a_resume_before_a_removal_gives_the_bits_of_the_uninterrupted_run() {
         straight.step();
         resumed.step();
     }
-    assert!(straight.deaths().len() > deaths_at_checkpoint, "a removal after the resume");
+    assert!(
+        straight.deaths().len() > deaths_at_checkpoint,
+        "a removal after the resume"
+    );
     assert_eq!(straight.deaths()[deaths_at_checkpoint].step, at + 1);
     assert!(bits(&resumed) == bits(&straight));
     assert_eq!(resumed.state(), straight.state());

@@ -1,0 +1,97 @@
+//! Apoptosis through the command line: a run writes `deaths.csv`, a run killed and resumed
+//! gives the same files, and a CellSim3D input that turns apoptosis on passes `--strict`.
+
+mod common;
+
+use std::process::Stdio;
+
+use common::{cellsim, kill_after_checkpoint, run_ok, same_file, temp_dir};
+
+/// Eight touching cells, some of which start dying now and then and are removed at the next
+/// step (death volume 10).
+const DYING: &str = "[run]\nsteps = 6000\noutput_every = 200\n\
+[layout]\nkind = \"grid\"\nnx = 4\nny = 2\nspacing = 1.2\norigin = [0.0, 0.0, 0.9]\n\
+[division]\nenabled = false\n\
+[apoptosis]\nenabled = true\nstart_population = 0\nrate = 3e-4\ndeath_volume = 10.0\n";
+
+#[test]
+fn a_run_with_apoptosis_writes_its_deaths_and_a_killed_one_resumes_to_the_same_files() {
+    let dir = temp_dir("apoptosis");
+    let cfg = dir.join("dying.toml");
+    std::fs::write(&cfg, DYING).unwrap();
+    let straight = dir.join("straight");
+    run_ok(
+        cellsim()
+            .arg("run")
+            .arg(&cfg)
+            .args(["-q", "--out"])
+            .arg(&straight),
+    );
+    let deaths = std::fs::read_to_string(straight.join("deaths.csv")).unwrap();
+    let rows: Vec<&str> = deaths.lines().collect();
+    assert_eq!(rows[0], "step,t,cell");
+    assert!(rows.len() > 2, "cells died:\n{deaths}");
+    // Killed after a checkpoint, then resumed: the same outputs.
+    let killed = dir.join("killed");
+    let mut child = cellsim()
+        .arg("run")
+        .arg(&cfg)
+        .args(["-j", "1", "--checkpoint-every", "500", "--out"])
+        .arg(&killed)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    kill_after_checkpoint(&mut child, &killed.join("checkpoints"), 1000);
+    assert!(!child.wait().unwrap().success());
+    assert!(!killed.join("deaths.csv").exists());
+    run_ok(cellsim().arg("resume").arg(&killed).arg("-q"));
+    for f in ["deaths.csv", "timeseries.csv", "snapshot.csv"] {
+        same_file(&straight.join(f), &killed.join(f));
+    }
+    // The file is one of the run's outputs: a second run into the folder is refused.
+    let o = cellsim()
+        .arg("run")
+        .arg(&cfg)
+        .args(["-q", "--out"])
+        .arg(&straight)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn a_cellsim3d_input_with_apoptosis_passes_strict() {
+    let dir = temp_dir("apoptosis-import");
+    let inp = dir.join("inp.json");
+    std::fs::write(
+        &inp,
+        r#"{
+  "core": {"particle_mass": 0.04, "Youngs_mod": 1000, "stiffFactor1": 1, "internal_damping": 100,
+           "attraction_strength": 0.01, "attraction_range": 0.3, "repulsion_strength": 100,
+           "repulsion_range": 0.2, "viscotic_damping": 1, "gamma_visc": 0.4, "division_Vol": 2.9,
+           "minPressure": 50, "maxPressure": 65, "growth_rate": 0.002, "time_interval": 1e-4,
+           "div_time_steps": 100, "non_div_time_steps": 0, "trajWriteInt": 50,
+           "checkSphericity": 1, "constrainAngles": 1},
+  "divParams": {"useDivPlaneBasis": 1, "divPlaneBasisZ": 1},
+  "boxParams": {"useRigidSimulationBox": 1, "box_len_x": 20, "box_len_y": 20, "box_len_z": 1.8, "threshDist": 0.01},
+  "rand_params": {"add_rands": 1, "rand_scale_factor": 0.1, "rand_seed": 3},
+  "apoptosis": {"apoptosis": 1, "popToStartApo": 100, "Apo_ratio": 0.000003,
+                "squeeze_rate": 0.005, "apoptosis_Vol": 0.7}
+}"#,
+    )
+    .unwrap();
+    let out = dir.join("imported.toml");
+    run_ok(
+        cellsim()
+            .arg("import-cellsim3d")
+            .arg(&inp)
+            .arg("--strict")
+            .arg("-o")
+            .arg(&out),
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("[apoptosis]") && text.contains("squeeze_rate = 0.005"),
+        "{text}"
+    );
+}
