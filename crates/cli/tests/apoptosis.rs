@@ -1,5 +1,5 @@
-//! Apoptosis through the command line: a run writes `deaths.csv`, a run killed and resumed
-//! gives the same files, and a CellSim3D input that turns apoptosis on passes `--strict`.
+//! Apoptosis through the command line: a run and an ensemble's replicate write `deaths.csv`, a
+//! run killed and resumed gives the same files, and a CellSim3D input that turns apoptosis on passes `--strict`.
 
 mod common;
 
@@ -57,6 +57,25 @@ fn a_run_with_apoptosis_writes_its_deaths_and_a_killed_one_resumes_to_the_same_f
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn an_ensemble_replicate_with_apoptosis_writes_its_deaths() {
+    let dir = temp_dir("apoptosis-ensemble");
+    let cfg = dir.join("dying.toml");
+    std::fs::write(&cfg, DYING).unwrap();
+    let out = dir.join("ens");
+    run_ok(
+        cellsim()
+            .arg("ensemble")
+            .arg(&cfg)
+            .args(["--runs", "1", "--steps", "3000", "-q", "--out"])
+            .arg(&out),
+    );
+    let deaths = std::fs::read_to_string(out.join("run-000").join("deaths.csv")).unwrap();
+    assert!(deaths.starts_with("step,t,cell\n"), "{deaths}");
+    assert!(deaths.lines().count() > 1, "cells died:\n{deaths}");
+    assert!(out.join("run-000").join("divisions.csv").exists());
 }
 
 #[test]
