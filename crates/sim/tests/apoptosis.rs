@@ -300,3 +300,23 @@ fn apoptosis_values_out_of_range_are_refused_with_the_key() {
     c.growth.pressure_growth = 0.0;
     assert!(c.warnings().iter().any(|w| w.contains("apoptosis")));
 }
+
+#[test]
+fn a_colony_whose_every_cell_died_keeps_stepping() {
+    let mut c = Config::default();
+    c.apoptosis.enabled = true;
+    c.apoptosis.start_population = 0;
+    c.apoptosis.rate = 1.0;
+    c.apoptosis.death_volume = 10.0;
+    let mut sim = Simulation::new(c);
+    for _ in 0..5 {
+        sim.step();
+    }
+    assert_eq!(sim.cells(), 0);
+    assert_eq!(sim.deaths().len(), 1);
+    assert_eq!(sim.deaths()[0].step, 2);
+    let state = sim.state();
+    let mut resumed = Simulation::restore(&state, "memory").unwrap();
+    resumed.step();
+    assert_eq!(resumed.cells(), 0);
+}
