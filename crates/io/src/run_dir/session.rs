@@ -9,14 +9,14 @@ use cellsim_sim::{Config, Ended, HookError, Hooks, RunOutcome, Runner, Simulatio
 
 use super::meta::{CheckpointMeta, Plan};
 use super::names::{
-    BLOWUP_SNAPSHOT, CHECKPOINTS, CONFIG, DIVISIONS, PICTURE, PINS, RUN_JSON, SNAPSHOT,
+    BLOWUP_SNAPSHOT, CHECKPOINTS, CONFIG, DEATHS, DIVISIONS, PICTURE, PINS, RUN_JSON, SNAPSHOT,
 };
 use super::outputs::Outputs;
 use super::record::{OutputsRecord, RunRecord};
 use super::{ErrorKind, RunError, describe, describe_io, write_whole};
 use crate::checkpoint::{self, Checkpoint, fnv1a64};
 use crate::output::{AtomicFile, save_top_view, write_snapshot, write_timeseries_rows};
-use crate::tables::{write_divisions, write_pins};
+use crate::tables::{write_deaths, write_divisions, write_pins};
 
 /// A run's folder while the run is under way: its plan, its open outputs and what its
 /// `run.json` and checkpoints record. It is the run's [`Hooks`]: after each step it writes what
@@ -221,7 +221,8 @@ impl RunDir {
     }
 
     /// Ends the run after the loop returned `outcome`: writes the final outputs (the last time
-    /// series row, the snapshot and picture of a single run, a replicate's divisions), renames
+    /// series row, the snapshot and picture of a single run, a replicate's divisions, the deaths
+    /// of a run or replicate with apoptosis), renames
     /// the appended files, and writes `run.json` with how it ended. A blow-up leaves the state
     /// in `blowup-snapshot.csv`; an output that could not be written leaves the appended files
     /// under their `.partial` names, with what to do next in the message.
@@ -284,6 +285,12 @@ impl RunDir {
                 return Ok(written);
             }
             let every = sim.config().run.output_every;
+            if sim.config().apoptosis.enabled {
+                let path = run.dir.join(DEATHS);
+                let mut f = AtomicFile::create(&path).map_err(describe)?;
+                write_deaths(f.writer(), sim).map_err(|e| describe_io(&path, &e))?;
+                written.push(f.finish().map_err(describe)?);
+            }
             if run.plan.replicate.is_some() {
                 let path = run.dir.join(DIVISIONS);
                 let mut f = AtomicFile::create(&path).map_err(describe)?;
