@@ -183,7 +183,9 @@ fn cellsim3d_input_maps_every_supported_key_and_names_unsupported_features() {
         (c.disorder.placement, c.disorder.count),
         (PinPlacement::Uniform, 300)
     );
-    for feature in ["Lees–Edwards", "ECM", "colloid", "recentring"] {
+    // core.correct_com is mapped, no longer unsupported.
+    assert!(c.corrections.recentre && !c.corrections.remove_mean_velocity);
+    for feature in ["Lees–Edwards", "ECM", "colloid"] {
         assert!(all.contains(feature), "{feature} not named in:\n{all}");
     }
     assert!(

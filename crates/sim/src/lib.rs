@@ -20,6 +20,7 @@
 //! ```
 
 pub mod config;
+mod corrections;
 pub mod disorder;
 pub mod ensemble;
 pub mod frame;

@@ -129,6 +129,10 @@ impl Simulation {
             pins,
             volume_bounds: Vec::new(),
         };
+        // `[corrections]`: the colony recentred once before the first force evaluation.
+        if sim.config.corrections.recentre {
+            sim.recentre();
+        }
         sim.dynamics.initialise(&mut sim.field, &sim.step_params);
         sim
     }
@@ -181,7 +185,8 @@ impl Simulation {
             .collect()
     }
 
-    /// Advances one step: the integrator step, then divisions, then periodic wrapping.
+    /// Advances one step: the integrator step, then divisions, then the centre-of-mass
+    /// corrections of `[corrections]` (when on), then periodic wrapping.
     pub fn step(&mut self) {
         // On a thread of the pool, so that the parallel loops of the step and of the divisions
         // run without a round trip from the caller's thread each (see `Dynamics::step`).
@@ -191,6 +196,8 @@ impl Simulation {
             if self.config.division.enabled {
                 self.divide();
             }
+            // `[corrections]` (corrections.rs): after the divisions, before the wrapping.
+            self.apply_corrections();
             self.wrap_periodic();
             if crate::order::reorder_due(before, self.cells()) {
                 self.reorder_cells();

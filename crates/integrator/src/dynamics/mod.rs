@@ -2,6 +2,7 @@
 //! step ([`Dynamics::step`], in `step.rs`) and the cell operations here; [`DynamicsParts`], its arrays owned, for a
 //! saved state.
 
+mod frame;
 mod step;
 
 use cellsim_forces::{ForceBuffer, ForceField, Nodes};

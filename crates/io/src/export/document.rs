@@ -28,6 +28,7 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
         ref domain,
     } = m;
     let (lo, hi) = (domain.lo, domain.hi);
+    let (correct_com, correct_vcom) = super::extras::corrections(c);
     let (rigid, pbc, rigid_axis) = (domain.rigid, domain.pbc, domain.rigid_axis);
     let v = section(vec![
         (
@@ -76,8 +77,8 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
                 ("write_cont_force", json!(0)),
                 ("forces_file", json!("inp.csv")),
                 ("Restart", json!(0)),
-                ("correct_com", json!(0)),
-                ("correct_Vcom", json!(0)),
+                ("correct_com", json!(correct_com)),
+                ("correct_Vcom", json!(correct_vcom)),
                 ("Polarity", json!(0)),
                 ("doAdaptive_dt", json!(0)),
                 ("dt_max", json!(c.run.dt)),

@@ -4,8 +4,8 @@
 //! The file is written for CellSim3D's `multigpu_y` branch (the paper authors' code) run on one
 //! MPI rank as `CellDiv N inp.json 1 1 1`, N being [`Export::cells`]. Every section and key that
 //! branch reads is written, so that nothing reads as 0 by being missing; the features cellsim
-//! does not have (ECM, colloids, apoptosis, a second cell type, centre-of-mass corrections,
-//! restarts) are written switched off. Every cellsim setting that CellSim3D cannot express is
+//! does not have (ECM, colloids, apoptosis, a second cell type, restarts) are written switched
+//! off. Every cellsim setting that CellSim3D cannot express is
 //! named in [`Export::no_counterpart`], and every mapping that is not one to one (a transposed
 //! box, a shifted line of cells, a seed brought into CellSim3D's range) in [`Export::notes`].
 //!
@@ -14,6 +14,7 @@
 //! and the bond, adhesion and repulsion stiffnesses are written as factors of it.
 
 mod document;
+mod extras;
 mod mapping;
 
 use cellsim_sim::config::{Config, ConfigError, LayoutKind, PlaneAxis};
@@ -49,6 +50,7 @@ pub fn export_cellsim3d(config: &Config) -> Result<Export, ConfigError> {
     let c = transposed_if_needed(config, &mut notes);
     let transposed = c.layout.kind == LayoutKind::Line && config.layout.axis == PlaneAxis::X;
     let m = mapping::map(&c, &mut none, &mut notes);
+    extras::check(&c, &mut none, &mut notes);
     Ok(Export {
         json: document::document(&c, &m),
         cells: m.domain.cells,

@@ -5,11 +5,12 @@
 //! parameter table is mapped (stiffnesses multiplied by `Youngs_mod`, the wall stiffness
 //! `100 Youngs_mod`, `div_time_steps + non_div_time_steps` steps, the division-plane basis, the
 //! box, the noise); every feature cellsim does not implement (ECM, colloids, apoptosis, a second
-//! cell type, soft cells, Lees–Edwards shear, restarts, centre-of-mass corrections, ...) is named
+//! cell type, soft cells, Lees–Edwards shear, restarts, ...) is named
 //! in [`Import::unsupported`] when the file turns it on, and keys that only steer CellSim3D's own
 //! outputs or capacities are listed in [`Import::notes`]. Nothing is dropped silently.
 
 mod comments;
+mod extras;
 mod reader;
 mod sections;
 mod unsupported;

@@ -17,7 +17,9 @@ pub(super) fn map_sections(r: &mut Reader<'_>, c: &mut Config) -> Result<(), Imp
     let (len, min) = domain(r, c, e)?;
     layout(r, c, len, min)?;
     pins(r, c)?;
-    noise_and_seed(r, c)
+    noise_and_seed(r, c)?;
+    // The optional features of their own sections or keys (extras.rs).
+    super::extras::corrections(r, c)
 }
 
 /// The mechanics (the stiffnesses as multiples of `Youngs_mod`, which it returns), the contact

@@ -152,16 +152,6 @@ pub(super) fn features_and_notes(r: &mut Reader<'_>) {
             "Restart",
             "restarting from Restart.xyz (use `cellsim resume DIR`)",
         ),
-        (
-            "core",
-            "correct_com",
-            "recentring the colony every step (core.correct_com)",
-        ),
-        (
-            "core",
-            "correct_Vcom",
-            "removing the mean velocity every step (core.correct_Vcom)",
-        ),
         ("core", "Polarity", "cell polarity (core.Polarity)"),
         (
             "core",

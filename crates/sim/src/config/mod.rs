@@ -5,12 +5,14 @@
 //! time step. `Config::default()` is the built-in scenario: one cell grown into a colony in the
 //! 1.8-thick epithelial slab.
 //!
-//! Files: `sections.rs` (the sections and their defaults), `choices.rs` (the keys with a few
+//! Files: `sections.rs` (the sections and their defaults), `extras.rs` (the `[corrections]` and
+//! `[counting]` sections), `choices.rs` (the keys with a few
 //! named values), `forms.rs` (how the three optional keys are written), `validate.rs` (ranges, stability, layout, warnings), `suggest.rs` (the
 //! parser's messages with a suggestion and the dotted key), and here the whole [`Config`], its
 //! TOML form and the parameters of the crates below.
 
 mod choices;
+mod extras;
 mod forms;
 mod sections;
 mod suggest;
@@ -19,6 +21,7 @@ mod validate;
 pub use choices::{
     Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneAxis, PlaneChoice, PressureForm,
 };
+pub use extras::{CorrectionsSection, CountingSection};
 pub use sections::{
     AxisSection, ContactSection, DisorderSection, DivisionSection, DomainSection, GrowthSection,
     LayoutSection, MechanicsSection, MediumSection, RunSection,
@@ -83,6 +86,14 @@ pub struct Config {
     pub layout: LayoutSection,
     /// Pinned cells (quenched disorder).
     pub disorder: DisorderSection,
+    /// Centre-of-mass corrections after the divisions of a step (off by default; not written
+    /// when at its defaults).
+    #[serde(skip_serializing_if = "CorrectionsSection::is_default")]
+    pub corrections: CorrectionsSection,
+    /// Division counting and the mitotic index (off by default; not written when at its
+    /// defaults).
+    #[serde(skip_serializing_if = "CountingSection::is_default")]
+    pub counting: CountingSection,
 }
 
 impl Config {

@@ -46,6 +46,7 @@ const SECTIONS: &[(&str, &[&str])] = &[
             "half_gap",
             "plane",
             "plane_vector",
+            "asymmetric",
         ],
     ),
     (
@@ -71,6 +72,11 @@ const SECTIONS: &[(&str, &[&str])] = &[
             "flat",
             "seed_offset",
         ],
+    ),
+    ("corrections", &["recentre", "remove_mean_velocity"]),
+    (
+        "counting",
+        &["enabled", "interval", "internal_only", "radius_cutoff"],
     ),
 ];
 

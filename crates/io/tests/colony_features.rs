@@ -1,0 +1,56 @@
+//! The importer and exporter of the colony-wide features cellsim has as their own sections or
+//! keys: the centre-of-mass corrections (`core.correct_com`, `core.correct_Vcom`).
+
+use cellsim_io::export::export_cellsim3d;
+use cellsim_io::import::import_cellsim3d;
+use cellsim_sim::config::Config;
+use cellsim_sim::presets;
+
+fn radial() -> Config {
+    let mut c = presets::find("radial-weak-reduced").unwrap().config;
+    c.run.output_every = 1000;
+    c
+}
+
+/// The inp.json of `c` with `edit` applied to its JSON.
+fn edited(c: &Config, edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&export_cellsim3d(c).unwrap().json).unwrap();
+    edit(&mut v);
+    v.to_string()
+}
+
+#[test]
+fn corrections_are_imported_and_exported_and_pass_strict() {
+    let mut c = radial();
+    c.corrections.recentre = true;
+    c.corrections.remove_mean_velocity = true;
+    let export = export_cellsim3d(&c).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&export.json).unwrap();
+    assert_eq!(v["core"]["correct_com"], 1);
+    assert_eq!(v["core"]["correct_Vcom"], 1);
+    assert!(
+        export.no_counterpart.is_empty(),
+        "{:?}",
+        export.no_counterpart
+    );
+    let imp = import_cellsim3d(&export.json, "inp.json").unwrap();
+    // What `--strict` checks: nothing unsupported.
+    assert!(imp.unsupported.is_empty(), "{:?}", imp.unsupported);
+    assert_eq!(imp.config.corrections, c.corrections);
+    // Only one of them.
+    let text = edited(&c, |v| v["core"]["correct_com"] = 0.into());
+    let imp = import_cellsim3d(&text, "inp.json").unwrap();
+    assert!(!imp.config.corrections.recentre && imp.config.corrections.remove_mean_velocity);
+    // With ECM on, CellSim3D's slip in the x component is named (the ECM itself is
+    // unsupported).
+    let text = edited(&c, |v| v["ECMparams"]["ECM"] = 1.into());
+    let imp = import_cellsim3d(&text, "inp.json").unwrap();
+    let notes = imp.notes.join("\n");
+    assert!(notes.contains("mean z velocity from the x"), "{notes}");
+    assert_eq!(imp.unsupported.len(), 1, "{:?}", imp.unsupported);
+    // Off: the section is at its defaults and is not written back.
+    let imp = import_cellsim3d(&export_cellsim3d(&radial()).unwrap().json, "inp.json").unwrap();
+    assert!(imp.config.corrections.is_default());
+    assert!(!imp.config.to_toml().contains("[corrections]"));
+}
