@@ -7,7 +7,10 @@
 //! that the plane contains `b`; the epithelial mode uses `b = (0, 0, 1)` and daughters lie side by
 //! side in the monolayer). Both daughters keep all 180 nodes: nodes on a daughter's side of a plane
 //! shifted by the half gap keep their position, the others are projected onto that plane, so the
-//! two flat faces end up `2 h` apart.
+//! two flat faces end up `2 h` apart. An asymmetric division moves the gap off the centre: with a
+//! fraction `a` drawn uniformly in [0, 1) per division, daughter 1's plane lies `2 (1 - a) h`
+//! along the normal and daughter 2's `2 a h` against it (CellSim3D's `asymDivision`, with the
+//! gap `2 h` its repulsion range); a symmetric division is `a = 1/2`.
 //!
 //! ```
 //! use cellsim_division::{PlaneMode, split};
@@ -46,6 +49,9 @@ pub struct DivisionParams {
     pub half_gap: f64,
     /// Plane orientation.
     pub plane: PlaneMode,
+    /// Whether the gap between the daughters is placed off the centre by a fraction drawn per
+    /// division ([`DivisionParams::asymmetry`]). CellSim3D: off.
+    pub asymmetric: bool,
 }
 
 impl Default for DivisionParams {
@@ -55,6 +61,7 @@ impl Default for DivisionParams {
             sphericity_tolerance: Some(0.05),
             half_gap: 0.1,
             plane: PlaneMode::Containing([0.0, 0.0, 1.0]),
+            asymmetric: false,
         }
     }
 }
@@ -129,6 +136,30 @@ impl DivisionParams {
         let mut rng = random::stream(seed, Purpose::DivisionPlane, step, cell_id as u128 * 64);
         sample_normal(self.plane, &mut rng)
     }
+
+    /// The fraction `a` of the division of cell `cell_id` at `step`: 1/2 for a symmetric
+    /// division, otherwise uniform in [0, 1) from the counter-based stream keyed by (seed,
+    /// asymmetry purpose, step, cell id), so that it depends on the dividing cell's stable id
+    /// and on nothing else (neither on the cell's place in memory nor on the other divisions).
+    pub fn asymmetry(&self, seed: u64, step: u64, cell_id: u64) -> f64 {
+        if !self.asymmetric {
+            return 0.5;
+        }
+        let mut rng = random::stream(seed, Purpose::DivisionAsymmetry, step, cell_id as u128 * 2);
+        random::uniform(&mut rng)
+    }
+
+    /// The distances `(h1, h2)` of the daughters' planes from the centre for the fraction `a`:
+    /// `(half_gap, half_gap)` for a symmetric division (exactly), otherwise
+    /// `(2 (1 - a) half_gap, 2 a half_gap)`: daughter 1's plane lies `h1` along the normal,
+    /// daughter 2's `h2` against it, and the gap between them is always `2 half_gap`.
+    pub fn half_gaps(&self, a: f64) -> (f64, f64) {
+        if !self.asymmetric {
+            return (self.half_gap, self.half_gap);
+        }
+        let gap = 2.0 * self.half_gap;
+        ((1.0 - a) * gap, a * gap)
+    }
 }
 
 /// Draws a unit normal.
@@ -194,6 +225,15 @@ pub struct Daughters {
 /// Daughter 1 keeps nodes with `(x - c).n > h` and projects the others onto `(x - c).n = h`;
 /// daughter 2 keeps nodes with `(x - c).n < -h` and projects the others onto `(x - c).n = -h`.
 pub fn split(pos: [&[f64]; 3], centre: Vec3, n: Vec3, half_gap: f64) -> Daughters {
+    split_off_centre(pos, centre, n, half_gap, half_gap)
+}
+
+/// [`split`] with the two planes at different distances from the centre: daughter 1 keeps
+/// nodes with `(x - c).n > h1` and projects the others onto `(x - c).n = h1`; daughter 2 keeps
+/// nodes with `(x - c).n < -h2` and projects the others onto `(x - c).n = -h2`
+/// (an asymmetric division, [`DivisionParams::half_gaps`]). `split_off_centre(.., h, h)` is
+/// [`split`]`(.., h)` bit for bit.
+pub fn split_off_centre(pos: [&[f64]; 3], centre: Vec3, n: Vec3, h1: f64, h2: f64) -> Daughters {
     let mut first = [vec![0.0; NODES], vec![0.0; NODES], vec![0.0; NODES]];
     let mut second = first.clone();
     for i in 0..NODES {
@@ -203,18 +243,10 @@ pub fn split(pos: [&[f64]; 3], centre: Vec3, n: Vec3, half_gap: f64) -> Daughter
             pos[2][i] - centre[2],
         ];
         let s = rel[0] * n[0] + rel[1] * n[1] + rel[2] * n[2];
-        // Daughter 1: project if s - h <= 0.
-        let t1 = if s - half_gap <= 0.0 {
-            s - half_gap
-        } else {
-            0.0
-        };
-        // Daughter 2: project if -(s + h) <= 0.
-        let t2 = if s + half_gap >= 0.0 {
-            s + half_gap
-        } else {
-            0.0
-        };
+        // Daughter 1: project if s - h1 <= 0.
+        let t1 = if s - h1 <= 0.0 { s - h1 } else { 0.0 };
+        // Daughter 2: project if -(s + h2) <= 0.
+        let t2 = if s + h2 >= 0.0 { s + h2 } else { 0.0 };
         for k in 0..3 {
             first[k][i] = pos[k][i] - t1 * n[k];
             second[k][i] = pos[k][i] - t2 * n[k];

@@ -1,5 +1,6 @@
 //! The importer and exporter of the colony-wide features cellsim has as their own sections or
-//! keys: the centre-of-mass corrections (`core.correct_com`, `core.correct_Vcom`).
+//! keys: the centre-of-mass corrections (`core.correct_com`, `core.correct_Vcom`), asymmetric
+//! division (`divParams.asymDivision`) and the division-plane basis it sits beside.
 
 use cellsim_io::export::export_cellsim3d;
 use cellsim_io::import::import_cellsim3d;
@@ -53,4 +54,82 @@ fn corrections_are_imported_and_exported_and_pass_strict() {
     let imp = import_cellsim3d(&export_cellsim3d(&radial()).unwrap().json, "inp.json").unwrap();
     assert!(imp.config.corrections.is_default());
     assert!(!imp.config.to_toml().contains("[corrections]"));
+}
+
+#[test]
+fn asymmetric_division_is_imported_and_exported_and_passes_strict() {
+    let mut c = radial();
+    c.division.asymmetric = true;
+    let export = export_cellsim3d(&c).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&export.json).unwrap();
+    assert_eq!(v["divParams"]["asymDivision"], 1);
+    assert!(
+        export
+            .notes
+            .iter()
+            .any(|n| n.contains("division.asymmetric"))
+    );
+    let imp = import_cellsim3d(&export.json, "inp.json").unwrap();
+    assert!(imp.unsupported.is_empty(), "{:?}", imp.unsupported);
+    assert!(imp.config.division.asymmetric);
+    assert!(imp.notes.iter().any(|n| n.contains("per memory slot")));
+    let imp = import_cellsim3d(&export_cellsim3d(&radial()).unwrap().json, "inp.json").unwrap();
+    assert!(!imp.config.division.asymmetric);
+}
+
+#[test]
+fn the_division_plane_basis_is_checked_as_cellsim3d_would_use_it() {
+    let c = radial();
+    let basis = |b: [f64; 3]| {
+        edited(&c, |v| {
+            v["divParams"]["useDivPlaneBasis"] = 1.into();
+            v["divParams"]["divPlaneBasisX"] = b[0].into();
+            v["divParams"]["divPlaneBasisY"] = b[1].into();
+            v["divParams"]["divPlaneBasisZ"] = b[2].into();
+        })
+    };
+    // A zero basis: refused, naming the keys and what would be valid.
+    let e = import_cellsim3d(&basis([0.0; 3]), "inp.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("divParams.divPlaneBasisX/Y/Z"), "{e}");
+    assert!(e.contains("must not be zero"), "{e}");
+    // Off, a zero basis is not used and passes.
+    let off = edited(&c, |v| {
+        v["divParams"]["useDivPlaneBasis"] = 0.into();
+        v["divParams"]["divPlaneBasisZ"] = 0.0.into();
+    });
+    let imp = import_cellsim3d(&off, "inp.json").unwrap();
+    assert_eq!(
+        imp.config.division.plane,
+        cellsim_sim::config::PlaneChoice::Isotropic
+    );
+    // Any non-zero switch turns it on; (0, 0, -2) is the epithelial plane.
+    let two = edited(&c, |v| {
+        v["divParams"]["useDivPlaneBasis"] = 2.into();
+        v["divParams"]["divPlaneBasisZ"] = (-2.0).into();
+    });
+    let imp = import_cellsim3d(&two, "inp.json").unwrap();
+    assert_eq!(
+        imp.config.division.plane,
+        cellsim_sim::config::PlaneChoice::Epithelial
+    );
+    // No y and a non-zero x: CellSim3D stops at the first division; a note says so.
+    let imp = import_cellsim3d(&basis([1.0, 0.0, 0.5]), "inp.json").unwrap();
+    assert_eq!(imp.config.division.plane_vector, [1.0, 0.0, 0.5]);
+    assert!(
+        imp.notes
+            .iter()
+            .any(|n| n.contains("stops at the first division")),
+        "{:?}",
+        imp.notes
+    );
+    // With a y component the basis is used as it is.
+    let imp = import_cellsim3d(&basis([1.0, 2.0, 0.0]), "inp.json").unwrap();
+    assert_eq!(imp.config.division.plane_vector, [1.0, 2.0, 0.0]);
+    assert!(
+        !imp.notes
+            .iter()
+            .any(|n| n.contains("stops at the first division"))
+    );
 }

@@ -36,6 +36,8 @@ pub enum Purpose {
     Pinning = 4,
     /// Seeds of ensemble replicates.
     Replicate = 5,
+    /// The offset of an asymmetric division's plane from the centre.
+    DivisionAsymmetry = 7,
 }
 
 /// Number of 32-bit words reserved per node per step in the node-noise stream (a cell of `n`

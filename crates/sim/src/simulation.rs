@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use cellsim_division::{DivisionParams, split};
+use cellsim_division::{DivisionParams, split_off_centre};
 use cellsim_forces::{Axis, CellSim3dField, Nodes, permute_blocks};
 use cellsim_integrator::{Dynamics, StepParams};
 use cellsim_mesh::geometry::{Shape, VOLUME_LANES, VolumeBound, shape, volume_bounds_about};
@@ -299,11 +299,16 @@ impl Simulation {
         for &c in &dividing {
             let mother = self.dynamics.ids()[c];
             let normal = self.division.normal(self.step_params.seed, step, mother);
-            let d = split(
+            // The planes' distances from the centre: the half gap on both sides unless the
+            // division is asymmetric (`division.asymmetric`).
+            let a = self.division.asymmetry(self.step_params.seed, step, mother);
+            let (h1, h2) = self.division.half_gaps(a);
+            let d = split_off_centre(
                 self.dynamics.cell_positions(c),
                 self.dynamics.centres()[c],
                 normal,
-                self.division.half_gap,
+                h1,
+                h2,
             );
             let (id1, id2) = (self.next_id, self.next_id + 1);
             self.next_id += 2;

@@ -151,7 +151,7 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
                 ("divPlaneBasisX", json!(basis[0])),
                 ("divPlaneBasisY", json!(basis[1])),
                 ("divPlaneBasisZ", json!(basis[2])),
-                ("asymDivision", json!(0)),
+                ("asymDivision", json!(super::extras::asymmetric_division(c))),
             ]),
         ),
         (

@@ -1,6 +1,6 @@
 //! The optional features that cellsim has as their own sections or keys, as CellSim3D's keys:
-//! the centre-of-mass corrections (`core.correct_com`, `core.correct_Vcom`), with the notes of
-//! what is not one to one.
+//! the centre-of-mass corrections (`core.correct_com`, `core.correct_Vcom`) and asymmetric
+//! division (`divParams.asymDivision`), with the notes of what is not one to one.
 
 use cellsim_sim::config::Config;
 
@@ -14,6 +14,13 @@ pub(super) fn check(c: &Config, _none: &mut Vec<String>, notes: &mut Vec<String>
                 .into(),
         );
     }
+    if c.division.asymmetric {
+        notes.push(
+            "division.asymmetric: CellSim3D draws the plane offsets once per memory slot at \
+             start, cellsim per division; they agree in distribution"
+                .into(),
+        );
+    }
 }
 
 /// `core.correct_com` and `core.correct_Vcom`.
@@ -22,4 +29,9 @@ pub(super) fn corrections(c: &Config) -> (i32, i32) {
         i32::from(c.corrections.recentre),
         i32::from(c.corrections.remove_mean_velocity),
     )
+}
+
+/// `divParams.asymDivision`.
+pub(super) fn asymmetric_division(c: &Config) -> i32 {
+    i32::from(c.division.asymmetric)
 }

@@ -1,5 +1,6 @@
 //! The mapping of the optional features that cellsim has as their own sections or keys: the
-//! centre-of-mass corrections (`core.correct_com`, `core.correct_Vcom` to `[corrections]`).
+//! centre-of-mass corrections (`core.correct_com`, `core.correct_Vcom` to `[corrections]`) and
+//! asymmetric division (`divParams.asymDivision` to `division.asymmetric`).
 
 use cellsim_sim::config::{Boundary, Config};
 
@@ -42,6 +43,19 @@ pub(super) fn corrections(r: &mut Reader<'_>, c: &mut Config) -> Result<(), Impo
             "core.correct_Vcom with ECMparams.ECM on: CellSim3D then subtracts the mean z \
              velocity from the x velocities (a slip in its code) and so never removes the x \
              drift; cellsim removes the mean velocity in all three components"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
+/// `divParams.asymDivision` to `division.asymmetric`, with the note that the fractions are
+/// drawn per division rather than per memory slot.
+pub(super) fn asymmetric_division(r: &mut Reader<'_>, c: &mut Config) -> Result<(), ImportError> {
+    c.division.asymmetric = r.opt("divParams", "asymDivision").is_some_and(|v| v != 0.0);
+    if c.division.asymmetric {
+        r.notes.push(
+            "divParams.asymDivision: the plane's offset fraction is drawn per division from              the dividing cell's id and the step (CellSim3D draws one per memory slot at start,              so its fractions depend on where daughters land in memory)"
                 .into(),
         );
     }

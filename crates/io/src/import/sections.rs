@@ -19,7 +19,8 @@ pub(super) fn map_sections(r: &mut Reader<'_>, c: &mut Config) -> Result<(), Imp
     pins(r, c)?;
     noise_and_seed(r, c)?;
     // The optional features of their own sections or keys (extras.rs).
-    super::extras::corrections(r, c)
+    super::extras::corrections(r, c)?;
+    super::extras::asymmetric_division(r, c)
 }
 
 /// The mechanics (the stiffnesses as multiples of `Youngs_mod`, which it returns), the contact
@@ -103,7 +104,23 @@ fn division_plane(r: &mut Reader<'_>, c: &mut Config) -> Result<(), ImportError>
             r.num("divParams", "divPlaneBasisY")?,
             r.num("divParams", "divPlaneBasisZ")?,
         ];
-        if v[0] == 0.0 && v[1] == 0.0 && v[2] != 0.0 {
+        if v == [0.0; 3] {
+            // CellSim3D normalises a zero basis to NaN normals and stops at its next check.
+            return Err(ImportError::Type {
+                file: r.file.to_string(),
+                key: "divParams.divPlaneBasisX/Y/Z".into(),
+                value: format!("({}, {}, {})", v[0], v[1], v[2]),
+                expected: "with divParams.useDivPlaneBasis on, the basis vector must not be zero                            (CellSim3D's planes would have no direction: its normals come out                            NaN); give the vector the planes contain, e.g. (0, 0, 1)"
+                    .into(),
+            });
+        }
+        if v[1] == 0.0 && v[0] != 0.0 {
+            r.notes.push(format!(
+                "divParams.divPlaneBasis = ({}, {}, {}): with no y component and a non-zero x,                  CellSim3D's basis construction gives normals that are not unit vectors and                  stops at the first division; cellsim's planes contain the vector",
+                v[0], v[1], v[2]
+            ));
+        }
+        if v[0] == 0.0 && v[1] == 0.0 {
             c.division.plane = PlaneChoice::Epithelial;
         } else {
             c.division.plane = PlaneChoice::Containing;
@@ -111,10 +128,6 @@ fn division_plane(r: &mut Reader<'_>, c: &mut Config) -> Result<(), ImportError>
         }
     } else {
         c.division.plane = PlaneChoice::Isotropic;
-    }
-    if r.opt("divParams", "asymDivision").is_some_and(|v| v != 0.0) {
-        r.unsupported
-            .push("asymmetric division (divParams.asymDivision)".into());
     }
     Ok(())
 }

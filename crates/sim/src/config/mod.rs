@@ -242,6 +242,7 @@ impl Config {
                 PlaneChoice::Containing => PlaneMode::Containing(self.division.plane_vector),
                 PlaneChoice::Epithelial => PlaneMode::Containing([0.0, 0.0, 1.0]),
             },
+            asymmetric: self.division.asymmetric,
         }
     }
 

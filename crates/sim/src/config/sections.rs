@@ -187,6 +187,12 @@ pub struct DivisionSection {
     pub plane: PlaneChoice,
     /// The vector the plane contains when `plane = "containing"`.
     pub plane_vector: [f64; 3],
+    /// Asymmetric division (CellSim3D's `divParams.asymDivision`): the gap between the
+    /// daughters placed off the centre by a fraction a drawn uniformly in [0, 1) per division,
+    /// daughter 1's plane 2 (1 - a) half_gap along the normal, daughter 2's 2 a half_gap against
+    /// it. Off by default (a = 1/2); not written when off.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub asymmetric: bool,
 }
 
 impl Default for DivisionSection {
@@ -198,6 +204,7 @@ impl Default for DivisionSection {
             half_gap: 0.1,
             plane: PlaneChoice::Epithelial,
             plane_vector: [0.0, 0.0, 1.0],
+            asymmetric: false,
         }
     }
 }
