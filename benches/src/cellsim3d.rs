@@ -294,6 +294,7 @@ pub fn simulation_at(
         dissipative: ForceBuffer::zeros(nodes.len()),
         random: ForceBuffer::zeros(nodes.len()),
         events: Vec::new(),
+        counts: Vec::new(),
     };
     let (fc, fd) = forces(&base, nodes, pressures);
     state.conservative = fc;

@@ -14,6 +14,7 @@ use cellsim_forces::{ForceBuffer, Nodes};
 use cellsim_mesh::{NODES, Vec3};
 
 use crate::output::AtomicFile;
+use cellsim_sim::counting::CountRecord;
 use cellsim_sim::{DivisionEvent, Simulation, State};
 
 /// The magic bytes that open a checkpoint.
@@ -217,6 +218,16 @@ impl Checkpoint {
             e.str(k);
             e.str(v);
         }
+        // `[counting]`'s records, after everything else and only when there are any, so that
+        // a checkpoint of a run without counting is laid out as before they existed.
+        if !st.counts.is_empty() {
+            e.u64(st.counts.len() as u64);
+            for r in &st.counts {
+                e.u64(r.step);
+                e.u64(r.divisions);
+                e.u64(r.cells);
+            }
+        }
         let payload = e.0;
         let mut out = Vec::with_capacity(payload.len() + 32);
         out.extend_from_slice(MAGIC);
@@ -314,6 +325,19 @@ impl Checkpoint {
         for _ in 0..n_meta {
             meta.push((d.str()?, d.str()?));
         }
+        // A record is 3 words: step, divisions, cells.
+        let mut counts = Vec::new();
+        if d.at != payload.len() {
+            let n = d.len(24)?;
+            counts.reserve(n);
+            for _ in 0..n {
+                counts.push(CountRecord {
+                    step: d.u64()?,
+                    divisions: d.u64()?,
+                    cells: d.u64()?,
+                });
+            }
+        }
         if d.at != payload.len() {
             return Err(format!("{} unread bytes", payload.len() - d.at));
         }
@@ -355,6 +379,7 @@ impl Checkpoint {
                 dissipative,
                 random,
                 events,
+                counts,
             },
             meta,
         })

@@ -1,5 +1,5 @@
 //! The small CSV tables of a run and of an ensemble: every node's position, the divisions, the
-//! pins, and the cell centres of every replicate combined from their time series.
+//! mitotic index, the pins, and the cell centres of every replicate combined from their time series.
 
 use std::io::{BufRead, Write};
 use std::path::Path;
@@ -35,6 +35,31 @@ pub fn write_divisions(out: &mut impl Write, sim: &Simulation) -> std::io::Resul
             e.mother,
             e.daughters[0],
             e.daughters[1]
+        )?;
+    }
+    Ok(())
+}
+
+/// Writes the mitotic index of `[counting]`, one row per complete bin of `counting.interval`
+/// steps: `bin,step_start,step_end,t_end,divisions,cells_at_start,mitotic_index` (see
+/// [`cellsim_sim::counting::MitoticBin`]).
+pub fn write_mitotic_index(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
+    let dt = sim.config().run.dt;
+    writeln!(
+        out,
+        "bin,step_start,step_end,t_end,divisions,cells_at_start,mitotic_index"
+    )?;
+    for b in sim.mitotic_bins() {
+        writeln!(
+            out,
+            "{},{},{},{},{},{},{}",
+            b.bin,
+            b.step_start,
+            b.step_end,
+            b.step_end as f64 * dt,
+            b.divisions,
+            b.cells_at_start,
+            b.mitotic_index
         )?;
     }
     Ok(())

@@ -230,7 +230,7 @@ fn features_are_judged_by_their_switch_keys_not_by_their_parameters() {
     for off in [
         "ECMparams.ECM = 0",
         "population.doPopModel = 0",
-        "counting.countCells = 0",
+        "counting.countCells = 0", // the older spelling of the switch
         "NewCell.useDifferentCell = 0",
         "stiffnessParams.useDifferentStiffnesses = 0",
         "apoptosis.apoptosis = 0",

@@ -1,6 +1,7 @@
 //! The importer and exporter of the colony-wide features cellsim has as their own sections or
 //! keys: the centre-of-mass corrections (`core.correct_com`, `core.correct_Vcom`), asymmetric
-//! division (`divParams.asymDivision`) and the division-plane basis it sits beside.
+//! division (`divParams.asymDivision`) and the division-plane basis it sits beside, the counting
+//! of divisions (the `counting` section) and its records in a checkpoint.
 
 use cellsim_io::export::export_cellsim3d;
 use cellsim_io::import::import_cellsim3d;
@@ -131,5 +132,99 @@ fn the_division_plane_basis_is_checked_as_cellsim3d_would_use_it() {
         !imp.notes
             .iter()
             .any(|n| n.contains("stops at the first division"))
+    );
+}
+
+#[test]
+fn a_checkpoint_carries_the_counting_records_and_one_without_them_reads_as_before() {
+    use cellsim_io::checkpoint::Checkpoint;
+    use cellsim_sim::Simulation;
+    let mut c = Config::default();
+    c.layout.kind = cellsim_sim::config::LayoutKind::Grid;
+    c.layout.nx = 2;
+    c.layout.ny = 2;
+    c.layout.spacing = 2.0;
+    c.layout.scale = 1.56;
+    c.counting.enabled = true;
+    c.counting.interval = 10;
+    let mut sim = Simulation::new(c.clone());
+    while sim.count_records().is_empty() {
+        sim.step();
+    }
+    let ck = Checkpoint {
+        state: sim.state(),
+        meta: vec![("k".into(), "v".into())],
+    };
+    let back = Checkpoint::decode(&ck.encode(), "c.ckpt").unwrap();
+    assert_eq!(back, ck);
+    assert_eq!(back.state.counts, sim.count_records());
+    // Without records nothing is written for them: the file is 8 bytes shorter than one with
+    // an empty list would be, and 24 bytes a record shorter than with them.
+    let mut none = ck.clone();
+    none.state.counts.clear();
+    let bytes = none.encode();
+    assert_eq!(
+        ck.encode().len() - bytes.len(),
+        8 + 24 * ck.state.counts.len()
+    );
+    assert_eq!(Checkpoint::decode(&bytes, "c.ckpt").unwrap(), none);
+}
+
+#[test]
+fn counting_is_imported_and_exported_and_passes_strict() {
+    let mut c = radial();
+    c.counting.enabled = true;
+    c.counting.interval = 500;
+    c.counting.internal_only = true;
+    c.counting.radius_cutoff = 0.7;
+    let export = export_cellsim3d(&c).unwrap();
+    assert!(
+        export.no_counterpart.is_empty(),
+        "{:?}",
+        export.no_counterpart
+    );
+    let v: serde_json::Value = serde_json::from_str(&export.json).unwrap();
+    assert_eq!(v["counting"]["countcells"], 1);
+    assert_eq!(v["counting"]["cell_count_int"], 500);
+    assert_eq!(v["counting"]["count_only_internal_cells?"], 1);
+    assert_eq!(v["counting"]["radius_cutoff"], 0.7);
+    let imp = import_cellsim3d(&export.json, "inp.json").unwrap();
+    assert!(imp.unsupported.is_empty(), "{:?}", imp.unsupported);
+    assert_eq!(imp.config.counting, c.counting);
+    // CellSim3D's own readings: a bin of 0 steps is 1; a radius fraction outside [0.4, 0.8]
+    // turns the internal-only counting off; the older spelling of the switch.
+    let text = edited(&c, |v| {
+        let k = &mut v["counting"];
+        k["cell_count_int"] = 0.into();
+        k["radius_cutoff"] = 0.9.into();
+        let on = k["countcells"].take();
+        k.as_object_mut().unwrap().remove("countcells");
+        k["countCells"] = on;
+    });
+    let imp = import_cellsim3d(&text, "inp.json").unwrap();
+    let k = &imp.config.counting;
+    assert!(k.enabled && !k.internal_only && k.interval == 1, "{k:?}");
+    let notes = imp.notes.join("\n");
+    assert!(notes.contains("outside CellSim3D's [0.4, 0.8]"), "{notes}");
+    assert!(notes.contains("reads as 1"), "{notes}");
+    // Off: the section stays at its defaults and is noted.
+    let imp = import_cellsim3d(&export_cellsim3d(&radial()).unwrap().json, "inp.json").unwrap();
+    assert!(imp.config.counting.is_default());
+    assert!(
+        imp.notes
+            .iter()
+            .any(|n| n.contains("counting.countcells = 0"))
+    );
+    // A radius CellSim3D does not take has no counterpart.
+    let mut far = c.clone();
+    far.counting.radius_cutoff = 0.95;
+    let export = export_cellsim3d(&far).unwrap();
+    assert!(
+        export
+            .no_counterpart
+            .iter()
+            .any(|n| n.contains("counting.radius_cutoff")),
+        "{:?}",
+        export.no_counterpart
     );
 }

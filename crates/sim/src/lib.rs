@@ -21,6 +21,7 @@
 
 pub mod config;
 mod corrections;
+pub mod counting;
 pub mod disorder;
 pub mod ensemble;
 pub mod frame;

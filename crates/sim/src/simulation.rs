@@ -44,6 +44,8 @@ pub struct Simulation {
     /// Per cell: its volume and what bounds it, from the last time the division trigger
     /// computed it (with [`Dynamics::moved`], the nodes' displacement since then).
     volume_bounds: Vec<VolumeBound>,
+    /// `[counting]`: the steps that counted divisions or changed the number of cells.
+    pub(crate) counts: Vec<crate::counting::CountRecord>,
 }
 
 /// The bound of a cell whose volume has not been computed: no displacement lets it be skipped.
@@ -128,6 +130,7 @@ impl Simulation {
             events: Vec::new(),
             pins,
             volume_bounds: Vec::new(),
+            counts: Vec::new(),
         };
         // `[corrections]`: the colony recentred once before the first force evaluation.
         if sim.config.corrections.recentre {
@@ -192,15 +195,25 @@ impl Simulation {
         // run without a round trip from the caller's thread each (see `Dynamics::step`).
         rayon::scope(|_| {
             let before = self.cells();
+            let first_event = self.events.len();
             self.dynamics.step(&mut self.field, &self.step_params);
             if self.config.division.enabled {
                 self.divide();
             }
+            // `[counting]` (counting.rs): the divisions that count, with the fresh centres.
+            let counted = self
+                .config
+                .counting
+                .enabled
+                .then(|| self.counted_divisions(first_event));
             // `[corrections]` (corrections.rs): after the divisions, before the wrapping.
             self.apply_corrections();
             self.wrap_periodic();
             if crate::order::reorder_due(before, self.cells()) {
                 self.reorder_cells();
+            }
+            if let Some(d) = counted {
+                self.record_count(d, before);
             }
         });
     }

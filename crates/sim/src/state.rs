@@ -3,8 +3,8 @@
 //!
 //! Random numbers are pure functions of (seed, purpose, step, stable id), so the state is the
 //! configuration, the step, every node's position and velocity, the cells' centres, pressures,
-//! ids and parents, the three stored forces of the last evaluation, the division history and the
-//! next id. [`Simulation::state`] takes it; [`Simulation::restore`] rebuilds a simulation from
+//! ids and parents, the three stored forces of the last evaluation, the division history (and the counting
+//! records of `[counting]`) and the next id. [`Simulation::state`] takes it; [`Simulation::restore`] rebuilds a simulation from
 //! it. How it is laid out in a file is `cellsim-io`'s business (its `checkpoint` module).
 
 use std::sync::Arc;
@@ -14,6 +14,7 @@ use cellsim_integrator::{Dynamics, DynamicsParts};
 use cellsim_mesh::{CellMesh, Vec3};
 
 use crate::config::{Config, ConfigError};
+use crate::counting::CountRecord;
 use crate::simulation::{DivisionEvent, Simulation};
 
 /// Why a [`State`] cannot be restored.
@@ -59,6 +60,8 @@ pub struct State {
     pub random: ForceBuffer,
     /// Every division so far.
     pub events: Vec<DivisionEvent>,
+    /// `[counting]`'s records (empty unless counting is on).
+    pub counts: Vec<CountRecord>,
 }
 
 impl State {
@@ -84,6 +87,7 @@ impl State {
         next_id: u64,
         parents: Vec<u64>,
         events: Vec<DivisionEvent>,
+        counts: Vec<CountRecord>,
     ) -> State {
         let DynamicsParts {
             nodes,
@@ -108,6 +112,7 @@ impl State {
             dissipative,
             random,
             events,
+            counts,
         }
     }
 
@@ -127,6 +132,7 @@ impl State {
             dissipative,
             random,
             events: _,
+            counts: _,
         } = self;
         DynamicsParts {
             nodes: nodes.clone(),
@@ -150,6 +156,7 @@ impl Simulation {
             self.next_id,
             self.parents.clone(),
             self.events.clone(),
+            self.counts.clone(),
         )
     }
 
@@ -205,6 +212,7 @@ impl Simulation {
         sim.parents = state.parents.clone();
         sim.next_id = state.next_id;
         sim.events = state.events.clone();
+        sim.counts = state.counts.clone();
         Ok(sim)
     }
 }

@@ -29,6 +29,8 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
     } = m;
     let (lo, hi) = (domain.lo, domain.hi);
     let (correct_com, correct_vcom) = super::extras::corrections(c);
+    let (count_on, count_internal, count_radius, count_every) =
+        super::extras::counting(c, write_every);
     let (rigid, pbc, rigid_axis) = (domain.rigid, domain.pbc, domain.rigid_axis);
     let v = section(vec![
         (
@@ -90,12 +92,12 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
         (
             "counting",
             section(vec![
-                ("countcells", json!(0)),
+                ("countcells", json!(count_on)),
                 ("mit-index_file_name", json!("inp.dat")),
-                ("count_only_internal_cells?", json!(0)),
-                ("radius_cutoff", json!(0.6)),
+                ("count_only_internal_cells?", json!(count_internal)),
+                ("radius_cutoff", json!(count_radius)),
                 ("overwrite_mit_ind_file?", json!(1)),
-                ("cell_count_int", json!(write_every)),
+                ("cell_count_int", json!(count_every)),
             ]),
         ),
         (

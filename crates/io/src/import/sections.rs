@@ -20,7 +20,8 @@ pub(super) fn map_sections(r: &mut Reader<'_>, c: &mut Config) -> Result<(), Imp
     noise_and_seed(r, c)?;
     // The optional features of their own sections or keys (extras.rs).
     super::extras::corrections(r, c)?;
-    super::extras::asymmetric_division(r, c)
+    super::extras::asymmetric_division(r, c)?;
+    super::extras::counting(r, c)
 }
 
 /// The mechanics (the stiffnesses as multiples of `Youngs_mod`, which it returns), the contact

@@ -111,6 +111,18 @@ const KNOWN: &[(&str, &[&str])] = &[
         "rand_params",
         &["add_rands", "rand_scale_factor", "rand_seed", "rand_dist"],
     ),
+    (
+        "counting",
+        &[
+            "countcells",
+            "countCells",
+            "mit-index_file_name",
+            "count_only_internal_cells?",
+            "radius_cutoff",
+            "overwrite_mit_ind_file?",
+            "cell_count_int",
+        ],
+    ),
 ];
 
 /// Sections that hold a feature cellsim does not implement, each with the switch keys that turn
@@ -131,11 +143,6 @@ const FEATURE_SECTIONS: &[(&str, &[&str], &str)] = &[
         "soft cells with a second stiffness",
     ),
     ("population", &["doPopModel"], "the population model"),
-    (
-        "counting",
-        &["countCells", "countcells"],
-        "the mitotic-index output",
-    ),
 ];
 
 /// Whether `name` is a section of the parameter table cellsim maps.

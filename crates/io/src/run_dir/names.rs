@@ -24,6 +24,8 @@ pub const PICTURE: &str = "colony.png";
 pub const BLOWUP_SNAPSHOT: &str = "blowup-snapshot.csv";
 /// Every division of a replicate: `step,t,mother,daughter1,daughter2`.
 pub const DIVISIONS: &str = "divisions.csv";
+/// The mitotic index of `[counting]`, one row per bin (written when counting is on).
+pub const MITOTIC_INDEX: &str = "mitotic_index.csv";
 /// The pins of a replicate: `pin,x,y,z`.
 pub const PINS: &str = "pins.csv";
 /// The master configuration of an ensemble.
@@ -43,6 +45,7 @@ pub const RUN_FILES: &[&str] = &[
     PVD,
     TRAJ,
     BLOWUP_SNAPSHOT,
+    MITOTIC_INDEX,
 ];
 
 /// The folders of a run's folder, with the ending of the files it writes there.

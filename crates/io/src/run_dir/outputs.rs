@@ -254,3 +254,12 @@ impl Outputs {
         Ok(done)
     }
 }
+
+/// Writes `mitotic_index.csv` whole into `dir` from the simulation's counting records (they
+/// are part of its state, so a resumed run writes the same file); its path.
+pub(super) fn write_mitotic_index_file(dir: &Path, sim: &Simulation) -> Result<PathBuf, String> {
+    let path = dir.join(super::names::MITOTIC_INDEX);
+    let mut f = AtomicFile::create(&path).map_err(describe)?;
+    crate::tables::write_mitotic_index(f.writer(), sim).map_err(|e| describe_io(&path, &e))?;
+    f.finish().map_err(describe)
+}

@@ -12,7 +12,7 @@ use super::names::{
     BLOWUP_SNAPSHOT, CHECKPOINTS, CONFIG, DIVISIONS, FRAMES, PICTURE, PINS, RUN_FILES, RUN_JSON,
     SNAPSHOT,
 };
-use super::outputs::Outputs;
+use super::outputs::{Outputs, write_mitotic_index_file};
 use super::record::{OutputsRecord, RunRecord};
 use super::{ErrorKind, RunError, describe, describe_differences, describe_io, write_whole};
 use crate::checkpoint::{self, Checkpoint, fnv1a64};
@@ -285,6 +285,9 @@ impl RunDir {
                 return Ok(written);
             }
             let every = sim.config().run.output_every;
+            if sim.config().counting.enabled {
+                written.push(write_mitotic_index_file(&run.dir, sim)?);
+            }
             if run.plan.replicate.is_some() {
                 let path = run.dir.join(DIVISIONS);
                 let mut f = AtomicFile::create(&path).map_err(describe)?;

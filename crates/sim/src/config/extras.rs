@@ -40,8 +40,8 @@ pub struct CountingSection {
     pub interval: u64,
     /// Count only the divisions whose new daughter (the second) lies within `radius_cutoff`
     /// times the colony's radius of the colony's centre, with both taken from the centres
-    /// after the step's divisions; colonies under 50 cells count every division (as
-    /// CellSim3D).
+    /// after the step's divisions; colonies of under 50 cells after the divisions count every
+    /// division (as CellSim3D).
     pub internal_only: bool,
     /// f_r, the fraction of the colony's radius (the largest distance of a cell centre from
     /// the mean centre) within which a daughter counts as internal; in (0, 1]. CellSim3D
@@ -64,5 +64,45 @@ impl CountingSection {
     /// Whether the section is at its defaults (then not written).
     pub fn is_default(&self) -> bool {
         *self == CountingSection::default()
+    }
+}
+
+impl super::Config {
+    /// The ranges of `[counting]` (`[corrections]` has only switches).
+    pub(super) fn validate_extras(&self, source_name: &str) -> Result<(), super::ConfigError> {
+        let c = &self.counting;
+        if c.interval == 0 || c.interval > i64::MAX as u64 {
+            return super::invalid(
+                source_name,
+                "counting.interval",
+                c.interval.to_string(),
+                "must be a whole number of steps from 1 to 9223372036854775807 (the width of a \
+                 bin of the mitotic index)"
+                    .into(),
+            );
+        }
+        if !(c.radius_cutoff.is_finite() && c.radius_cutoff > 0.0 && c.radius_cutoff <= 1.0) {
+            return super::invalid(
+                source_name,
+                "counting.radius_cutoff",
+                c.radius_cutoff.to_string(),
+                "must be a fraction of the colony's radius in (0, 1] (CellSim3D accepts 0.4 to \
+                 0.8)"
+                    .into(),
+            );
+        }
+        Ok(())
+    }
+
+    /// The warnings of `[counting]`: a bin wider than the run.
+    pub(super) fn extras_warnings(&self, out: &mut Vec<String>) {
+        let c = &self.counting;
+        if c.enabled && c.interval > self.run.steps {
+            out.push(format!(
+                "counting.interval = {} is longer than the run's {} steps: mitotic_index.csv \
+                 will have no complete bin and no rows",
+                c.interval, self.run.steps
+            ));
+        }
     }
 }

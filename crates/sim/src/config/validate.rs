@@ -98,6 +98,7 @@ impl Config {
                 self.division.volume_threshold
             ));
         }
+        self.extras_warnings(&mut out);
         out
     }
 
@@ -282,6 +283,7 @@ impl Config {
         }
         self.validate_layout(source_name)?;
         self.validate_disorder(source_name)?;
+        self.validate_extras(source_name)?;
         // Stability of the explicit scheme.
         let dt = self.run.dt;
         let m = self.mechanics.node_mass;
