@@ -30,6 +30,7 @@ pub mod presets;
 pub mod runner;
 pub mod simulation;
 pub mod state;
+mod tally;
 
 pub use cellsim_forces::simd::{BASELINE_ENV, Kernels, set_kernels};
 pub use config::{Config, ConfigError};
