@@ -16,6 +16,7 @@ use cellsim_forces::{ForceBuffer, Nodes};
 use cellsim_mesh::{NODES, Vec3};
 
 use crate::output::AtomicFile;
+use cellsim_sim::counting::CountRecord;
 use cellsim_sim::{ApoptosisRecord, DeathEvent, DivisionEvent, Simulation, State};
 
 /// The magic bytes that open a checkpoint.
@@ -24,6 +25,10 @@ pub const MAGIC: &[u8; 16] = b"CELLSIM-CKPT-v1\n";
 /// The word that opens the optional last section of a payload: apoptosis (whether it started,
 /// the indices of the dying cells, the removals as step and id). The ASCII of `APOPTOSI`.
 pub const APOPTOSIS_TAG: u64 = u64::from_le_bytes(*b"APOPTOSI");
+
+/// The word that opens the optional section of `[counting]`'s records (step, divisions
+/// counted, cells), written after the apoptosis section. The ASCII of `COUNTING`.
+pub const COUNTS_TAG: u64 = u64::from_le_bytes(*b"COUNTING");
 
 /// A checkpoint error, naming the file where there is one.
 #[derive(Debug, thiserror::Error)]
@@ -236,6 +241,18 @@ impl Checkpoint {
                 e.u64(d.id);
             }
         }
+        // `[counting]`'s records, in a section of their own after everything else and only
+        // when there are any, so that a checkpoint of a run without counting is laid out as
+        // before they existed.
+        if !st.counts.is_empty() {
+            e.u64(COUNTS_TAG);
+            e.u64(st.counts.len() as u64);
+            for r in &st.counts {
+                e.u64(r.step);
+                e.u64(r.divisions);
+                e.u64(r.cells);
+            }
+        }
         let payload = e.0;
         let mut out = Vec::with_capacity(payload.len() + 32);
         out.extend_from_slice(MAGIC);
@@ -334,11 +351,32 @@ impl Checkpoint {
             meta.push((d.str()?, d.str()?));
         }
         let cells = ids.len();
-        let (dying, apoptosis) = if d.at < payload.len() {
-            decode_apoptosis(&mut d, cells)?
-        } else {
-            (Vec::new(), ApoptosisRecord::default())
-        };
+        let (mut dying, mut apoptosis) = (Vec::new(), ApoptosisRecord::default());
+        let mut counts = Vec::new();
+        // The optional sections, each opened by its tag, in the order they are written.
+        while d.at < payload.len() {
+            match d.u64()? {
+                APOPTOSIS_TAG => (dying, apoptosis) = decode_apoptosis(&mut d, cells)?,
+                COUNTS_TAG => {
+                    // A record is 3 words: step, divisions, cells.
+                    let n = d.len(24)?;
+                    counts.reserve(n);
+                    for _ in 0..n {
+                        counts.push(CountRecord {
+                            step: d.u64()?,
+                            divisions: d.u64()?,
+                            cells: d.u64()?,
+                        });
+                    }
+                }
+                tag => {
+                    return Err(format!(
+                        "an unknown section {tag:#018x} after the bookkeeping (the optional \
+                         sections open with {APOPTOSIS_TAG:#018x} or {COUNTS_TAG:#018x})"
+                    ));
+                }
+            }
+        }
         if d.at != payload.len() {
             return Err(format!("{} unread bytes", payload.len() - d.at));
         }
@@ -381,6 +419,7 @@ impl Checkpoint {
                 events,
                 dying,
                 apoptosis,
+                counts,
             },
             meta,
         })
@@ -390,13 +429,6 @@ impl Checkpoint {
 /// The apoptosis section of a payload (after [`APOPTOSIS_TAG`]): the dying flags of the `cells`
 /// cells and the record.
 fn decode_apoptosis(d: &mut Dec<'_>, cells: usize) -> Result<(Vec<bool>, ApoptosisRecord), String> {
-    let tag = d.u64()?;
-    if tag != APOPTOSIS_TAG {
-        return Err(format!(
-            "an unknown section {tag:#018x} after the bookkeeping (the apoptosis section opens \
-             with {APOPTOSIS_TAG:#018x})"
-        ));
-    }
     let started = match d.u64()? {
         0 => false,
         1 => true,

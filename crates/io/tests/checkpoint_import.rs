@@ -183,7 +183,9 @@ fn cellsim3d_input_maps_every_supported_key_and_names_unsupported_features() {
         (c.disorder.placement, c.disorder.count),
         (PinPlacement::Uniform, 300)
     );
-    for feature in ["Lees–Edwards", "ECM", "colloid", "recentring"] {
+    // core.correct_com is mapped, no longer unsupported.
+    assert!(c.corrections.recentre && !c.corrections.remove_mean_velocity);
+    for feature in ["Lees–Edwards", "ECM", "colloid"] {
         assert!(all.contains(feature), "{feature} not named in:\n{all}");
     }
     assert!(
@@ -228,7 +230,7 @@ fn features_are_judged_by_their_switch_keys_not_by_their_parameters() {
     for off in [
         "ECMparams.ECM = 0",
         "population.doPopModel = 0",
-        "counting.countCells = 0",
+        "counting.countCells = 0", // the older spelling of the switch
         "NewCell.useDifferentCell = 0",
         "stiffnessParams.useDifferentStiffnesses = 0",
         "apoptosis.apoptosis = 0",

@@ -38,6 +38,8 @@ pub enum Purpose {
     Replicate = 5,
     /// Whether a growing cell starts dying (apoptosis).
     Apoptosis = 6,
+    /// The offset of an asymmetric division's plane from the centre.
+    DivisionAsymmetry = 7,
 }
 
 /// Number of 32-bit words reserved per node per step in the node-noise stream (a cell of `n`

@@ -20,6 +20,8 @@
 //! ```
 
 pub mod config;
+mod corrections;
+pub mod counting;
 pub mod disorder;
 pub mod ensemble;
 pub mod frame;
@@ -28,6 +30,7 @@ pub mod presets;
 pub mod runner;
 pub mod simulation;
 pub mod state;
+mod tally;
 
 pub use cellsim_forces::simd::{BASELINE_ENV, Kernels, set_kernels};
 pub use config::{Config, ConfigError};

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use cellsim_division::{DivisionParams, split};
+use cellsim_division::{DivisionParams, split_off_centre};
 use cellsim_forces::{Axis, CellSim3dField, Nodes, permute_blocks};
 use cellsim_integrator::{Dynamics, StepParams};
 use cellsim_mesh::geometry::{Shape, VOLUME_LANES, VolumeBound, shape, volume_bounds_about};
@@ -49,6 +49,8 @@ pub struct Simulation {
     volume_bounds: Vec<VolumeBound>,
     /// Apoptosis: whether it has started, and the removals.
     pub(crate) apoptosis: ApoptosisRecord,
+    /// `[counting]`: the steps that counted divisions or changed the number of cells.
+    pub(crate) counts: Vec<crate::counting::CountRecord>,
 }
 
 /// The bound of a cell whose volume has not been computed: no displacement lets it be skipped.
@@ -134,7 +136,12 @@ impl Simulation {
             pins,
             volume_bounds: Vec::new(),
             apoptosis: ApoptosisRecord::default(),
+            counts: Vec::new(),
         };
+        // `[corrections]`: the colony recentred once before the first force evaluation.
+        if sim.config.corrections.recentre {
+            sim.recentre();
+        }
         sim.dynamics.initialise(&mut sim.field, &sim.step_params);
         sim
     }
@@ -187,23 +194,36 @@ impl Simulation {
             .collect()
     }
 
-    /// Advances one step: the integrator step, then divisions, then apoptosis (removals and new
-    /// dying cells, when enabled), then periodic wrapping.
+    /// Advances one step: the integrator step, then divisions, then the divisions that count
+    /// (`[counting]`), then apoptosis (removals and new dying cells, when enabled), then the
+    /// centre-of-mass corrections of `[corrections]` (when on), then periodic wrapping.
     pub fn step(&mut self) {
         // On a thread of the pool, so that the parallel loops of the step and of the divisions
         // run without a round trip from the caller's thread each (see `Dynamics::step`).
         rayon::scope(|_| {
             let before = self.cells();
+            let first_event = self.events.len();
             self.dynamics.step(&mut self.field, &self.step_params);
             if self.config.division.enabled {
                 self.divide();
             }
+            // `[counting]` (counting.rs): the divisions that count, with the fresh centres.
+            let counted = self
+                .config
+                .counting
+                .enabled
+                .then(|| self.counted_divisions(first_event));
             if self.config.apoptosis.enabled {
                 self.apoptosis_step();
             }
+            // `[corrections]` (corrections.rs): after the divisions, before the wrapping.
+            self.apply_corrections();
             self.wrap_periodic();
             if crate::order::reorder_due(before, self.cells()) {
                 self.reorder_cells();
+            }
+            if let Some(d) = counted {
+                self.record_count(d, before);
             }
         });
     }
@@ -302,11 +322,16 @@ impl Simulation {
         for &c in &dividing {
             let mother = self.dynamics.ids()[c];
             let normal = self.division.normal(self.step_params.seed, step, mother);
-            let d = split(
+            // The planes' distances from the centre: the half gap on both sides unless the
+            // division is asymmetric (`division.asymmetric`).
+            let a = self.division.asymmetry(self.step_params.seed, step, mother);
+            let (h1, h2) = self.division.half_gaps(a);
+            let d = split_off_centre(
                 self.dynamics.cell_positions(c),
                 self.dynamics.centres()[c],
                 normal,
-                self.division.half_gap,
+                h1,
+                h2,
             );
             let (id1, id2) = (self.next_id, self.next_id + 1);
             self.next_id += 2;

@@ -3,9 +3,10 @@
 //!
 //! Random numbers are pure functions of (seed, purpose, step, stable id), so the state is the
 //! configuration, the step, every node's position and velocity, the cells' centres, pressures,
-//! ids and parents, the three stored forces of the last evaluation, the division history and the
-//! next id, and with apoptosis the cells' dying flags, whether dying has started and the
-//! removals. [`Simulation::state`] takes it; [`Simulation::restore`] rebuilds a simulation from
+//! ids and parents, the three stored forces of the last evaluation, the division history (and
+//! the counting records of `[counting]`) and the next id, and with apoptosis the cells' dying
+//! flags, whether dying has started and the removals. [`Simulation::state`] takes it;
+//! [`Simulation::restore`] rebuilds a simulation from
 //! it. How it is laid out in a file is `cellsim-io`'s business (its `checkpoint` module).
 
 use std::sync::Arc;
@@ -15,6 +16,7 @@ use cellsim_integrator::{Dynamics, DynamicsParts};
 use cellsim_mesh::{CellMesh, Vec3};
 
 use crate::config::{Config, ConfigError};
+use crate::counting::CountRecord;
 use crate::simulation::{ApoptosisRecord, DivisionEvent, Simulation};
 
 /// Why a [`State`] cannot be restored.
@@ -64,6 +66,8 @@ pub struct State {
     pub dying: Vec<bool>,
     /// Apoptosis: whether it has started, and every removal so far.
     pub apoptosis: ApoptosisRecord,
+    /// `[counting]`'s records (empty unless counting is on).
+    pub counts: Vec<CountRecord>,
 }
 
 impl State {
@@ -90,6 +94,7 @@ impl State {
         parents: Vec<u64>,
         events: Vec<DivisionEvent>,
         apoptosis: ApoptosisRecord,
+        counts: Vec<CountRecord>,
     ) -> State {
         let DynamicsParts {
             nodes,
@@ -117,6 +122,7 @@ impl State {
             events,
             dying,
             apoptosis,
+            counts,
         }
     }
 
@@ -138,6 +144,7 @@ impl State {
             events: _,
             dying,
             apoptosis: _,
+            counts: _,
         } = self;
         DynamicsParts {
             nodes: nodes.clone(),
@@ -163,6 +170,7 @@ impl Simulation {
             self.parents.clone(),
             self.events.clone(),
             self.apoptosis.clone(),
+            self.counts.clone(),
         )
     }
 
@@ -219,6 +227,7 @@ impl Simulation {
         sim.next_id = state.next_id;
         sim.events = state.events.clone();
         sim.apoptosis = state.apoptosis.clone();
+        sim.counts = state.counts.clone();
         Ok(sim)
     }
 }

@@ -121,6 +121,18 @@ const KNOWN: &[(&str, &[&str])] = &[
             "apoptosis_Vol",
         ],
     ),
+    (
+        "counting",
+        &[
+            "countcells",
+            "countCells",
+            "mit-index_file_name",
+            "count_only_internal_cells?",
+            "radius_cutoff",
+            "overwrite_mit_ind_file?",
+            "cell_count_int",
+        ],
+    ),
 ];
 
 /// Sections that hold a feature cellsim does not implement, each with the switch keys that turn
@@ -136,11 +148,6 @@ const FEATURE_SECTIONS: &[(&str, &[&str], &str)] = &[
         "soft cells with a second stiffness",
     ),
     ("population", &["doPopModel"], "the population model"),
-    (
-        "counting",
-        &["countCells", "countcells"],
-        "the mitotic-index output",
-    ),
 ];
 
 /// Whether `name` is a section of the parameter table cellsim maps.
@@ -156,16 +163,6 @@ pub(super) fn features_and_notes(r: &mut Reader<'_>) {
             "core",
             "Restart",
             "restarting from Restart.xyz (use `cellsim resume DIR`)",
-        ),
-        (
-            "core",
-            "correct_com",
-            "recentring the colony every step (core.correct_com)",
-        ),
-        (
-            "core",
-            "correct_Vcom",
-            "removing the mean velocity every step (core.correct_Vcom)",
         ),
         ("core", "Polarity", "cell polarity (core.Polarity)"),
         (

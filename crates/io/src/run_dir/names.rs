@@ -26,6 +26,8 @@ pub const BLOWUP_SNAPSHOT: &str = "blowup-snapshot.csv";
 pub const DIVISIONS: &str = "divisions.csv";
 /// Every removal of a dying cell, of a run or replicate with apoptosis: `step,t,cell`.
 pub const DEATHS: &str = "deaths.csv";
+/// The mitotic index of `[counting]`, one row per bin (written when counting is on).
+pub const MITOTIC_INDEX: &str = "mitotic_index.csv";
 /// The pins of a replicate: `pin,x,y,z`.
 pub const PINS: &str = "pins.csv";
 /// The master configuration of an ensemble.
@@ -46,6 +48,7 @@ pub const RUN_FILES: &[&str] = &[
     TRAJ,
     BLOWUP_SNAPSHOT,
     DEATHS,
+    MITOTIC_INDEX,
 ];
 
 /// The folders of a run's folder, with the ending of the files it writes there.

@@ -11,7 +11,7 @@ use super::meta::{CheckpointMeta, Plan};
 use super::names::{
     BLOWUP_SNAPSHOT, CHECKPOINTS, CONFIG, DEATHS, DIVISIONS, PICTURE, PINS, RUN_JSON, SNAPSHOT,
 };
-use super::outputs::Outputs;
+use super::outputs::{Outputs, write_mitotic_index_file};
 use super::record::{OutputsRecord, RunRecord};
 use super::{ErrorKind, RunError, describe, describe_io, write_whole};
 use crate::checkpoint::{self, Checkpoint, fnv1a64};
@@ -290,6 +290,9 @@ impl RunDir {
                 let mut f = AtomicFile::create(&path).map_err(describe)?;
                 write_deaths(f.writer(), sim).map_err(|e| describe_io(&path, &e))?;
                 written.push(f.finish().map_err(describe)?);
+            }
+            if sim.config().counting.enabled {
+                written.push(write_mitotic_index_file(&run.dir, sim)?);
             }
             if run.plan.replicate.is_some() {
                 let path = run.dir.join(DIVISIONS);

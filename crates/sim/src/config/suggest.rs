@@ -46,6 +46,7 @@ const SECTIONS: &[(&str, &[&str])] = &[
             "half_gap",
             "plane",
             "plane_vector",
+            "asymmetric",
         ],
     ),
     (
@@ -81,6 +82,11 @@ const SECTIONS: &[(&str, &[&str])] = &[
             "squeeze_rate",
             "death_volume",
         ],
+    ),
+    ("corrections", &["recentre", "remove_mean_velocity"]),
+    (
+        "counting",
+        &["enabled", "interval", "internal_only", "radius_cutoff"],
     ),
 ];
 
