@@ -75,6 +75,7 @@ pub fn rounded(nodes: &Nodes) -> Nodes {
         vx: r(&nodes.vx),
         vy: r(&nodes.vy),
         vz: r(&nodes.vz),
+        kinds: nodes.kinds.clone(),
     }
 }
 

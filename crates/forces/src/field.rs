@@ -12,8 +12,8 @@ use crate::terms::{
     InternalDamping, MediumDrag, MembraneFriction, RadialPressure, SurfacePressure, Walls,
 };
 use crate::{
-    CellContext, CellForces, Domain, ForceBuffer, ForceField, ForceParams, Nodes, Pair,
-    PressureModel,
+    CellContext, CellForces, CellTypeParams, Domain, ForceBuffer, ForceField, ForceParams, Nodes,
+    Pair, PressureModel,
 };
 
 /// Terms a caller adds to the model's ([`CellSim3dField::with_conservative_term`],
@@ -48,20 +48,51 @@ impl std::fmt::Debug for ExtraTerms {
     }
 }
 
+/// The terms whose parameters differ between cell types ([`CellTypeParams`]): the rest shape
+/// (through the type's mesh), the bonds, the medium drag and the membrane friction.
+#[derive(Clone, Debug)]
+struct TypeTerms {
+    mesh: Arc<CellMesh>,
+    bonds: BondSpring,
+    drag: MediumDrag,
+    friction: MembraneFriction,
+}
+
+impl TypeTerms {
+    fn new(mesh: &Arc<CellMesh>, t: &CellTypeParams) -> TypeTerms {
+        TypeTerms {
+            // Type 0 (and any type of the mesh's own size) shares the mesh itself.
+            mesh: if t.size == 1.0 {
+                mesh.clone()
+            } else {
+                Arc::new(mesh.scaled(t.size))
+            },
+            bonds: BondSpring {
+                stiffness: t.bond_stiffness,
+            },
+            drag: MediumDrag {
+                coefficient: t.medium_drag,
+            },
+            friction: MembraneFriction {
+                coefficient: t.membrane_friction,
+            },
+        }
+    }
+}
+
 /// The CellSim3D force field: every term of the model composed in a fixed order, and any terms
 /// of the caller's own after them.
 #[derive(Clone, Debug)]
 pub struct CellSim3dField {
     mesh: Arc<CellMesh>,
     params: ForceParams,
-    bonds: BondSpring,
+    /// Type 0 (from `params`), then the types of [`CellSim3dField::with_cell_types`].
+    types: Vec<TypeTerms>,
     angles: AngleSpring,
     radial: RadialPressure,
     contact: Contact,
     walls: Walls,
     damping: InternalDamping,
-    drag: MediumDrag,
-    friction: MembraneFriction,
     contacts: ContactSearch,
     extra: ExtraTerms,
 }
@@ -70,9 +101,7 @@ impl CellSim3dField {
     /// Builds the field.
     pub fn new(mesh: Arc<CellMesh>, params: ForceParams, domain: Domain) -> CellSim3dField {
         CellSim3dField {
-            bonds: BondSpring {
-                stiffness: params.bond_stiffness,
-            },
+            types: vec![TypeTerms::new(&mesh, &CellTypeParams::of(&params))],
             angles: AngleSpring {
                 stiffness: params.angle_stiffness,
                 epsilon: params.angle_epsilon,
@@ -94,12 +123,6 @@ impl CellSim3dField {
             damping: InternalDamping {
                 coefficient: params.internal_damping,
             },
-            drag: MediumDrag {
-                coefficient: params.medium_drag,
-            },
-            friction: MembraneFriction {
-                coefficient: params.membrane_friction,
-            },
             contacts: ContactSearch::new(
                 mesh.clone(),
                 params.attraction_range,
@@ -110,6 +133,40 @@ impl CellSim3dField {
             params,
             extra: ExtraTerms::default(),
         }
+    }
+
+    /// Adds cell types 1, 2, ... (`types[0]` is type 1; type 0 is the field's own parameters):
+    /// a cell of type `k` ([`Nodes::kind`]) has the rest shape, bond stiffness, medium drag and
+    /// membrane friction of its type. The types must be valid ([`CellTypeParams::validate`]),
+    /// at most 255 of them, and every cell's type one of them.
+    ///
+    /// # Panics
+    /// When there are more than 255 types or a size is not finite and greater than 0.
+    pub fn with_cell_types(mut self, types: &[CellTypeParams]) -> Self {
+        assert!(types.len() < 256, "at most 255 cell types beside type 0");
+        self.types.truncate(1);
+        self.types
+            .extend(types.iter().map(|t| TypeTerms::new(&self.mesh, t)));
+        if types.iter().any(|t| t.membrane_friction != 0.0) {
+            self.contacts.set_normals(true);
+        }
+        self
+    }
+
+    /// Number of cell types (1 + those of [`CellSim3dField::with_cell_types`]).
+    pub fn cell_types(&self) -> usize {
+        self.types.len()
+    }
+
+    /// The terms of cell `c`'s type.
+    #[inline(always)]
+    fn terms_of(&self, nodes: &Nodes, c: usize) -> &TypeTerms {
+        &self.types[nodes.kind(c)]
+    }
+
+    /// Whether any type has inter-membrane friction.
+    fn any_friction(&self) -> bool {
+        self.types.iter().any(|t| t.friction.coefficient != 0.0)
     }
 
     /// Adds a conservative term of the caller's own (an external field, a substrate potential),
@@ -293,7 +350,7 @@ impl CellSim3dField {
     ) -> CellContext<'a> {
         let r = Nodes::range(c);
         CellContext {
-            mesh: &self.mesh,
+            mesh: &self.terms_of(nodes, c).mesh,
             domain: self.contacts.domain(),
             x: &nodes.x[r.clone()],
             y: &nodes.y[r.clone()],
@@ -311,12 +368,12 @@ impl CellSim3dField {
         }
     }
 
-    fn conservative_cell(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-        crate::simd_dispatch!(conservative_cell_body, self, c, f)
+    fn conservative_cell(&self, t: &TypeTerms, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        crate::simd_dispatch!(conservative_cell_body, self, t, c, f)
     }
 
-    fn dissipative_cell(&self, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-        crate::simd_dispatch!(dissipative_cell_body, self, c, f)
+    fn dissipative_cell(&self, t: &TypeTerms, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+        crate::simd_dispatch!(dissipative_cell_body, self, t, c, f)
     }
 
     /// Conservative energies of all cells, by term, summed in cell order:
@@ -327,7 +384,7 @@ impl CellSim3dField {
             .map(|c| {
                 let ctx = self.context(c, nodes, centres, pressures[c]);
                 [
-                    self.bonds.energy(&ctx),
+                    self.terms_of(nodes, c).bonds.energy(&ctx),
                     self.angles.energy(&ctx),
                     match self.params.pressure_model {
                         PressureModel::Radial | PressureModel::RadialBalanced => 0.0,
@@ -367,11 +424,16 @@ fn zero(f: &mut CellForces<'_>) {
 }
 
 #[inline(always)]
-fn conservative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
+fn conservative_cell_body(
+    field: &CellSim3dField,
+    t: &TypeTerms,
+    c: &CellContext<'_>,
+    f: &mut CellForces<'_>,
+) {
     if field.params.angle_stiffness != 0.0 {
-        terms::add_bonds_and_angles(&field.bonds, &field.angles, c, f);
+        terms::add_bonds_and_angles(&t.bonds, &field.angles, c, f);
     } else {
-        field.bonds.add_forces(c, f);
+        t.bonds.add_forces(c, f);
     }
     match field.params.pressure_model {
         PressureModel::Radial => field.radial.add_forces(c, f),
@@ -387,28 +449,43 @@ fn conservative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut C
 
 /// Every dissipative term on one cell (terms with a zero coefficient are skipped).
 #[inline(always)]
-fn dissipative_cell_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-    own_dissipative_body(field, [c.vx, c.vy, c.vz], f);
-    pair_dissipative_body(field, c, f);
+fn dissipative_cell_body(
+    field: &CellSim3dField,
+    t: &TypeTerms,
+    c: &CellContext<'_>,
+    f: &mut CellForces<'_>,
+) {
+    own_dissipative_body(field, t, [c.vx, c.vy, c.vz], f);
+    pair_dissipative_body(field, t, c, f);
 }
 
 /// The dissipative terms that read only the cell's own velocities, in the model's order.
 #[inline(always)]
-fn own_dissipative_body(field: &CellSim3dField, v: [&[f64]; 3], f: &mut CellForces<'_>) {
+fn own_dissipative_body(
+    field: &CellSim3dField,
+    t: &TypeTerms,
+    v: [&[f64]; 3],
+    f: &mut CellForces<'_>,
+) {
     if field.damping.coefficient != 0.0 {
         let bonded = field.mesh.topology().bonded_neighbours();
         field.damping.add_by_vertex(bonded, v, f);
     }
-    if field.drag.coefficient != 0.0 {
-        field.drag.add_from(v, f);
+    if t.drag.coefficient != 0.0 {
+        t.drag.add_from(v, f);
     }
 }
 
 /// The dissipative terms of the contact pairs, added after the others.
 #[inline(always)]
-fn pair_dissipative_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut CellForces<'_>) {
-    if field.friction.coefficient != 0.0 {
-        field.friction.add_forces(c, f);
+fn pair_dissipative_body(
+    field: &CellSim3dField,
+    t: &TypeTerms,
+    c: &CellContext<'_>,
+    f: &mut CellForces<'_>,
+) {
+    if t.friction.coefficient != 0.0 {
+        t.friction.add_forces(c, f);
     }
     for t in &field.extra.dissipative {
         t.add_forces(c, f);
@@ -459,8 +536,10 @@ impl ForceField for CellSim3dField {
                 for v in [&mut *cx, &mut *cy, &mut *cz, &mut *dx, &mut *dy, &mut *dz] {
                     v.fill(0.0);
                 }
+                let t = this.terms_of(nodes, c);
                 let ctx = this.context_with_pairs(c, nodes, centres, pressures[c], (p, n));
                 this.conservative_cell(
+                    t,
                     &ctx,
                     &mut CellForces {
                         fx: cx,
@@ -470,6 +549,7 @@ impl ForceField for CellSim3dField {
                 );
                 let ctx = this.context_with_pairs(c, nodes, centres, 0.0, (p, n));
                 this.dissipative_cell(
+                    t,
                     &ctx,
                     &mut CellForces {
                         fx: dx,
@@ -492,7 +572,7 @@ impl ForceField for CellSim3dField {
         per_cell_forces(out, |c, mut f| {
             zero(&mut f);
             let ctx = self.context(c, nodes, centres, pressures[c]);
-            self.conservative_cell(&ctx, &mut f);
+            self.conservative_cell(self.terms_of(nodes, c), &ctx, &mut f);
         });
     }
 
@@ -500,14 +580,15 @@ impl ForceField for CellSim3dField {
         true
     }
 
-    fn own_dissipative(&self, _c: usize, v: [&[f64]; 3], out: &mut CellForces<'_>) {
+    fn own_dissipative(&self, _c: usize, kind: usize, v: [&[f64]; 3], out: &mut CellForces<'_>) {
         zero(out);
-        crate::simd_dispatch!(own_dissipative_body, self, v, out)
+        let t = &self.types[kind];
+        crate::simd_dispatch!(own_dissipative_body, self, t, v, out)
     }
 
     fn add_pair_dissipative(&self, nodes: &Nodes, centres: &[Vec3], out: &mut ForceBuffer) {
         let extra = !self.extra.dissipative.is_empty();
-        if self.friction.coefficient == 0.0 && !extra {
+        if !self.any_friction() && !extra {
             return;
         }
         per_cell_forces(out, |c, mut f| {
@@ -516,7 +597,8 @@ impl ForceField for CellSim3dField {
             }
             let ctx = self.context(c, nodes, centres, 0.0);
             let f = &mut f;
-            crate::simd_dispatch!(pair_dissipative_body, self, &ctx, f)
+            let t = self.terms_of(nodes, c);
+            crate::simd_dispatch!(pair_dissipative_body, self, t, &ctx, f)
         });
     }
 
@@ -525,7 +607,7 @@ impl ForceField for CellSim3dField {
         per_cell_forces(out, |c, mut f| {
             zero(&mut f);
             let ctx = self.context(c, nodes, centres, 0.0);
-            self.dissipative_cell(&ctx, &mut f);
+            self.dissipative_cell(self.terms_of(nodes, c), &ctx, &mut f);
         });
     }
 
@@ -542,9 +624,11 @@ impl ForceField for CellSim3dField {
             .par_iter()
             .map(|&c| {
                 let ctx = self.context(c, nodes, centres, pressures[c]);
+                let t = self.terms_of(nodes, c);
                 let mut b = [[0.0; NODES]; 6];
                 let [b0, b1, b2, b3, b4, b5] = &mut b;
                 self.conservative_cell(
+                    t,
                     &ctx,
                     &mut CellForces {
                         fx: b0,
@@ -553,6 +637,7 @@ impl ForceField for CellSim3dField {
                     },
                 );
                 self.dissipative_cell(
+                    t,
                     &ctx,
                     &mut CellForces {
                         fx: b3,

@@ -50,7 +50,7 @@ use cellsim_mesh::Vec3;
 pub use boundary::{Axis, Domain, minimum_image};
 pub use contacts::{ContactSearch, DEFAULT_SKIN, StaticContacts, contact_normals, grid};
 pub use field::CellSim3dField;
-pub use params::{ForceParams, ParamError, PressureModel};
+pub use params::{CellTypeParams, ForceParams, ParamError, PressureModel};
 pub use state::{CellContext, CellForces, ForceBuffer, Nodes, PINNED, Pair, permute_blocks};
 pub use terms::{
     AngleSpring, BondSpring, ConservativeTerm, Contact, DissipativeTerm, DrivingTerm,
@@ -83,7 +83,9 @@ pub trait ForceField: Send + Sync {
     }
     /// Writes (overwrites) the part of cell `c`'s dissipative force that depends on its own
     /// velocities `v` alone (only called where [`ForceField::splits_dissipative`]).
-    fn own_dissipative(&self, _c: usize, _v: [&[f64]; 3], _out: &mut CellForces<'_>) {}
+    /// `kind` is the cell's type ([`Nodes::kind`]).
+    fn own_dissipative(&self, _c: usize, _kind: usize, _v: [&[f64]; 3], _out: &mut CellForces<'_>) {
+    }
     /// Adds the rest of the dissipative force to `out`, which holds the own parts of every cell
     /// (only called where [`ForceField::splits_dissipative`]).
     fn add_pair_dissipative(&self, _nodes: &Nodes, _centres: &[Vec3], _out: &mut ForceBuffer) {}

@@ -151,3 +151,45 @@ impl ForceParams {
         Ok(())
     }
 }
+
+/// The parameters of a cell type that differ between the types of a colony (CellSim3D's second
+/// cell type, and its soft cells): the size of the rest shape, the bond stiffness, and the two
+/// friction coefficients a node takes from its own cell. Every other parameter of
+/// [`ForceParams`] is shared by all types; a pair's contact force and friction use the
+/// parameters of the cell whose node it acts on, never the partner's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellTypeParams {
+    /// σ, the scale of the rest shape: rest bond lengths σ R0, the same rest angles.
+    pub size: f64,
+    /// k_B of the type's bonds.
+    pub bond_stiffness: f64,
+    /// gamma_m of the type's nodes.
+    pub medium_drag: f64,
+    /// gamma_ext of the type's nodes.
+    pub membrane_friction: f64,
+}
+
+impl CellTypeParams {
+    /// The parameters of type 0: those of `params` at the mesh's own size.
+    pub fn of(params: &ForceParams) -> CellTypeParams {
+        CellTypeParams {
+            size: 1.0,
+            bond_stiffness: params.bond_stiffness,
+            medium_drag: params.medium_drag,
+            membrane_friction: params.membrane_friction,
+        }
+    }
+
+    /// Checks the size and the bond stiffness (finite, greater than 0) and the coefficients
+    /// (finite, at least 0).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ParamError::require_positive(&[
+            ("size", self.size),
+            ("bond_stiffness", self.bond_stiffness),
+        ])?;
+        ParamError::require_non_negative(&[
+            ("medium_drag", self.medium_drag),
+            ("membrane_friction", self.membrane_friction),
+        ])
+    }
+}

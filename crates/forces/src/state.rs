@@ -72,6 +72,10 @@ pub struct Nodes {
     pub vy: Vec<f64>,
     /// z velocities.
     pub vz: Vec<f64>,
+    /// The type of each cell: an index into the field's cell types (type 0 is the field's own
+    /// parameters, see [`crate::CellSim3dField::with_cell_types`]). Empty while every cell is of
+    /// type 0; otherwise one entry per cell.
+    pub kinds: Vec<u8>,
 }
 
 impl Nodes {
@@ -101,6 +105,39 @@ impl Nodes {
         self.vx.extend(std::iter::repeat_n(0.0, NODES));
         self.vy.extend(std::iter::repeat_n(0.0, NODES));
         self.vz.extend(std::iter::repeat_n(0.0, NODES));
+        self.note_new_cell(0);
+    }
+
+    /// The type of cell `c` (0 while [`Nodes::kinds`] is empty).
+    #[inline(always)]
+    pub fn kind(&self, c: usize) -> usize {
+        self.kinds.get(c).map_or(0, |&k| usize::from(k))
+    }
+
+    /// Sets the type of cell `c`, filling [`Nodes::kinds`] with type 0 for every cell the first
+    /// time a cell takes another type.
+    pub fn set_kind(&mut self, c: usize, kind: u8) {
+        if self.kinds.is_empty() {
+            if kind == 0 {
+                return;
+            }
+            self.kinds = vec![0; self.cells()];
+        }
+        self.kinds[c] = kind;
+    }
+
+    /// Records the type of a cell whose nodes were just appended (the last cell).
+    pub fn note_new_cell(&mut self, kind: u8) {
+        if !self.kinds.is_empty() {
+            self.kinds.push(kind);
+        } else if kind != 0 {
+            self.set_kind(self.cells() - 1, kind);
+        }
+    }
+
+    /// Whether [`Nodes::kinds`] is empty or holds one entry per cell.
+    pub fn kinds_fit(&self) -> bool {
+        self.kinds.is_empty() || self.kinds.len() == self.cells()
     }
 
     /// Makes room for `len` nodes in every array, in steps of a sixteenth (exactly `len` for
@@ -134,6 +171,9 @@ impl Nodes {
     pub fn permute_cells(&mut self, order: &[usize]) {
         for v in self.arrays_mut() {
             permute_blocks(v, order, NODES);
+        }
+        if !self.kinds.is_empty() {
+            permute_blocks(&mut self.kinds, order, 1);
         }
     }
 

@@ -167,6 +167,7 @@ fn an_added_dissipative_term_is_in_every_dissipative_path() {
         ];
         with.own_dissipative(
             c,
+            0,
             v,
             &mut CellForces {
                 fx: &mut split.fx[r.clone()],

@@ -126,7 +126,7 @@ fn one_pass_equals_the_three_calls_bit_for_bit() {
                 &nodes.vz[r.clone()],
             ];
             let mut f = split.cell_mut(c);
-            one.own_dissipative(c, v, &mut f);
+            one.own_dissipative(c, 0, v, &mut f);
         }
         assert_ne!(bits(&split), bits(&d3), "the pair part is still to come");
         one.add_pair_dissipative(&nodes, &centres, &mut split);

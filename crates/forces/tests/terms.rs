@@ -21,6 +21,7 @@ fn nodes_of(c: &Cells) -> Nodes {
         vx: vec![0.0; n],
         vy: vec![0.0; n],
         vz: vec![0.0; n],
+        kinds: Vec::new(),
     }
 }
 

@@ -41,6 +41,6 @@ mod dynamics;
 mod noise;
 mod params;
 
-pub use dynamics::{Dynamics, DynamicsParts, PartsError};
+pub use dynamics::{Dynamics, DynamicsParts, PartsError, PressureRates};
 pub use noise::{CounterNoise, Noise, NoiseSource};
 pub use params::StepParams;

@@ -30,6 +30,11 @@ pub const APOPTOSIS_TAG: u64 = u64::from_le_bytes(*b"APOPTOSI");
 /// counted, cells), written after the apoptosis section. The ASCII of `COUNTING`.
 pub const COUNTS_TAG: u64 = u64::from_le_bytes(*b"COUNTING");
 
+/// The word that opens the optional section of the cells' types (one word per cell), written
+/// after the counting section when some cell is of a type other than the default. The ASCII
+/// of `CELLTYPE`.
+pub const KINDS_TAG: u64 = u64::from_le_bytes(*b"CELLTYPE");
+
 /// A checkpoint error, naming the file where there is one.
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
@@ -253,6 +258,12 @@ impl Checkpoint {
                 e.u64(r.cells);
             }
         }
+        // The cells' types, only where some cell is of another type than the default.
+        if n.kinds.iter().any(|&k| k != 0) {
+            e.u64(KINDS_TAG);
+            let kinds: Vec<u64> = n.kinds.iter().map(|&k| u64::from(k)).collect();
+            e.u64s(&kinds);
+        }
         let payload = e.0;
         let mut out = Vec::with_capacity(payload.len() + 32);
         out.extend_from_slice(MAGIC);
@@ -307,13 +318,14 @@ impl Checkpoint {
         let config_toml = d.str()?;
         let step = d.u64()?;
         let next_id = d.u64()?;
-        let nodes = Nodes {
+        let mut nodes = Nodes {
             x: d.f64s()?,
             y: d.f64s()?,
             z: d.f64s()?,
             vx: d.f64s()?,
             vy: d.f64s()?,
             vz: d.f64s()?,
+            kinds: Vec::new(),
         };
         let flat = d.f64s()?;
         let centres: Vec<Vec3> = flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
@@ -369,10 +381,23 @@ impl Checkpoint {
                         });
                     }
                 }
+                KINDS_TAG => {
+                    let kinds = d.u64s()?;
+                    if kinds.len() != cells || kinds.iter().any(|&k| k > 255) {
+                        return Err(format!(
+                            "the cell types section holds {} types of up to {} for {cells} \
+                             cells (one type of 0 to 255 per cell)",
+                            kinds.len(),
+                            kinds.iter().max().unwrap_or(&0)
+                        ));
+                    }
+                    nodes.kinds = kinds.into_iter().map(|k| k as u8).collect();
+                }
                 tag => {
                     return Err(format!(
                         "an unknown section {tag:#018x} after the bookkeeping (the optional \
-                         sections open with {APOPTOSIS_TAG:#018x} or {COUNTS_TAG:#018x})"
+                         sections open with {APOPTOSIS_TAG:#018x}, {COUNTS_TAG:#018x} or \
+                         {KINDS_TAG:#018x})"
                     ));
                 }
             }

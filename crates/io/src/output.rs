@@ -264,8 +264,32 @@ impl Seek for AppendFile {
 /// Header of the time series.
 pub const TIMESERIES_HEADER: &str = "run,t,step,cell,parent,x,y,z,volume,pressure";
 
+/// The header of the time series of `sim`: [`TIMESERIES_HEADER`], and a `type` column where
+/// the run has cell types beside the default.
+pub fn timeseries_header(sim: &Simulation) -> String {
+    if sim.type_names().len() > 1 {
+        format!("{TIMESERIES_HEADER},type")
+    } else {
+        TIMESERIES_HEADER.to_string()
+    }
+}
+
+/// The name of cell `c`'s type, after a comma, where the run has cell types beside the
+/// default (the `type` column of the time series and the snapshot); empty otherwise.
+fn type_column(sim: &Simulation, names: &[String], c: usize) -> String {
+    if names.len() > 1 {
+        format!(
+            ",{}",
+            names[usize::from(sim.kinds().get(c).copied().unwrap_or(0))]
+        )
+    } else {
+        String::new()
+    }
+}
+
 /// Appends one row per cell: `run,t,step,cell,parent,x,y,z,volume,pressure` (parent empty for
-/// initial cells; x, y, z the centre of mass).
+/// initial cells; x, y, z the centre of mass), and the name of the cell's type where the run
+/// has cell types ([`timeseries_header`]).
 pub fn write_timeseries_rows(
     out: &mut impl Write,
     run: u64,
@@ -275,6 +299,7 @@ pub fn write_timeseries_rows(
     let t = sim.time();
     let step = sim.step_count();
     let d = sim.dynamics();
+    let names = sim.type_names();
     for c in 0..d.cells() {
         let p = sim.parents()[c];
         let parent = if p == NO_PARENT {
@@ -285,20 +310,25 @@ pub fn write_timeseries_rows(
         let [x, y, z] = d.centres()[c];
         writeln!(
             out,
-            "{run},{t},{step},{},{parent},{x},{y},{z},{},{}",
+            "{run},{t},{step},{},{parent},{x},{y},{z},{},{}{}",
             d.ids()[c],
             shapes[c].volume,
-            d.pressures()[c]
+            d.pressures()[c],
+            type_column(sim, &names, c)
         )?;
     }
     Ok(())
 }
 
-/// Writes the state of every node: `cell,parent,node,x,y,z,vx,vy,vz` with a header.
+/// Writes the state of every node: `cell,parent,node,x,y,z,vx,vy,vz` with a header, and the
+/// cell's type (`type`) where the run has cell types beside the default.
 pub fn write_snapshot(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
-    writeln!(out, "cell,parent,node,x,y,z,vx,vy,vz")?;
+    let names = sim.type_names();
+    let typed = if names.len() > 1 { ",type" } else { "" };
+    writeln!(out, "cell,parent,node,x,y,z,vx,vy,vz{typed}")?;
     let n = sim.nodes();
     for c in 0..n.cells() {
+        let kind = type_column(sim, &names, c);
         let id = sim.ids()[c];
         let p = sim.parents()[c];
         let parent = if p == NO_PARENT {
@@ -309,7 +339,7 @@ pub fn write_snapshot(out: &mut impl Write, sim: &Simulation) -> std::io::Result
         for (k, i) in Nodes::range(c).enumerate() {
             writeln!(
                 out,
-                "{id},{parent},{k},{},{},{},{},{},{}",
+                "{id},{parent},{k},{},{},{},{},{},{}{kind}",
                 n.x[i], n.y[i], n.z[i], n.vx[i], n.vy[i], n.vz[i]
             )?;
         }
@@ -368,7 +398,23 @@ pub fn cell_colour(id: u64) -> [u8; 3] {
     [(r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8]
 }
 
-/// Outlines of every cell of a simulation.
+/// The colours of cell types in pictures: type 0 red, then orange-yellow, green, violet,
+/// cyan, and again (pins are blue).
+pub const TYPE_COLOURS: [[u8; 3]; 5] = [
+    [225, 60, 50],
+    [245, 190, 40],
+    [70, 190, 90],
+    [170, 90, 220],
+    [60, 200, 210],
+];
+
+/// The colour of cell type `kind` ([`TYPE_COLOURS`]).
+pub fn type_colour(kind: u8) -> [u8; 3] {
+    TYPE_COLOURS[usize::from(kind) % TYPE_COLOURS.len()]
+}
+
+/// Outlines of every cell of a simulation, coloured by id, or by type ([`type_colour`]) where
+/// the colony has cell types beside the default.
 pub fn outlines(sim: &Simulation) -> Vec<Outline> {
     let n = sim.nodes();
     (0..n.cells())
@@ -376,7 +422,11 @@ pub fn outlines(sim: &Simulation) -> Vec<Outline> {
             let mut pts: Vec<[f64; 2]> = Nodes::range(c).map(|i| [n.x[i], n.y[i]]).collect();
             Outline {
                 hull: convex_hull(&mut pts),
-                colour: cell_colour(sim.ids()[c]),
+                colour: if n.kinds.is_empty() {
+                    cell_colour(sim.ids()[c])
+                } else {
+                    type_colour(n.kinds[c])
+                },
             }
         })
         .collect()
@@ -396,8 +446,9 @@ pub fn outlines_with_pins(sim: &Simulation) -> Vec<Outline> {
             });
         }
     }
+    let typed = !sim.kinds().is_empty();
     out.extend(outlines(sim).into_iter().map(|o| Outline {
-        colour: [225, 60, 50],
+        colour: if typed { o.colour } else { type_colour(0) },
         ..o
     }));
     out

@@ -178,7 +178,7 @@ pub fn write_vtp(
     let volumes = frame.volumes(mesh.topology());
     let pin_volume = cellsim_mesh::geometry::shape(mesh.topology(), &rx, &ry, &rz).volume;
     let per_poly = |o: usize| o / nf;
-    let cell_data = vec![
+    let mut cell_data = vec![
         i64_array(
             "id",
             (0..polys).map(|k| {
@@ -224,6 +224,16 @@ pub fn write_vtp(
             bytes: (0..polys).map(|k| u8::from(per_poly(k) >= cells)).collect(),
         },
     ];
+    // The cell type (an index into the run's types; -1 for pins), where the run has types.
+    if let Some(types) = &frame.types {
+        cell_data.push(i64_array(
+            "type",
+            (0..polys).map(|k| {
+                let o = per_poly(k);
+                if o < cells { i64::from(types[o]) } else { -1 }
+            }),
+        ));
+    }
 
     let mut connectivity = Vec::with_capacity(objects * 540 * 4);
     let mut offsets = Vec::with_capacity(polys * 4);

@@ -70,12 +70,23 @@ pub fn write_xyz_frame(
             None => [0.0; 3],
         }
     };
+    // The cell type (an index into the run's types; -1 for pins), where the run has types.
+    let type_property = if frame.types.is_some() {
+        ":type:I:1"
+    } else {
+        ""
+    };
+    let kind = |c: Option<usize>| match (&frame.types, c) {
+        (Some(t), Some(c)) => format!(" {}", t[c]),
+        (Some(_), None) => " -1".to_string(),
+        (None, _) => String::new(),
+    };
     match content {
         XyzContent::Centres => {
             writeln!(out, "{}", cells + pins)?;
             writeln!(
                 out,
-                "{} Properties=species:S:1:pos:R:3:id:I:1:parent:I:1:kind:I:1:volume:R:1:pressure:R:1:velo:R:3",
+                "{} Properties=species:S:1:pos:R:3:id:I:1:parent:I:1:kind:I:1:volume:R:1:pressure:R:1:velo:R:3{type_property}",
                 lattice_keys(frame)
             )?;
             let centres = frame.centres();
@@ -86,10 +97,11 @@ pub fn write_xyz_frame(
                 let p = frame.pressures.as_ref().map_or(f64::NAN, |p| p[c]);
                 writeln!(
                     out,
-                    "C {x} {y} {z} {} {} 0 {} {p} {vx} {vy} {vz}",
+                    "C {x} {y} {z} {} {} 0 {} {p} {vx} {vy} {vz}{}",
                     frame.ids[c],
                     frame.parent_signed(c),
-                    volumes[c]
+                    volumes[c],
+                    kind(Some(c))
                 )?;
             }
             let pin_volume = {
@@ -98,18 +110,23 @@ pub fn write_xyz_frame(
             };
             for (k, [x, y, z]) in frame.pins.iter().enumerate() {
                 let id = cellsim_sim::frame::pin_id(k);
-                writeln!(out, "X {x} {y} {z} {id} -1 1 {pin_volume} 0 0 0 0")?;
+                writeln!(
+                    out,
+                    "X {x} {y} {z} {id} -1 1 {pin_volume} 0 0 0 0{}",
+                    kind(None)
+                )?;
             }
         }
         XyzContent::Nodes => {
             writeln!(out, "{}", (cells + pins) * NODES)?;
             writeln!(
                 out,
-                "{} Properties=species:S:1:pos:R:3:cell:I:1:node:I:1:kind:I:1:velo:R:3",
+                "{} Properties=species:S:1:pos:R:3:cell:I:1:node:I:1:kind:I:1:velo:R:3{type_property}",
                 lattice_keys(frame)
             )?;
             for c in 0..cells {
                 let id = frame.ids[c];
+                let t = kind(Some(c));
                 for i in 0..NODES {
                     let k = c * NODES + i;
                     let v = match &frame.velocity {
@@ -118,19 +135,20 @@ pub fn write_xyz_frame(
                     };
                     writeln!(
                         out,
-                        "C {} {} {} {id} {i} 0 {} {} {}",
+                        "C {} {} {} {id} {i} 0 {} {} {}{t}",
                         frame.x[k], frame.y[k], frame.z[k], v[0], v[1], v[2]
                     )?;
                 }
             }
             let (rx, ry, rz) = mesh.rest().coordinates();
             let rc = centre_of_mass(&rx, &ry, &rz);
+            let t = kind(None);
             for (k, p) in frame.pins.iter().enumerate() {
                 let id = cellsim_sim::frame::pin_id(k);
                 for i in 0..NODES {
                     writeln!(
                         out,
-                        "X {} {} {} {id} {i} 1 0 0 0",
+                        "X {} {} {} {id} {i} 1 0 0 0{t}",
                         p[0] + rx[i] - rc[0],
                         p[1] + ry[i] - rc[1],
                         p[2] + rz[i] - rc[2]

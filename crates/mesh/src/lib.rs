@@ -224,6 +224,26 @@ impl CellMesh {
         Ok(CellMesh { topology, rest })
     }
 
+    /// The same topology with the rest shape scaled by `factor` about its centre: rest bond
+    /// lengths `factor` times as long, the same rest angles (up to rounding). `factor` must be
+    /// finite and greater than 0.
+    pub fn scaled(&self, factor: f64) -> CellMesh {
+        assert!(
+            factor.is_finite() && factor > 0.0,
+            "a mesh scale must be finite and greater than 0, not {factor}"
+        );
+        let positions = self
+            .rest
+            .positions
+            .iter()
+            .map(|p| scale(*p, factor))
+            .collect();
+        CellMesh {
+            topology: self.topology.clone(),
+            rest: RestShape::from_positions(&self.topology, positions),
+        }
+    }
+
     /// The connectivity.
     pub fn topology(&self) -> &Topology {
         &self.topology

@@ -40,6 +40,8 @@ pub enum Purpose {
     Apoptosis = 6,
     /// The offset of an asymmetric division's plane from the centre.
     DivisionAsymmetry = 7,
+    /// Which initial cells take a cell type drawn at random.
+    CellTypes = 8,
 }
 
 /// Number of 32-bit words reserved per node per step in the node-noise stream (a cell of `n`

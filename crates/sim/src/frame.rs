@@ -56,6 +56,9 @@ pub struct Frame<'a> {
     pub force: Option<[Cow<'a, [f64]>; 3]>,
     /// Internal pressure of each cell, when known.
     pub pressures: Option<Cow<'a, [f64]>>,
+    /// The type of each cell (an index into the run's cell types), when the colony has more
+    /// than one type.
+    pub types: Option<Cow<'a, [u8]>>,
     /// Centres of pinned (immobile) cells; drawn with the rest shape of the mesh.
     pub pins: Cow<'a, [Vec3]>,
     /// The simulation box, when known.
@@ -119,6 +122,7 @@ impl<'a> Frame<'a> {
             ]),
             force: Some([Cow::Owned(fx), Cow::Owned(fy), Cow::Owned(fz)]),
             pressures: Some(Cow::Borrowed(d.pressures())),
+            types: (!nodes.kinds.is_empty()).then(|| Cow::Borrowed(&nodes.kinds[..])),
             pins: sim
                 .pins()
                 .map_or(Cow::Owned(Vec::new()), |p| Cow::Borrowed(p.centres())),

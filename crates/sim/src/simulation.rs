@@ -12,7 +12,9 @@ use rayon::prelude::*;
 use crate::config::Config;
 
 mod apoptosis;
+mod types;
 pub use apoptosis::{ApoptosisRecord, DeathEvent, starts_dying};
+pub use types::initial_kinds;
 
 /// Sentinel parent id of the initial cells.
 pub const NO_PARENT: u64 = u64::MAX;
@@ -51,6 +53,10 @@ pub struct Simulation {
     pub(crate) apoptosis: ApoptosisRecord,
     /// `[counting]`: the steps that counted divisions or changed the number of cells.
     pub(crate) counts: Vec<crate::counting::CountRecord>,
+    /// Every cell type, the default first (`types.rs`).
+    types: Vec<crate::config::ResolvedType>,
+    /// The division parameters of each type (its own volume threshold).
+    type_division: Vec<DivisionParams>,
 }
 
 /// The bound of a cell whose volume has not been computed: no displacement lets it be skipped.
@@ -104,23 +110,38 @@ impl Simulation {
         mesh: Arc<CellMesh>,
         pins: Option<Arc<cellsim_disorder::PinSet>>,
     ) -> Simulation {
+        let types = config.cell_types();
         let mut field = CellSim3dField::new(mesh.clone(), config.force_params(), config.domain());
+        if types.len() > 1 {
+            let params: Vec<_> = types[1..].iter().map(|t| t.forces).collect();
+            field = field.with_cell_types(&params);
+        }
         if let Some(p) = &pins {
             field = field.with_static_contacts(p.clone());
         }
         let step_params = config.step_params();
         let division = config.division_params();
+        let type_division = types
+            .iter()
+            .map(|t| DivisionParams {
+                volume_threshold: t.division_volume,
+                ..division
+            })
+            .collect();
         let mut dynamics = Dynamics::new();
         let centres = config.initial_centres();
+        let kinds = initial_kinds(&config, &centres);
         dynamics.reserve_cells(centres.len());
         for (k, c) in centres.iter().enumerate() {
+            let kind = kinds.get(k).copied().unwrap_or(0);
             dynamics.push_cell(
                 &mesh,
                 *c,
-                config.layout.scale,
+                config.layout.scale * types[usize::from(kind)].forces.size,
                 k as u64,
                 config.growth.min_pressure,
             );
+            dynamics.set_kind(k, kind);
         }
         let n = dynamics.cells();
         let mut sim = Simulation {
@@ -137,7 +158,10 @@ impl Simulation {
             volume_bounds: Vec::new(),
             apoptosis: ApoptosisRecord::default(),
             counts: Vec::new(),
+            types,
+            type_division,
         };
+        sim.apply_type_rates();
         // `[corrections]`: the colony recentred once before the first force evaluation.
         if sim.config.corrections.recentre {
             sim.recentre();
@@ -275,9 +299,11 @@ impl Simulation {
         self.dynamics.set_track_moved(true);
         let cells = self.cells();
         self.volume_bounds.resize(cells, UNKNOWN_VOLUME);
-        let threshold = self.division.volume_threshold;
         let candidates: Vec<usize> = (0..cells)
-            .filter(|&c| !self.volume_bounds[c].stays_within(self.dynamics.moved(c), threshold))
+            .filter(|&c| {
+                let threshold = self.type_division[self.kind_of(c)].volume_threshold;
+                !self.volume_bounds[c].stays_within(self.dynamics.moved(c), threshold)
+            })
             .collect();
         if candidates.is_empty() {
             return;
@@ -294,8 +320,9 @@ impl Simulation {
                     [&n.x[r.clone()], &n.y[r.clone()], &n.z[r]]
                 });
                 let bounds = volume_bounds_about(t, coords, ids.map(|c| centres[c]));
-                let division = &self.division;
+                let (divisions, nodes) = (&self.type_division, n);
                 (0..group.len()).map(move |l| {
+                    let division = &divisions[nodes.kind(ids[l])];
                     let divides = division.divides_with_volume(bounds[l].volume, t, coords[l]);
                     (ids[l], bounds[l], divides)
                 })
@@ -351,6 +378,12 @@ impl Simulation {
                 min_p,
             );
             self.parents.push(mother);
+            // The first daughter, in the mother's place, keeps her type; the second takes it
+            // too unless the type says otherwise (then she is of the default type).
+            let kind = self.kind_of(c);
+            if kind != 0 && self.types[kind].daughters_keep_type {
+                self.dynamics.set_kind(self.cells() - 1, kind as u8);
+            }
             changed.push(c);
             changed.push(self.cells() - 1);
             self.events.push(DivisionEvent {

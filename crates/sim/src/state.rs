@@ -228,6 +228,12 @@ impl Simulation {
         sim.events = state.events.clone();
         sim.apoptosis = state.apoptosis.clone();
         sim.counts = state.counts.clone();
+        sim.apply_type_rates();
+        sim.check_kinds()
+            .map_err(|message| StateError::Inconsistent {
+                source_name: source.to_string(),
+                message,
+            })?;
         Ok(sim)
     }
 }

@@ -136,6 +136,12 @@ impl ContactSearch {
         }
     }
 
+    /// Whether the normals of the contact nodes are computed with the pairs (from the next
+    /// search on).
+    pub fn set_normals(&mut self, on: bool) {
+        self.needs_normals = on;
+    }
+
     /// Fixes the Verlet skin (see [`crate::CellSim3dField::with_skin`]).
     pub fn set_skin(&mut self, skin: f64) {
         self.verlet.skin = skin.max(0.0);

@@ -36,6 +36,22 @@ pub struct Dynamics {
     moved: Vec<f64>,
     /// Whether the steps bound the displacements in `moved` (off: they leave it infinite).
     track_moved: bool,
+    /// The pressure rates of cell types 1, 2, ... (type 0's are the step parameters'); empty
+    /// for a colony of one type. Not part of the state: the configuration's.
+    type_rates: Vec<PressureRates>,
+}
+
+/// How the pressure of a cell type other than type 0 changes each step
+/// ([`Dynamics::set_type_rates`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PressureRates {
+    /// Increment per step of a growing cell (below the pressure cap).
+    pub growth: f64,
+    /// Decrement per step of a dying cell.
+    pub squeeze: f64,
+    /// From this step on, the type's cells have pressure 0 every step (CellSim3D's soft cells
+    /// after `phase_count`); `u64::MAX` for never.
+    pub zero_from_step: u64,
 }
 
 /// Every array of a [`Dynamics`], owned: what [`Dynamics::from_parts`] takes to continue a
@@ -95,6 +111,7 @@ impl Dynamics {
             &p.nodes.vy,
             &p.nodes.vz,
         ];
+        let kinds_fit = p.nodes.kinds.is_empty() || p.nodes.kinds.len() == cells;
         let forces = [&p.conservative, &p.dissipative, &p.random]
             .into_iter()
             .flat_map(|b| [&b.fx, &b.fy, &b.fz]);
@@ -102,6 +119,7 @@ impl Dynamics {
             || p.centres.len() != cells
             || p.pressures.len() != cells
             || !(p.dying.is_empty() || p.dying.len() == cells)
+            || !kinds_fit
         {
             return Err(PartsError(format!(
                 "the arrays do not describe {cells} cells of {NODES} nodes"
@@ -124,6 +142,7 @@ impl Dynamics {
             step: p.step,
             moved: vec![f64::INFINITY; cells],
             track_moved: false,
+            type_rates: Vec::new(),
         })
     }
 
@@ -290,6 +309,9 @@ impl Dynamics {
         retain_blocks(&mut self.ids, &keep, 1);
         retain_blocks(&mut self.dying, &keep, 1);
         retain_blocks(&mut self.moved, &keep, 1);
+        if !self.nodes.kinds.is_empty() {
+            retain_blocks(&mut self.nodes.kinds, &keep, 1);
+        }
         new_index
     }
 
@@ -310,6 +332,18 @@ impl Dynamics {
     /// and positions, and stays infinite while off). It changes no result.
     pub fn set_track_moved(&mut self, on: bool) {
         self.track_moved = on;
+    }
+
+    /// Sets the type of cell `c` ([`Nodes::set_kind`]): the force field reads it from the
+    /// nodes, and the pressure update takes the type's rates ([`Dynamics::set_type_rates`]).
+    pub fn set_kind(&mut self, c: usize, kind: u8) {
+        self.nodes.set_kind(c, kind);
+    }
+
+    /// The pressure rates of cell types 1, 2, ... (`rates[0]` is type 1's); type 0 keeps the
+    /// step parameters'. Every cell's type must have rates (or be 0).
+    pub fn set_type_rates(&mut self, rates: Vec<PressureRates>) {
+        self.type_rates = rates;
     }
 
     /// Number of cells.
@@ -377,6 +411,7 @@ impl Dynamics {
         self.nodes.vx.extend_from_slice(vel[0]);
         self.nodes.vy.extend_from_slice(vel[1]);
         self.nodes.vz.extend_from_slice(vel[2]);
+        self.nodes.note_new_cell(0);
         self.centres.push(cellsim_mesh::geometry::centre_of_mass(
             pos[0], pos[1], pos[2],
         ));

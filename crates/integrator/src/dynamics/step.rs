@@ -5,7 +5,7 @@ use cellsim_forces::{CellForces, ForceBuffer, ForceField, Nodes, simd_dispatch};
 use cellsim_mesh::NODES;
 use rayon::prelude::*;
 
-use super::Dynamics;
+use super::{Dynamics, PressureRates};
 use crate::noise::{CounterNoise, NoiseSource};
 use crate::params::StepParams;
 
@@ -83,11 +83,33 @@ impl Dynamics {
             motions
         };
         // 2. Pressure growth; a dying cell loses `squeeze_rate` instead, with no floor.
-        for (p, &dying) in self.pressures.iter_mut().zip(&self.dying) {
-            if dying {
-                *p -= params.squeeze_rate;
-            } else if *p < params.pressure_max {
-                *p += params.pressure_growth;
+        //    With several cell types, each cell takes its type's rates.
+        if self.type_rates.is_empty() {
+            for (p, &dying) in self.pressures.iter_mut().zip(&self.dying) {
+                if dying {
+                    *p -= params.squeeze_rate;
+                } else if *p < params.pressure_max {
+                    *p += params.pressure_growth;
+                }
+            }
+        } else {
+            let type0 = PressureRates {
+                growth: params.pressure_growth,
+                squeeze: params.squeeze_rate,
+                zero_from_step: u64::MAX,
+            };
+            for (c, (p, &dying)) in self.pressures.iter_mut().zip(&self.dying).enumerate() {
+                let r = match self.nodes.kind(c) {
+                    0 => &type0,
+                    k => &self.type_rates[k - 1],
+                };
+                if self.step >= r.zero_from_step {
+                    *p = 0.0;
+                } else if dying {
+                    *p -= r.squeeze;
+                } else if *p < params.pressure_max {
+                    *p += r.growth;
+                }
             }
         }
         // 3. Contact caches and the forces at x_{n+1}: conservative, and dissipative with v_half
@@ -112,6 +134,7 @@ impl Dynamics {
             let (r, fd) = (&mut self.random, &mut self.dissipative);
             r.resize(self.nodes.len());
             let n = &mut self.nodes;
+            let kinds = &n.kinds;
             let field = &*field;
             per_cell_mut2(
                 [
@@ -141,7 +164,12 @@ impl Dynamics {
                             fy: dy,
                             fz: dz,
                         };
-                        field.own_dissipative(c, [vx, vy, vz], f);
+                        field.own_dissipative(
+                            c,
+                            kinds.get(c).map_or(0, |&k| usize::from(k)),
+                            [vx, vy, vz],
+                            f,
+                        );
                     }
                 },
             );

@@ -25,6 +25,7 @@ pub(super) struct InputFrame {
     pub(super) pos: [Vec<f64>; 3],
     vel: Option<[Vec<f64>; 3]>,
     pressures: Option<Vec<f64>>,
+    types: Option<Vec<u8>>,
 }
 
 impl InputFrame {
@@ -46,6 +47,7 @@ impl InputFrame {
             }),
             force: None,
             pressures: self.pressures.as_deref().map(Cow::Borrowed),
+            types: self.types.as_deref().map(Cow::Borrowed),
             pins: Cow::Owned(Vec::new()),
             bounds: None,
         }
@@ -113,6 +115,7 @@ impl Input {
                 pos: [n.x.clone(), n.y.clone(), n.z.clone()],
                 vel: Some([n.vx.clone(), n.vy.clone(), n.vz.clone()]),
                 pressures: Some(sim.pressures().to_vec()),
+                types: (!sim.kinds().is_empty()).then(|| sim.kinds().to_vec()),
             };
             return Ok(Input {
                 name: name.to_string(),
@@ -154,6 +157,10 @@ impl Input {
                     pos: [wide(&f.x), wide(&f.y), wide(&f.z)],
                     vel: None,
                     pressures: None,
+                    types: f
+                        .types
+                        .as_ref()
+                        .map(|t| t.iter().map(|&k| k.clamp(0, 255) as u8).collect()),
                 }
             })
             .collect();

@@ -56,7 +56,9 @@ pub(super) fn asymmetric_division(r: &mut Reader<'_>, c: &mut Config) -> Result<
     c.division.asymmetric = r.opt("divParams", "asymDivision").is_some_and(|v| v != 0.0);
     if c.division.asymmetric {
         r.notes.push(
-            "divParams.asymDivision: the plane's offset fraction is drawn per division from              the dividing cell's id and the step (CellSim3D draws one per memory slot at start,              so its fractions depend on where daughters land in memory)"
+            "divParams.asymDivision: the plane's offset fraction is drawn per division from \
+             the dividing cell's id and the step (CellSim3D draws one per memory slot at start, \
+             so its fractions depend on where daughters land in memory)"
                 .into(),
         );
     }

@@ -14,6 +14,7 @@ mod comments;
 mod extras;
 mod reader;
 mod sections;
+mod types;
 mod unsupported;
 
 use serde_json::Value;

@@ -19,10 +19,15 @@ pub(super) fn map_sections(r: &mut Reader<'_>, c: &mut Config) -> Result<(), Imp
     pins(r, c)?;
     noise_and_seed(r, c)?;
     apoptosis(r, c)?;
-    // The optional features of their own sections or keys (extras.rs).
+    // The optional features of their own sections or keys (extras.rs), the cell types
+    // (types.rs; after the layout and apoptosis, which they read).
     super::extras::corrections(r, c)?;
     super::extras::asymmetric_division(r, c)?;
-    super::extras::counting(r, c)
+    super::extras::counting(r, c)?;
+    super::types::new_cell(r, c, e)?;
+    super::types::soft_cells(r, c, e)?;
+    super::types::population(r);
+    Ok(())
 }
 
 /// The mechanics (the stiffnesses as multiples of `Youngs_mod`, which it returns), the contact

@@ -122,6 +122,58 @@ const KNOWN: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "NewCell",
+        &[
+            "useDifferentCell",
+            "SizeFactor",
+            "StiffFactor",
+            "GrowthRate",
+            "divisionV",
+            "gamma",
+            "gammaV",
+            "VisDamping",
+            "Apo_rate2",
+            "squeeze_rate2",
+            "numberOfCells",
+            "fractionOfCells",
+            "closenessToCenter",
+            "Yseparation",
+            "chooseRandomCellindices",
+            "chooseRandomCellIndices",
+            "daughtSame",
+            "duringGrowth",
+            "recalc_r0",
+        ],
+    ),
+    (
+        "stiffnessParams",
+        &[
+            "useDifferentStiffnesses",
+            "softStiffFactor",
+            "numberOfSofterCells",
+            "fractionOfSofterCells",
+            "duringGrowth",
+            "daughtSameStiffness",
+            "closenessToCenter",
+            "startAtPop",
+            "chooseRandomCellIndices",
+            "recalc_r0",
+        ],
+    ),
+    (
+        "population",
+        &[
+            "doPopModel",
+            "totalFood",
+            "regular_consumption",
+            "division_consumption",
+            "death_release_food",
+            "haylimit",
+            "cellLifeTime",
+            "max_pop",
+        ],
+    ),
+    (
         "counting",
         &[
             "countcells",
@@ -141,13 +193,6 @@ const KNOWN: &[(&str, &[&str])] = &[
 const FEATURE_SECTIONS: &[(&str, &[&str], &str)] = &[
     ("ECMparams", &["ECM"], "extracellular matrix (ECM)"),
     ("ColloidParams", &["colloidal_dynamics"], "colloid mode"),
-    ("NewCell", &["useDifferentCell"], "a second cell type"),
-    (
-        "stiffnessParams",
-        &["useDifferentStiffnesses"],
-        "soft cells with a second stiffness",
-    ),
-    ("population", &["doPopModel"], "the population model"),
 ];
 
 /// Whether `name` is a section of the parameter table cellsim maps.
@@ -230,6 +275,15 @@ pub(super) fn features_and_notes(r: &mut Reader<'_>) {
         "random_z_offset",
         "z_offset",
     ] {
+        // With soft cells on, core.phase_count has its counterpart (types.rs).
+        let soft = r
+            .root
+            .get("stiffnessParams")
+            .and_then(|s| s.get("useDifferentStiffnesses"))
+            .is_some_and(truthy);
+        if k == "phase_count" && soft {
+            continue;
+        }
         if let Some(v) = r.get("core", k) {
             let v = brief(v);
             r.notes.push(format!(

@@ -12,8 +12,8 @@ use super::names::{FRAMES, PVD, TIMESERIES, TRAJ, XYZ, node_snapshot_name, pictu
 use super::{RunError, describe, describe_io};
 use crate::cellsim3d_traj::{TrajHeader, TrajWriter, cellsim3d_max_frames};
 use crate::output::{
-    AppendFile, AtomicFile, OutputError, TIMESERIES_HEADER, outlines_with_pins, render_top_view,
-    save_png, write_timeseries_rows,
+    AppendFile, AtomicFile, OutputError, outlines_with_pins, render_top_view, save_png,
+    timeseries_header, write_timeseries_rows,
 };
 use crate::tables::write_node_positions;
 use crate::vtk::{PvdEntry, VtpOptions, frame_file_name, read_pvd, write_pvd, write_vtp};
@@ -44,7 +44,8 @@ fn reopen(path: &Path, len: u64) -> Result<AppendFile, RunError> {
 fn traj_header(sim: &Simulation, plan: &Plan) -> TrajHeader {
     TrajHeader {
         cells: i32::try_from(sim.config().run.max_cells.map_or(0, |n| n.get())).unwrap_or(i32::MAX),
-        type_flag: 0,
+        // CellSim3D's per-cell type (0 or 1 for its two types): the type's index here.
+        type_flag: i32::from(sim.type_names().len() > 1),
         max_frames: cellsim3d_max_frames(plan.steps, plan.traj_every),
     }
 }
@@ -53,7 +54,7 @@ impl Outputs {
     /// Creates the outputs of a new run in `dir` and records the initial state.
     pub(crate) fn create(dir: &Path, sim: &Simulation, plan: &Plan) -> Result<Outputs, RunError> {
         let mut ts = AppendFile::create(&dir.join(TIMESERIES))?;
-        writeln!(ts, "{TIMESERIES_HEADER}")
+        writeln!(ts, "{}", timeseries_header(sim))
             .map_err(|e| RunError::failed(describe_io(ts.partial_path(), &e)))?;
         let xyz = if plan.xyz_every > 0 {
             Some(AppendFile::create(&dir.join(XYZ))?)
@@ -203,7 +204,10 @@ impl Outputs {
         {
             let p = t.get_mut().partial_path().to_path_buf();
             let d = sim.dynamics();
-            t.write_frame(s, d.ids(), None, &d.nodes().x, &d.nodes().y, &d.nodes().z)
+            let n = d.nodes();
+            let types: Option<Vec<i32>> = (sim.type_names().len() > 1)
+                .then(|| (0..n.cells()).map(|c| n.kind(c) as i32).collect());
+            t.write_frame(s, d.ids(), types.as_deref(), &n.x, &n.y, &n.z)
                 .map_err(|e| format!("{}: {e}", p.display()))?;
         }
         Ok(())

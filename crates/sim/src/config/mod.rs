@@ -9,10 +9,12 @@
 //! `[counting]` sections), `choices.rs` (the keys with a few
 //! named values), `forms.rs` (how the three optional keys are written), `validate.rs` (ranges, stability, layout, warnings), `suggest.rs` (the
 //! parser's messages with a suggestion and the dotted key), `apoptosis.rs` (the `[apoptosis]`
-//! section, its checks and warning), and here the whole [`Config`], its TOML form and the
+//! section, its checks and warning), `cell_types.rs` (the `[[cell_types]]` tables, their checks
+//! and the resolved parameters of every type), and here the whole [`Config`], its TOML form and the
 //! parameters of the crates below.
 
 mod apoptosis;
+mod cell_types;
 mod choices;
 mod extras;
 mod forms;
@@ -21,6 +23,7 @@ mod suggest;
 mod validate;
 
 pub use apoptosis::ApoptosisSection;
+pub use cell_types::{CellTypeSection, MAX_CELL_TYPES, ResolvedType, TypePlacement};
 pub use choices::{
     Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneAxis, PlaneChoice, PressureForm,
 };
@@ -100,6 +103,10 @@ pub struct Config {
     /// defaults).
     #[serde(skip_serializing_if = "CountingSection::is_default")]
     pub counting: CountingSection,
+    /// Cell types beside the default one, each a `[[cell_types]]` table (none by default; not
+    /// written when there is none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub cell_types: Vec<CellTypeSection>,
 }
 
 impl Config {

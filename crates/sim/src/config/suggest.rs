@@ -88,6 +88,28 @@ const SECTIONS: &[(&str, &[&str])] = &[
         "counting",
         &["enabled", "interval", "internal_only", "radius_cutoff"],
     ),
+    (
+        "cell_types",
+        &[
+            "name",
+            "placement",
+            "fraction",
+            "count",
+            "radius",
+            "y_below",
+            "size",
+            "bond_stiffness",
+            "pressure_growth",
+            "pressure_off_from_step",
+            "division_volume",
+            "divides",
+            "medium_drag",
+            "membrane_friction",
+            "apoptosis_rate",
+            "squeeze_rate",
+            "daughters_keep_type",
+        ],
+    ),
 ];
 
 fn suggest(unknown: &str) -> Option<String> {

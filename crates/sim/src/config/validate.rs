@@ -285,6 +285,7 @@ impl Config {
         self.validate_layout(source_name)?;
         self.validate_disorder(source_name)?;
         self.validate_apoptosis(source_name)?;
+        self.validate_cell_types(source_name)?;
         self.validate_extras(source_name)?;
         // Stability of the explicit scheme.
         let dt = self.run.dt;

@@ -82,15 +82,30 @@ impl Simulation {
         if !self.apoptosis.started && self.cells() as u64 > self.config.apoptosis.start_population {
             self.apoptosis.started = true;
         }
-        let rate = self.config.apoptosis.rate;
-        if !self.apoptosis.started || rate <= 0.0 || self.step_params.pressure_growth <= 0.0 {
+        // Each cell's rate is its type's; only growing cells start dying.
+        let rates: Vec<f64> = self
+            .types
+            .iter()
+            .map(|t| {
+                if t.pressure.growth > 0.0 {
+                    t.apoptosis_rate
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        if !self.apoptosis.started || rates.iter().all(|&r| r <= 0.0) {
             return;
         }
         let seed = self.step_params.seed;
         let (ids, dying) = (self.dynamics.ids(), self.dynamics.dying());
+        let nodes = self.dynamics.nodes();
         let starting: Vec<usize> = (0..ids.len())
             .into_par_iter()
-            .filter(|&c| !dying[c] && starts_dying(seed, step, ids[c], rate))
+            .filter(|&c| {
+                let rate = rates[nodes.kind(c)];
+                !dying[c] && rate > 0.0 && starts_dying(seed, step, ids[c], rate)
+            })
             .collect();
         for c in starting {
             self.dynamics.set_dying(c);
