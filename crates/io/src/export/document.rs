@@ -157,30 +157,7 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
                 ("asymDivision", json!(super::extras::asymmetric_division(c))),
             ]),
         ),
-        (
-            "NewCell",
-            section(vec![
-                ("useDifferentCell", json!(0)),
-                ("SizeFactor", json!(1.0)),
-                ("StiffFactor", json!(1.0)),
-                ("GrowthRate", json!(c.growth.pressure_growth)),
-                // Also the neighbour-grid spacing of a thin box with walls (its buckets must be at
-                // least 0.9 + r_A + the skin wide).
-                ("divisionV", json!(2.0)),
-                ("gamma", json!(c.medium.drag)),
-                ("VisDamping", json!(c.contact.membrane_friction)),
-                ("Apo_rate2", json!(0.0)),
-                ("squeeze_rate2", json!(0.0)),
-                ("numberOfCells", json!(0)),
-                ("fractionOfCells", json!(0.0)),
-                ("closenessToCenter", json!(0.0)),
-                ("Yseparation", json!(0.0)),
-                ("chooseRandomCellIndices", json!(0)),
-                ("daughtSame", json!(1)),
-                ("duringGrowth", json!(1)),
-                ("recalc_r0", json!(0)),
-            ]),
-        ),
+        ("NewCell", section(super::extras::new_cell(c, e, hi[1]))),
         (
             "ColloidParams",
             section(vec![
