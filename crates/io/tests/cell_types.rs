@@ -35,23 +35,14 @@ fn youngs_modulus(text: &str) -> f64 {
 
 fn soft(fraction: f64) -> CellTypeSection {
     CellTypeSection {
-        name: "soft".into(),
-        placement: TypePlacement::Random,
         fraction: Some(fraction),
-        count: None,
-        radius: None,
-        y_below: None,
         size: 0.75,
         bond_stiffness: Some(700.0),
         pressure_growth: Some(0.005),
-        pressure_off_from_step: None,
         division_volume: Some(2.0),
-        divides: true,
         medium_drag: Some(0.01),
         membrane_friction: Some(0.01),
-        apoptosis_rate: None,
-        squeeze_rate: None,
-        daughters_keep_type: true,
+        ..CellTypeSection::new("soft", TypePlacement::Random)
     }
 }
 

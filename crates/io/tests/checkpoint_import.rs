@@ -241,14 +241,11 @@ fn features_are_judged_by_their_switch_keys_not_by_their_parameters() {
     assert!(notes.contains("walls.useWalls = 1"), "{notes}");
     assert!(!notes.contains("walls.useWalls is not a key"), "{notes}");
     // One switch on: that feature, named by its switch.
-    let on = text.replace(
-        r#""NewCell": {"useDifferentCell": 0"#,
-        r#""NewCell": {"useDifferentCell": 1"#,
-    );
+    let on = text.replace(r#""ECMparams": {"ECM": 0"#, r#""ECMparams": {"ECM": 1"#);
     let imp = import_cellsim3d(&on, "inp.json").unwrap();
     assert_eq!(
         imp.unsupported,
-        ["a second cell type (NewCell.useDifferentCell = 1)"]
+        ["extracellular matrix (ECM) (ECMparams.ECM = 1)"]
     );
 }
 

@@ -25,25 +25,7 @@ fn grid(nx: usize, ny: usize, spacing: f64) -> Config {
 
 /// A type of the given name and placement, with every other key left to type 0.
 fn kind(name: &str, placement: TypePlacement) -> CellTypeSection {
-    CellTypeSection {
-        name: name.into(),
-        placement,
-        fraction: None,
-        count: None,
-        radius: None,
-        y_below: None,
-        size: 1.0,
-        bond_stiffness: None,
-        pressure_growth: None,
-        pressure_off_from_step: None,
-        division_volume: None,
-        divides: true,
-        medium_drag: None,
-        membrane_friction: None,
-        apoptosis_rate: None,
-        squeeze_rate: None,
-        daughters_keep_type: true,
-    }
+    CellTypeSection::new(name, placement)
 }
 
 fn bits(sim: &Simulation) -> Vec<u64> {

@@ -7,29 +7,6 @@ use cellsim_sim::config::{CellTypeSection, Config, TypePlacement};
 
 use super::reader::{ImportError, Reader, truthy};
 
-/// A type with every key left to type 0 and no placement yet.
-fn new_type(name: &str) -> CellTypeSection {
-    CellTypeSection {
-        name: name.into(),
-        placement: TypePlacement::Random,
-        fraction: None,
-        count: None,
-        radius: None,
-        y_below: None,
-        size: 1.0,
-        bond_stiffness: None,
-        pressure_growth: None,
-        pressure_off_from_step: None,
-        division_volume: None,
-        divides: true,
-        medium_drag: None,
-        membrane_friction: None,
-        apoptosis_rate: None,
-        squeeze_rate: None,
-        daughters_keep_type: true,
-    }
-}
-
 /// Whether `section.key` is on (non-zero, as CellSim3D reads a switch).
 fn on(r: &Reader<'_>, section: &str, key: &str) -> bool {
     r.root
@@ -58,7 +35,7 @@ pub(super) fn new_cell(r: &mut Reader<'_>, c: &mut Config, e: f64) -> Result<(),
         ));
         return Ok(());
     }
-    let mut t = new_type("second");
+    let mut t = CellTypeSection::new("second", TypePlacement::Random);
     t.size = r.num(S, "SizeFactor")?;
     let stiffness = r.num(S, "StiffFactor")? * e;
     t.bond_stiffness = Some(stiffness);
@@ -150,7 +127,7 @@ pub(super) fn soft_cells(r: &mut Reader<'_>, c: &mut Config, e: f64) -> Result<(
         ));
         return Ok(());
     }
-    let mut t = new_type("soft");
+    let mut t = CellTypeSection::new("soft", TypePlacement::Random);
     t.bond_stiffness = Some(r.num(S, "softStiffFactor")? * e);
     t.daughters_keep_type = r.opt(S, "daughtSameStiffness").is_none_or(|v| v != 0.0);
     if on(r, S, "recalc_r0") {
@@ -215,7 +192,8 @@ pub(super) fn population(r: &mut Reader<'_>) {
     } else {
         r.notes.push(format!(
             "section \"{S}\" (the population model, unused by CellSim3D's steps) is present \
-             but off"
+             but off ({S}.doPopModel = {})",
+            r.opt(S, "doPopModel").unwrap_or(0.0)
         ));
     }
 }

@@ -99,6 +99,32 @@ pub struct CellTypeSection {
     pub daughters_keep_type: bool,
 }
 
+impl CellTypeSection {
+    /// A type of the given name and placement with every other key left out (the placement's
+    /// own key is still to be given: `fraction` or `count`, `radius`, `y_below`).
+    pub fn new(name: &str, placement: TypePlacement) -> CellTypeSection {
+        CellTypeSection {
+            name: name.into(),
+            placement,
+            fraction: None,
+            count: None,
+            radius: None,
+            y_below: None,
+            size: 1.0,
+            bond_stiffness: None,
+            pressure_growth: None,
+            pressure_off_from_step: None,
+            division_volume: None,
+            divides: true,
+            medium_drag: None,
+            membrane_friction: None,
+            apoptosis_rate: None,
+            squeeze_rate: None,
+            daughters_keep_type: true,
+        }
+    }
+}
+
 fn one() -> f64 {
     1.0
 }
