@@ -158,14 +158,14 @@ fn a_checkpoint_carries_the_counting_records_and_one_without_them_reads_as_befor
     let back = Checkpoint::decode(&ck.encode(), "c.ckpt").unwrap();
     assert_eq!(back, ck);
     assert_eq!(back.state.counts, sim.count_records());
-    // Without records nothing is written for them: the file is 8 bytes shorter than one with
-    // an empty list would be, and 24 bytes a record shorter than with them.
+    // Without records nothing is written for them: the section's word and length (8 bytes
+    // each) and 24 bytes a record.
     let mut none = ck.clone();
     none.state.counts.clear();
     let bytes = none.encode();
     assert_eq!(
         ck.encode().len() - bytes.len(),
-        8 + 24 * ck.state.counts.len()
+        16 + 24 * ck.state.counts.len()
     );
     assert_eq!(Checkpoint::decode(&bytes, "c.ckpt").unwrap(), none);
 }
