@@ -20,6 +20,8 @@
 //! ```
 
 pub mod config;
+mod corrections;
+pub mod counting;
 pub mod disorder;
 pub mod ensemble;
 pub mod frame;
@@ -28,9 +30,10 @@ pub mod presets;
 pub mod runner;
 pub mod simulation;
 pub mod state;
+mod tally;
 
 pub use cellsim_forces::simd::{BASELINE_ENV, Kernels, set_kernels};
 pub use config::{Config, ConfigError};
 pub use runner::{Ended, HookError, Hooks, RunOutcome, Runner};
-pub use simulation::{BlowUp, DivisionEvent, NO_PARENT, Simulation};
+pub use simulation::{ApoptosisRecord, BlowUp, DeathEvent, DivisionEvent, NO_PARENT, Simulation};
 pub use state::{State, StateError};

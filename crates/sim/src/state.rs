@@ -3,8 +3,10 @@
 //!
 //! Random numbers are pure functions of (seed, purpose, step, stable id), so the state is the
 //! configuration, the step, every node's position and velocity, the cells' centres, pressures,
-//! ids and parents, the three stored forces of the last evaluation, the division history and the
-//! next id. [`Simulation::state`] takes it; [`Simulation::restore`] rebuilds a simulation from
+//! ids and parents, the three stored forces of the last evaluation, the division history (and
+//! the counting records of `[counting]`) and the next id, and with apoptosis the cells' dying
+//! flags, whether dying has started and the removals. [`Simulation::state`] takes it;
+//! [`Simulation::restore`] rebuilds a simulation from
 //! it. How it is laid out in a file is `cellsim-io`'s business (its `checkpoint` module).
 
 use std::sync::Arc;
@@ -14,7 +16,8 @@ use cellsim_integrator::{Dynamics, DynamicsParts};
 use cellsim_mesh::{CellMesh, Vec3};
 
 use crate::config::{Config, ConfigError};
-use crate::simulation::{DivisionEvent, Simulation};
+use crate::counting::CountRecord;
+use crate::simulation::{ApoptosisRecord, DivisionEvent, Simulation};
 
 /// Why a [`State`] cannot be restored.
 #[derive(Debug, thiserror::Error)]
@@ -59,6 +62,12 @@ pub struct State {
     pub random: ForceBuffer,
     /// Every division so far.
     pub events: Vec<DivisionEvent>,
+    /// Per-cell dying flags (apoptosis); empty when no cell is dying.
+    pub dying: Vec<bool>,
+    /// Apoptosis: whether it has started, and every removal so far.
+    pub apoptosis: ApoptosisRecord,
+    /// `[counting]`'s records (empty unless counting is on).
+    pub counts: Vec<CountRecord>,
 }
 
 impl State {
@@ -84,12 +93,15 @@ impl State {
         next_id: u64,
         parents: Vec<u64>,
         events: Vec<DivisionEvent>,
+        apoptosis: ApoptosisRecord,
+        counts: Vec<CountRecord>,
     ) -> State {
         let DynamicsParts {
             nodes,
             centres,
             pressures,
             ids,
+            dying,
             conservative,
             dissipative,
             random,
@@ -108,6 +120,9 @@ impl State {
             dissipative,
             random,
             events,
+            dying,
+            apoptosis,
+            counts,
         }
     }
 
@@ -127,12 +142,16 @@ impl State {
             dissipative,
             random,
             events: _,
+            dying,
+            apoptosis: _,
+            counts: _,
         } = self;
         DynamicsParts {
             nodes: nodes.clone(),
             centres: centres.clone(),
             pressures: pressures.clone(),
             ids: ids.clone(),
+            dying: dying.clone(),
             conservative: conservative.clone(),
             dissipative: dissipative.clone(),
             random: random.clone(),
@@ -150,6 +169,8 @@ impl Simulation {
             self.next_id,
             self.parents.clone(),
             self.events.clone(),
+            self.apoptosis.clone(),
+            self.counts.clone(),
         )
     }
 
@@ -205,6 +226,8 @@ impl Simulation {
         sim.parents = state.parents.clone();
         sim.next_id = state.next_id;
         sim.events = state.events.clone();
+        sim.apoptosis = state.apoptosis.clone();
+        sim.counts = state.counts.clone();
         Ok(sim)
     }
 }

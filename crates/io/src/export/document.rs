@@ -28,6 +28,9 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
         ref domain,
     } = m;
     let (lo, hi) = (domain.lo, domain.hi);
+    let (correct_com, correct_vcom) = super::extras::corrections(c);
+    let (count_on, count_internal, count_radius, count_every) =
+        super::extras::counting(c, write_every);
     let (rigid, pbc, rigid_axis) = (domain.rigid, domain.pbc, domain.rigid_axis);
     let v = section(vec![
         (
@@ -76,8 +79,8 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
                 ("write_cont_force", json!(0)),
                 ("forces_file", json!("inp.csv")),
                 ("Restart", json!(0)),
-                ("correct_com", json!(0)),
-                ("correct_Vcom", json!(0)),
+                ("correct_com", json!(correct_com)),
+                ("correct_Vcom", json!(correct_vcom)),
                 ("Polarity", json!(0)),
                 ("doAdaptive_dt", json!(0)),
                 ("dt_max", json!(c.run.dt)),
@@ -89,12 +92,12 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
         (
             "counting",
             section(vec![
-                ("countcells", json!(0)),
+                ("countcells", json!(count_on)),
                 ("mit-index_file_name", json!("inp.dat")),
-                ("count_only_internal_cells?", json!(0)),
-                ("radius_cutoff", json!(0.6)),
+                ("count_only_internal_cells?", json!(count_internal)),
+                ("radius_cutoff", json!(count_radius)),
                 ("overwrite_mit_ind_file?", json!(1)),
-                ("cell_count_int", json!(write_every)),
+                ("cell_count_int", json!(count_every)),
             ]),
         ),
         (
@@ -113,11 +116,12 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
         (
             "apoptosis",
             section(vec![
-                ("apoptosis", json!(0)),
-                ("popToStartApo", json!(0)),
-                ("Apo_ratio", json!(0.0)),
-                ("squeeze_rate", json!(0.0)),
-                ("apoptosis_Vol", json!(0.0)),
+                ("apoptosis", json!(i32::from(c.apoptosis.enabled))),
+                ("popToStartApo", json!(c.apoptosis.start_population)),
+                ("Apo_ratio", json!(c.apoptosis.rate)),
+                // Positive, as CellSim3D's file holds it (its code negates it).
+                ("squeeze_rate", json!(c.apoptosis.squeeze_rate)),
+                ("apoptosis_Vol", json!(c.apoptosis.death_volume)),
             ]),
         ),
         (
@@ -150,7 +154,7 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
                 ("divPlaneBasisX", json!(basis[0])),
                 ("divPlaneBasisY", json!(basis[1])),
                 ("divPlaneBasisZ", json!(basis[2])),
-                ("asymDivision", json!(0)),
+                ("asymDivision", json!(super::extras::asymmetric_division(c))),
             ]),
         ),
         (

@@ -111,6 +111,28 @@ const KNOWN: &[(&str, &[&str])] = &[
         "rand_params",
         &["add_rands", "rand_scale_factor", "rand_seed", "rand_dist"],
     ),
+    (
+        "apoptosis",
+        &[
+            "apoptosis",
+            "popToStartApo",
+            "Apo_ratio",
+            "squeeze_rate",
+            "apoptosis_Vol",
+        ],
+    ),
+    (
+        "counting",
+        &[
+            "countcells",
+            "countCells",
+            "mit-index_file_name",
+            "count_only_internal_cells?",
+            "radius_cutoff",
+            "overwrite_mit_ind_file?",
+            "cell_count_int",
+        ],
+    ),
 ];
 
 /// Sections that hold a feature cellsim does not implement, each with the switch keys that turn
@@ -119,11 +141,6 @@ const KNOWN: &[(&str, &[&str])] = &[
 const FEATURE_SECTIONS: &[(&str, &[&str], &str)] = &[
     ("ECMparams", &["ECM"], "extracellular matrix (ECM)"),
     ("ColloidParams", &["colloidal_dynamics"], "colloid mode"),
-    (
-        "apoptosis",
-        &["apoptosis"],
-        "apoptosis (cell death and removal)",
-    ),
     ("NewCell", &["useDifferentCell"], "a second cell type"),
     (
         "stiffnessParams",
@@ -131,11 +148,6 @@ const FEATURE_SECTIONS: &[(&str, &[&str], &str)] = &[
         "soft cells with a second stiffness",
     ),
     ("population", &["doPopModel"], "the population model"),
-    (
-        "counting",
-        &["countCells", "countcells"],
-        "the mitotic-index output",
-    ),
 ];
 
 /// Whether `name` is a section of the parameter table cellsim maps.
@@ -151,16 +163,6 @@ pub(super) fn features_and_notes(r: &mut Reader<'_>) {
             "core",
             "Restart",
             "restarting from Restart.xyz (use `cellsim resume DIR`)",
-        ),
-        (
-            "core",
-            "correct_com",
-            "recentring the colony every step (core.correct_com)",
-        ),
-        (
-            "core",
-            "correct_Vcom",
-            "removing the mean velocity every step (core.correct_Vcom)",
         ),
         ("core", "Polarity", "cell polarity (core.Polarity)"),
         (

@@ -5,20 +5,26 @@
 //! time step. `Config::default()` is the built-in scenario: one cell grown into a colony in the
 //! 1.8-thick epithelial slab.
 //!
-//! Files: `sections.rs` (the sections and their defaults), `choices.rs` (the keys with a few
+//! Files: `sections.rs` (the sections and their defaults), `extras.rs` (the `[corrections]` and
+//! `[counting]` sections), `choices.rs` (the keys with a few
 //! named values), `forms.rs` (how the three optional keys are written), `validate.rs` (ranges, stability, layout, warnings), `suggest.rs` (the
-//! parser's messages with a suggestion and the dotted key), and here the whole [`Config`], its
-//! TOML form and the parameters of the crates below.
+//! parser's messages with a suggestion and the dotted key), `apoptosis.rs` (the `[apoptosis]`
+//! section, its checks and warning), and here the whole [`Config`], its TOML form and the
+//! parameters of the crates below.
 
+mod apoptosis;
 mod choices;
+mod extras;
 mod forms;
 mod sections;
 mod suggest;
 mod validate;
 
+pub use apoptosis::ApoptosisSection;
 pub use choices::{
     Boundary, LayoutKind, NoiseKind, PinPlacement, PlaneAxis, PlaneChoice, PressureForm,
 };
+pub use extras::{CorrectionsSection, CountingSection};
 pub use sections::{
     AxisSection, ContactSection, DisorderSection, DivisionSection, DomainSection, GrowthSection,
     LayoutSection, MechanicsSection, MediumSection, RunSection,
@@ -83,6 +89,17 @@ pub struct Config {
     pub layout: LayoutSection,
     /// Pinned cells (quenched disorder).
     pub disorder: DisorderSection,
+    /// Cell death and removal (off by default; not written while every key has its default).
+    #[serde(skip_serializing_if = "ApoptosisSection::is_default")]
+    pub apoptosis: ApoptosisSection,
+    /// Centre-of-mass corrections after the divisions of a step (off by default; not written
+    /// when at its defaults).
+    #[serde(skip_serializing_if = "CorrectionsSection::is_default")]
+    pub corrections: CorrectionsSection,
+    /// Division counting and the mitotic index (off by default; not written when at its
+    /// defaults).
+    #[serde(skip_serializing_if = "CountingSection::is_default")]
+    pub counting: CountingSection,
 }
 
 impl Config {
@@ -206,6 +223,11 @@ impl Config {
             mass: self.mechanics.node_mass,
             pressure_growth: self.growth.pressure_growth,
             pressure_max: self.growth.max_pressure,
+            squeeze_rate: if self.apoptosis.enabled {
+                self.apoptosis.squeeze_rate
+            } else {
+                0.0
+            },
             noise: match self.medium.noise {
                 NoiseKind::None => Noise::None,
                 NoiseKind::Thermal => Noise::Thermal {
@@ -231,6 +253,7 @@ impl Config {
                 PlaneChoice::Containing => PlaneMode::Containing(self.division.plane_vector),
                 PlaneChoice::Epithelial => PlaneMode::Containing([0.0, 0.0, 1.0]),
             },
+            asymmetric: self.division.asymmetric,
         }
     }
 
