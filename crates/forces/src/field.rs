@@ -13,7 +13,7 @@ use crate::terms::{
 };
 use crate::{
     CellContext, CellForces, Domain, ForceBuffer, ForceField, ForceParams, Nodes, Pair,
-    PressureModel,
+    PressureModel, Shear,
 };
 
 /// Terms a caller adds to the model's ([`CellSim3dField::with_conservative_term`],
@@ -64,6 +64,8 @@ pub struct CellSim3dField {
     friction: MembraneFriction,
     contacts: ContactSearch,
     extra: ExtraTerms,
+    /// The Lees–Edwards shear rate γ̇ (0: none).
+    shear_rate: f64,
 }
 
 impl CellSim3dField {
@@ -109,7 +111,36 @@ impl CellSim3dField {
             mesh,
             params,
             extra: ExtraTerms::default(),
+            shear_rate: 0.0,
         }
+    }
+
+    /// Shears the domain at the rate `rate` γ̇ (per time unit; 0: no shear) with Lees–Edwards
+    /// boundaries: gradient along x, flow along y. The image of the box at `x + L_x` is shifted
+    /// along y by `γ̇ L_x t` and moves at `γ̇ L_x`; contacts across the x faces are found
+    /// between the sheared images and their friction sees the partners' velocities with the
+    /// images' (see [`crate::Shear`]). The time is set by [`ForceField::set_time`] (the
+    /// integrator does it every step); until then it is 0. The domain must be periodic along x
+    /// and y; pinned partners ([`CellSim3dField::with_static_contacts`]) are seen with plain
+    /// periodic images.
+    pub fn with_shear_rate(mut self, rate: f64) -> Result<CellSim3dField, crate::ParamError> {
+        let domain = self.contacts.domain();
+        let periodic = domain.axes[0].period().is_some() && domain.axes[1].period().is_some();
+        if !rate.is_finite() || (rate != 0.0 && !periodic) {
+            return Err(crate::ParamError {
+                name: "shear_rate",
+                value: rate,
+                expected: "a finite number, and 0 unless the domain is periodic along x and y",
+            });
+        }
+        self.shear_rate = rate;
+        self.set_time(0.0);
+        Ok(self)
+    }
+
+    /// The Lees–Edwards shear at the time last set (`None`: no shear).
+    pub fn shear(&self) -> Option<Shear> {
+        self.contacts.shear()
     }
 
     /// Adds a conservative term of the caller's own (an external field, a substrate potential),
@@ -301,11 +332,13 @@ impl CellSim3dField {
             vx: &nodes.vx[r.clone()],
             vy: &nodes.vy[r.clone()],
             vz: &nodes.vz[r.clone()],
+            all_x: &nodes.x,
             all_vx: &nodes.vx,
             all_vy: &nodes.vy,
             all_vz: &nodes.vz,
             centre: centres[c],
             pressure,
+            shear: self.contacts.shear(),
             pairs,
             normals,
         }
@@ -418,6 +451,15 @@ fn pair_dissipative_body(field: &CellSim3dField, c: &CellContext<'_>, f: &mut Ce
 impl ForceField for CellSim3dField {
     fn prepare(&mut self, nodes: &Nodes, _centres: &[Vec3]) {
         self.contacts.prepare(nodes);
+    }
+
+    /// Sets the Lees–Edwards offset to `γ̇ L_x t` (modulo `L_y`) where the field is sheared
+    /// ([`CellSim3dField::with_shear_rate`]); nothing otherwise.
+    fn set_time(&mut self, t: f64) {
+        if self.shear_rate != 0.0 {
+            let shear = Shear::at(self.shear_rate, self.contacts.domain(), t);
+            self.contacts.set_shear(shear);
+        }
     }
 
     /// The largest squared move of the cell's nodes from the contact list's reference

@@ -47,7 +47,7 @@ pub mod terms;
 
 use cellsim_mesh::Vec3;
 
-pub use boundary::{Axis, Domain, minimum_image};
+pub use boundary::{Axis, Domain, Shear, image_periods, minimum_image, sheared_image};
 pub use contacts::{ContactSearch, DEFAULT_SKIN, StaticContacts, contact_normals, grid};
 pub use field::CellSim3dField;
 pub use params::{ForceParams, ParamError, PressureModel};
@@ -63,6 +63,11 @@ pub trait ForceField: Send + Sync {
     /// Refreshes position-dependent caches (contact pairs) after positions changed.
     /// `centres` are the cells' centres of mass.
     fn prepare(&mut self, nodes: &Nodes, centres: &[Vec3]);
+    /// Tells the field the time of the positions it is next evaluated at, for forces that
+    /// depend on it (the Lees–Edwards offset of a sheared [`CellSim3dField`]). The integrator
+    /// calls it before the first evaluation and at the top of every step, before the drift.
+    /// Default: nothing.
+    fn set_time(&mut self, _t: f64) {}
     /// Writes (overwrites) the conservative and driving force on every node.
     fn conservative(
         &self,

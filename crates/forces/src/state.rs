@@ -3,7 +3,7 @@
 
 use cellsim_mesh::{CellMesh, NODES, Vec3};
 
-use crate::Domain;
+use crate::{Domain, Shear};
 
 /// Marker in [`Pair::other`] for a partner node that belongs to a pinned (immobile) cell.
 pub const PINNED: u32 = u32::MAX;
@@ -290,6 +290,9 @@ pub struct CellContext<'a> {
     pub vy: &'a [f64],
     /// z velocities.
     pub vz: &'a [f64],
+    /// x positions of all nodes (for contact partners: under shear, which image of the
+    /// partner a pair's displacement is to).
+    pub all_x: &'a [f64],
     /// Velocities of all nodes (for contact partners).
     pub all_vx: &'a [f64],
     /// y velocities of all nodes.
@@ -300,12 +303,31 @@ pub struct CellContext<'a> {
     pub centre: Vec3,
     /// Internal pressure of the cell.
     pub pressure: f64,
+    /// The Lees–Edwards shear (`None`: none): a partner whose image across the x faces is `m`
+    /// periods away ([`CellContext::partner_periods`]) moves at its y velocity plus
+    /// `m` [`Shear::velocity`].
+    pub shear: Option<Shear>,
     /// Contacts of this cell's nodes with nodes of other cells, grouped by node.
     pub pairs: &'a [Pair],
     /// The outward normals of the contact nodes at the present positions: one per run of
     /// equal [`Pair::node`] in `pairs`, in order (see [`contact_normals`](crate::contact_normals)), or empty, and then
     /// the friction computes them itself.
     pub normals: &'a [Vec3],
+}
+
+impl CellContext<'_> {
+    /// The number of x periods `m` between the partner of `pair` and the image of it that the
+    /// pair's displacement is to (`x_node - (x_partner + m L_x)`); 0 for a pinned partner or
+    /// along an x axis that is not periodic.
+    #[inline(always)]
+    pub fn partner_periods(&self, pair: &Pair) -> f64 {
+        let lx = self.domain.periods()[0];
+        if pair.other == PINNED || lx == 0.0 {
+            return 0.0;
+        }
+        let dx = self.x[usize::from(pair.node)] - self.all_x[pair.other as usize];
+        ((dx - pair.d[0]) / lx).round()
+    }
 }
 
 /// The growth and trimming of the per-node and per-cell lists: room in steps of a sixteenth,

@@ -4,7 +4,7 @@
 use cellsim_mesh::NODES;
 
 use super::ContactSearch;
-use crate::{Nodes, Pair, minimum_image};
+use crate::{Nodes, Pair, image_periods, minimum_image};
 
 impl ContactSearch {
     /// The contacts of cell `c` within r_A from its candidates, in candidate order, then the
@@ -25,12 +25,14 @@ impl ContactSearch {
         let r = Nodes::range(c);
         let own = [&nodes.x[r.clone()], &nodes.y[r.clone()], &nodes.z[r]];
         let all = [&nodes.x[..], &nodes.y[..], &nodes.z[..]];
+        let offset = self.shear.map_or(0.0, |s| s.offset);
         crate::simd_dispatch!(
             candidate_pairs_body,
             own,
             all,
             candidates,
             periods,
+            offset,
             cut2,
             out
         );
@@ -79,13 +81,15 @@ pub(super) fn keep_where<I: Copy, T: Copy>(
 /// `out` in candidate order with their minimum-image displacements: the coordinates are
 /// gathered a block at a time, the displacements and distances computed side by side, and the
 /// block compacted without a branch per candidate. `own` holds the cell's coordinates, `all`
-/// every node's.
+/// every node's; `offset` is the Lees–Edwards offset (0: none), by which a displacement across
+/// the x faces is shifted along y ([`crate::sheared_image`]).
 #[inline(always)]
 fn candidate_pairs_body(
     own: [&[f64]; 3],
     all: [&[f64]; 3],
     candidates: &[(u16, u32)],
     periods: [f64; 3],
+    offset: f64,
     cut2: f64,
     out: &mut Vec<Pair>,
 ) {
@@ -107,6 +111,10 @@ fn candidate_pairs_body(
         }
         // Displacements past half a period are rare (cells across a periodic boundary): a
         // block with one takes the minimum image of every entry, the identity for the rest.
+        // Under shear the x faces come first, and shift the y displacements they wrap.
+        if offset != 0.0 {
+            sheared_seam(&mut d, periods[0], offset);
+        }
         for (d, &period) in d.iter_mut().zip(&periods) {
             if period > 0.0 {
                 let half = 0.5 * period;
@@ -136,6 +144,24 @@ fn candidate_pairs_body(
                 other,
                 d: [d[0][l], d[1][l], d[2][l]],
             });
+        }
+    }
+}
+
+/// The x faces of a block of displacements under the Lees–Edwards offset `offset`: where one
+/// spans half the x period `period` or more, every x displacement is wrapped by its
+/// [`image_periods`] `m` and its y displacement shifted by `-m offset` (the identity where
+/// `m = 0`); the y and z minimum images follow as without shear. The x displacements are then
+/// minimum images, which the plain pass leaves as they are.
+#[inline(always)]
+fn sheared_seam<const N: usize>(d: &mut [[f64; N]; 3], period: f64, offset: f64) {
+    let half = 0.5 * period;
+    if period > 0.0 && d[0].iter().fold(false, |any, &v| any | (v.abs() >= half)) {
+        let [dx, dy, _] = d;
+        for (x, y) in dx.iter_mut().zip(dy.iter_mut()) {
+            let m = image_periods(*x, period);
+            *x -= m * period;
+            *y -= m * offset;
         }
     }
 }

@@ -23,7 +23,7 @@ use cellsim_mesh::{CellMesh, NODES, Vec3};
 use rayon::prelude::*;
 
 use crate::state::{reserve_len, trim_slack};
-use crate::{Domain, Nodes, PINNED, Pair};
+use crate::{Domain, Nodes, PINNED, Pair, Shear, minimum_image};
 
 pub use normals::contact_normals;
 
@@ -74,6 +74,8 @@ struct VerletList {
     /// reference: the staleness test subtracts it from the allowed displacement.
     reference_slack: f64,
     builds: u64,
+    /// The Lees–Edwards offset at the last build (0 without shear).
+    offset: f64,
     /// Per cell: its nodes were replaced or appended (a division) since the last build, so the
     /// grid does not hold them where they are; updates after divisions check them directly.
     recent: Vec<bool>,
@@ -113,6 +115,8 @@ pub struct ContactSearch {
     normals: Vec<Vec<Vec3>>,
     static_contacts: Option<Arc<dyn StaticContacts>>,
     verlet: VerletList,
+    /// Lees–Edwards shear at the present positions (`None`: none).
+    shear: Option<Shear>,
 }
 
 impl ContactSearch {
@@ -133,7 +137,61 @@ impl ContactSearch {
                 skin_range: (DEFAULT_SKIN, DEFAULT_SKIN * SKIN_GROWTH_LIMIT),
                 ..VerletList::default()
             },
+            shear: None,
         }
+    }
+
+    /// Sets the Lees–Edwards shear of the positions the next pairs are found at (`None`: no
+    /// shear): pairs across the x faces are then found between the sheared images
+    /// ([`crate::sheared_image`]). Only for a domain periodic along x and y (where
+    /// it is not, the shear is ignored). The offset may change between calls (it does every
+    /// step): the candidate list allows for its change since the list was built. Pinned
+    /// partners ([`StaticContacts`]) are found with the plain periodic images.
+    pub fn set_shear(&mut self, shear: Option<Shear>) {
+        let periodic =
+            self.domain.axes[0].period().is_some() && self.domain.axes[1].period().is_some();
+        self.shear = shear.filter(|_| periodic);
+    }
+
+    /// The Lees–Edwards shear (see [`ContactSearch::set_shear`]).
+    pub fn shear(&self) -> Option<Shear> {
+        self.shear
+    }
+
+    /// The Lees–Edwards offset of the present positions (0 without shear).
+    #[inline]
+    fn offset(&self) -> f64 {
+        self.shear.map_or(0.0, |s| s.offset)
+    }
+
+    /// How far the sheared images have moved along y since the list was built: the change of
+    /// the offset, to the nearest period of y (0 without shear).
+    #[inline]
+    fn offset_drift(&self) -> f64 {
+        match self.shear {
+            None => 0.0,
+            Some(s) => minimum_image(s.offset - self.verlet.offset, self.domain.periods()[1]).abs(),
+        }
+    }
+
+    /// The largest move of a node from its reference that keeps the list fresh: half the skin,
+    /// less half the offset's drift under shear (a pair across the x faces comes closer by as
+    /// much as the drift without either node moving), less the rounding of the references.
+    #[inline]
+    fn allowed_move(&self) -> f64 {
+        0.5 * (self.verlet.skin - self.offset_drift()) - self.verlet.reference_slack
+    }
+
+    /// The periods a node's move from its reference is measured with: the domain's, except
+    /// that under shear x is measured without its period, so that a cell moved across the x
+    /// faces (and shifted along y with its image) counts as moved and gets its candidates anew.
+    #[inline]
+    fn move_periods(&self) -> [f64; 3] {
+        let mut p = self.domain.periods();
+        if self.shear.is_some() {
+            p[0] = 0.0;
+        }
+        p
     }
 
     /// Fixes the Verlet skin (see [`crate::CellSim3dField::with_skin`]).

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::filter::{KEEP_CHUNK, keep_where};
 use super::{CandidateList, ContactSearch, Staleness, bounding_sphere};
 use crate::state::{reserve_len, trim_slack};
-use crate::{Nodes, minimum_image};
+use crate::{Nodes, minimum_image, sheared_image};
 
 impl ContactSearch {
     /// Candidates of cell `c` within `cut`: partner nodes of other cells, sorted by (node,
@@ -42,17 +42,31 @@ impl ContactSearch {
         for group in by_bucket.chunk_by(|a, b| a.0 == b.0) {
             around.clear();
             let mut seen = 0;
-            self.grid.for_each_near(group[0].0 as usize, |items| {
+            let mut gather = |items: &[u32]| {
                 seen += items.len() as u64;
                 around.extend(items.iter().filter(|&&j| j < lo || j >= hi).map(|&j| {
                     let k = j as usize;
                     (j, [nodes.x[k], nodes.y[k], nodes.z[k]])
                 }));
-            });
+            };
+            let bucket = group[0].0 as usize;
+            match self.shear {
+                None => self.grid.for_each_near(bucket, &mut gather),
+                Some(s) => self
+                    .grid
+                    .for_each_near_sheared(bucket, s.offset, 0.0, &mut gather),
+            }
             checks += seen * group.len() as u64;
             for &(_, local) in group {
                 let i = own.start + local as usize;
                 let (xi, yi, zi) = (nodes.x[i], nodes.y[i], nodes.z[i]);
+                if let Some(s) = self.shear {
+                    keep_where(&around, out, &mut kept, |(j, p)| {
+                        let d = sheared_image([xi - p[0], yi - p[1], zi - p[2]], periods, s.offset);
+                        ((local, j), d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut2)
+                    });
+                    continue;
+                }
                 keep_where(&around, out, &mut kept, |(j, p)| {
                     let dx = minimum_image(xi - p[0], periods[0]);
                     let dy = minimum_image(yi - p[1], periods[1]);
@@ -89,7 +103,7 @@ impl ContactSearch {
         if v.reference.len() != nodes.len() || v.candidates.len() != nodes.cells() {
             return Staleness::Resized;
         }
-        if 0.5 * v.skin - v.reference_slack <= 0.0 {
+        if self.allowed_move() <= 0.0 {
             return Staleness::Moved(Vec::new(), Vec::new());
         }
         let largest: Vec<f64> = match moves {
@@ -104,8 +118,7 @@ impl ContactSearch {
 
     /// The staleness of the list given each cell's [`ContactSearch::largest_move`].
     fn staleness_of(&self, largest: Vec<f64>) -> Staleness {
-        let v = &self.verlet;
-        let allowed = 0.5 * v.skin - v.reference_slack;
+        let allowed = self.allowed_move();
         // NaN positions force a full rebuild.
         if allowed <= 0.0 || largest.iter().any(|m| m.is_nan()) {
             return Staleness::Moved(Vec::new(), Vec::new());
@@ -133,7 +146,7 @@ impl ContactSearch {
         let r = Nodes::range(c);
         match self.verlet.reference.get(r) {
             Some(reference) if xyz.iter().all(|a| a.len() == NODES) => {
-                let periods = self.domain.periods();
+                let periods = self.move_periods();
                 crate::simd_dispatch!(largest_move_body, xyz, reference, periods)
             }
             _ => f64::NAN,
@@ -277,15 +290,32 @@ impl ContactSearch {
         let periods = self.domain.periods();
         let skin = self.verlet.skin;
         let cut = self.range + skin;
-        let reach = cut + 0.5 * skin;
+        // Under shear the offset has drifted since the build: a partner can come within r_A
+        // from half the drift farther (the rest of the drift is taken off the nodes' allowed
+        // move), and the grid's nodes, binned at the build's offset, lie up to the drift
+        // farther along y than where the present offset puts their images, once more for each
+        // period along x they were moved by to bin them.
+        let drift = self.offset_drift();
+        let offset = self.offset();
+        let reach = cut + 0.5 * skin + 0.5 * drift;
         let reach2 = reach * reach;
+        let margin = (1.0 + self.grid.max_wraps()) * drift;
         let (centre, radius) = bounding_sphere(nodes, c);
         let near_recent: Vec<usize> = recent
             .iter()
             .filter(|&&(r, rc, rr)| {
-                let d: [f64; 3] =
-                    std::array::from_fn(|a| minimum_image(centre[a] - rc[a], periods[a]));
-                r != c && (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() <= radius + rr + reach
+                let within = radius + rr + reach;
+                let d: [f64; 3] = if self.shear.is_some() {
+                    // The nearest image along x is the one sheared_image takes only where the
+                    // reach is less than half the period; beyond, every cell is checked.
+                    if within >= 0.5 * periods[0] {
+                        return r != c;
+                    }
+                    sheared_image(std::array::from_fn(|a| centre[a] - rc[a]), periods, offset)
+                } else {
+                    std::array::from_fn(|a| minimum_image(centre[a] - rc[a], periods[a]))
+                };
+                r != c && (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() <= within
             })
             .map(|&(r, _, _)| r)
             .collect();
@@ -300,21 +330,31 @@ impl ContactSearch {
             let first = out.len();
             let mut check = |j: usize| {
                 checks += 1;
-                let dx = minimum_image(xi - nodes.x[j], periods[0]);
-                let dy = minimum_image(yi - nodes.y[j], periods[1]);
-                let dz = minimum_image(zi - nodes.z[j], periods[2]);
-                if dx * dx + dy * dy + dz * dz < reach2 {
+                let d = [xi - nodes.x[j], yi - nodes.y[j], zi - nodes.z[j]];
+                let d = if self.shear.is_some() {
+                    sheared_image(d, periods, offset)
+                } else {
+                    std::array::from_fn(|a| minimum_image(d[a], periods[a]))
+                };
+                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < reach2 {
                     out.push((local, j as u32));
                 }
             };
-            self.grid
-                .for_each_near(self.grid.bucket_index([xi, yi, zi]), |items| {
-                    for &j in items {
-                        if !self.verlet.recent[j as usize / NODES] {
-                            check(j as usize);
-                        }
+            let mut each = |items: &[u32]| {
+                for &j in items {
+                    if !self.verlet.recent[j as usize / NODES] {
+                        check(j as usize);
                     }
-                });
+                }
+            };
+            if self.shear.is_some() {
+                let bucket = self.grid.bucket_index_sheared([xi, yi, zi], offset);
+                self.grid
+                    .for_each_near_sheared(bucket, offset, margin, &mut each);
+            } else {
+                self.grid
+                    .for_each_near(self.grid.bucket_index([xi, yi, zi]), &mut each);
+            }
             for &r in &near_recent {
                 Nodes::range(r).for_each(&mut check);
             }
@@ -330,8 +370,16 @@ impl ContactSearch {
 
     pub(super) fn rebuild_candidates(&mut self, nodes: &Nodes) {
         let cut = self.range + self.verlet.skin;
-        self.grid
-            .rebuild(&self.domain, cut, &nodes.x, &nodes.y, &nodes.z);
+        match self.shear {
+            None => self
+                .grid
+                .rebuild(&self.domain, cut, &nodes.x, &nodes.y, &nodes.z),
+            Some(s) => {
+                self.grid
+                    .rebuild_sheared(&self.domain, cut, s.offset, &nodes.x, &nodes.y, &nodes.z)
+            }
+        }
+        self.verlet.offset = self.offset();
         let mut candidates = std::mem::take(&mut self.verlet.candidates);
         let mut near = std::mem::take(&mut self.verlet.near_static);
         reserve_len(&mut candidates, nodes.cells());

@@ -214,6 +214,21 @@ impl Dynamics {
         self.moved[c] += 2.0 * f64::EPSILON * (largest + shift.abs());
     }
 
+    /// Adds `dv` to the velocity along `axis` of every node of cell `c` (a cell moved to the
+    /// other side of a sheared face takes the velocity of its image there). The stored forces
+    /// are left as they are: recompute those that depend on the velocities
+    /// ([`Dynamics::refresh_cells`]).
+    pub fn shift_cell_velocity(&mut self, c: usize, axis: usize, dv: f64) {
+        let v = match axis {
+            0 => &mut self.nodes.vx,
+            1 => &mut self.nodes.vy,
+            _ => &mut self.nodes.vz,
+        };
+        for v in &mut v[Nodes::range(c)] {
+            *v += dv;
+        }
+    }
+
     /// Puts the cells in the order `order`: cell `k` afterwards is cell `order[k]` before, with
     /// its nodes, stored forces, centre, pressure, id, dying flag and displacement bound. No value changes;
     /// a force field that names nodes by index must be told (for [`cellsim_forces::CellSim3dField`],
@@ -450,8 +465,9 @@ impl Dynamics {
 
     /// Initial evaluation (CellSim3D §6.1): centres, contact caches, `Fc(x0)`, `Fd(x0, v0)`, and
     /// `Fr = 0`.
-    pub fn initialise<F: ForceField>(&mut self, field: &mut F, _params: &StepParams) {
+    pub fn initialise<F: ForceField>(&mut self, field: &mut F, params: &StepParams) {
         self.update_centres();
+        field.set_time(self.step as f64 * params.dt);
         field.prepare(&self.nodes, &self.centres);
         field.conservative(
             &self.nodes,

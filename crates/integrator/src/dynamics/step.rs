@@ -38,6 +38,8 @@ impl Dynamics {
         let half = 0.5 / params.mass;
         let sdt = dt.sqrt();
         self.step += 1;
+        // The time of the positions the drift makes (t = step dt, from the count: no drift).
+        field.set_time(self.step as f64 * dt);
         // 1. Kick with stored forces, drift, and the new centre of mass of each cell and its
         //    motion in the field's measure of staleness while its positions are in cache.
         let motions = {
