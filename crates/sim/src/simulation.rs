@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use cellsim_division::{DivisionParams, split_off_centre};
-use cellsim_forces::{Axis, CellSim3dField, Nodes, permute_blocks};
+use cellsim_forces::{Axis, CellSim3dField, ForceField, Nodes, permute_blocks};
 use cellsim_integrator::{Dynamics, StepParams};
 use cellsim_mesh::geometry::{Shape, VOLUME_LANES, VolumeBound, shape, volume_bounds_about};
 use cellsim_mesh::{CellMesh, NODES, Vec3};
@@ -105,6 +105,12 @@ impl Simulation {
         pins: Option<Arc<cellsim_disorder::PinSet>>,
     ) -> Simulation {
         let mut field = CellSim3dField::new(mesh.clone(), config.force_params(), config.domain());
+        if config.domain.shear_rate != 0.0 {
+            // Validated: x and y periodic.
+            field = field
+                .with_shear_rate(config.domain.shear_rate)
+                .unwrap_or_else(|e| panic!("domain.shear_rate: {e}"));
+        }
         if let Some(p) = &pins {
             field = field.with_static_contacts(p.clone());
         }
@@ -368,7 +374,16 @@ impl Simulation {
     }
 
     /// Shifts every cell whose centre left a periodic axis's range by one period (whole cells).
+    ///
+    /// Under Lees–Edwards shear a cell moved across the x faces takes its image's place: moved
+    /// by `-m L_x` along x (`m = 1` through the upper face, `-1` through the lower), by
+    /// `-m offset` along y (then wrapped along y with the rest) and with `-m` times the images'
+    /// velocity added to its nodes' y velocities; its stored forces are recomputed at those
+    /// velocities (the medium's drag, at rest in the lab frame, changes with them; its contacts
+    /// are the same images as before).
     fn wrap_periodic(&mut self) {
+        let shear = self.field.shear();
+        let mut sheared = Vec::new();
         for (a, axis) in self.field.domain().axes.iter().enumerate() {
             let Axis::Periodic { lo, hi } = *axis else {
                 continue;
@@ -376,16 +391,32 @@ impl Simulation {
             let len = hi - lo;
             for c in 0..self.dynamics.cells() {
                 let v = self.dynamics.centres()[c][a];
-                let shift = if v < lo {
-                    len
+                let (shift, m) = if v < lo {
+                    (len, -1.0)
                 } else if v >= hi {
-                    -len
+                    (-len, 1.0)
                 } else {
                     continue;
                 };
                 self.dynamics.shift_cell(c, a, shift);
+                if let Some(s) = shear.filter(|_| a == 0) {
+                    self.dynamics.shift_cell(c, 1, -m * s.offset);
+                    self.dynamics.shift_cell_velocity(c, 1, -m * s.velocity);
+                    sheared.push(c);
+                }
             }
         }
+        if !sheared.is_empty() {
+            self.dynamics
+                .refresh_cells(&self.field, &sheared, &[], &self.step_params);
+        }
+    }
+
+    /// Tells the field the time of the present positions (the Lees–Edwards offset), as the
+    /// integrator does at every step: for a simulation whose state was put in place.
+    pub(crate) fn field_at_time(&mut self) {
+        let t = self.time();
+        self.field.set_time(t);
     }
 
     /// Nodes of the moving cells (180 per cell).

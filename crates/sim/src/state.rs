@@ -228,6 +228,9 @@ impl Simulation {
         sim.events = state.events.clone();
         sim.apoptosis = state.apoptosis.clone();
         sim.counts = state.counts.clone();
+        // The field's time (the Lees–Edwards offset) is the restored step's; the next step
+        // sets the next one.
+        sim.field_at_time();
         Ok(sim)
     }
 }

@@ -376,7 +376,8 @@ impl NodeGrid {
         let reach = (self.cutoff + margin) * inv + 1e-9;
         let lo = (j as f64 + s * inv - reach).floor();
         let hi = (j as f64 + 1.0 + s * inv + reach).floor();
-        if !(hi - lo + 1.0 < dy as f64) {
+        let rows = hi - lo + 1.0;
+        if rows.is_nan() || rows >= dy as f64 {
             return all(&mut f);
         }
         let d = dy as i64;

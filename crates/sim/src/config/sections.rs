@@ -247,6 +247,17 @@ pub struct DomainSection {
     pub wall_stiffness: f64,
     /// Wall range (length). CellSim3D: 0.01.
     pub wall_threshold: f64,
+    /// Lees–Edwards shear rate γ̇ (per time unit; CellSim3D's `boxParams.useLEbc` with
+    /// `shear_rate`): gradient along x, flow along y, the image of the box at `x + L_x`
+    /// shifted along y by `γ̇ L_x t` and moving at `γ̇ L_x`. Needs x and y periodic and no pins;
+    /// negative reverses the flow. Default 0: no shear (not written when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub shear_rate: f64,
+}
+
+/// Whether a value is 0 (the keys not written at their default of 0).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for DomainSection {
@@ -261,6 +272,7 @@ impl Default for DomainSection {
             },
             wall_stiffness: 1e5,
             wall_threshold: 0.01,
+            shear_rate: 0.0,
         }
     }
 }

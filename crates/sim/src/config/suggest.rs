@@ -51,7 +51,14 @@ const SECTIONS: &[(&str, &[&str])] = &[
     ),
     (
         "domain",
-        &["x", "y", "z", "wall_stiffness", "wall_threshold"],
+        &[
+            "x",
+            "y",
+            "z",
+            "wall_stiffness",
+            "wall_threshold",
+            "shear_rate",
+        ],
     ),
     (
         "layout",

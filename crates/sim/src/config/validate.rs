@@ -265,6 +265,7 @@ impl Config {
                 );
             }
         }
+        self.validate_shear(source_name)?;
         match self.layout.kind {
             LayoutKind::Single => {}
             LayoutKind::Line => {
@@ -407,6 +408,42 @@ impl Config {
                 }
                 _ => {}
             }
+        }
+        Ok(())
+    }
+
+    /// `domain.shear_rate`: finite, and where it is not 0, x and y periodic (Lees–Edwards:
+    /// gradient along x, flow along y) and no pins, as CellSim3D refuses its sheared boundaries
+    /// with a rigid box or without periodic axes.
+    fn validate_shear(&self, source_name: &str) -> Result<(), ConfigError> {
+        let rate = self.domain.shear_rate;
+        let bad = |expected: String| {
+            invalid(source_name, "domain.shear_rate", rate.to_string(), expected)
+        };
+        if !rate.is_finite() {
+            return bad(
+                "must be a finite number (per time unit; 0, the default, for no shear)".into(),
+            );
+        }
+        if rate == 0.0 {
+            return Ok(());
+        }
+        for (name, a) in [("domain.x", &self.domain.x), ("domain.y", &self.domain.y)] {
+            if a.boundary != Boundary::Periodic {
+                return bad(format!(
+                    "0 unless domain.x.boundary and domain.y.boundary are both \"periodic\" \
+                     (Lees–Edwards shear: gradient along x, flow along y); {name}.boundary is \
+                     \"{}\"",
+                    a.boundary
+                ));
+            }
+        }
+        if self.has_disorder() {
+            return bad(format!(
+                "0 with pins (disorder.placement = \"{}\"): pinned cells are not sheared; set \
+                 disorder.placement = \"none\" or domain.shear_rate = 0",
+                self.disorder.placement
+            ));
         }
         Ok(())
     }
