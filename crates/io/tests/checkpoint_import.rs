@@ -141,7 +141,7 @@ const INP: &str = r#"
         "correct_com": 1
     },
     "divParams": {"useDivPlaneBasis": 1, "divPlaneBasisX": 0, "divPlaneBasisY": 0, "divPlaneBasisZ": 1},
-    "boxParams": {"useRigidSimulationBox": 0, "usePBCs": 1, "useRigidBoxZ": 1, "useLEbc": 1,
+    "boxParams": {"useRigidSimulationBox": 0, "usePBCs": 1, "useRigidBoxZ": 1, "useLEbc": 0,
                   "box_len_x": 600, "box_len_y": 1000, "box_len_z": 1.8, "threshDist": 0.01,
                   "impurity": 1, "impurityNum": 300, "line": 1},
     "rand_params": {"add_rands": 1, "rand_scale_factor": 0.001, "rand_seed": 17},
@@ -185,7 +185,7 @@ fn cellsim3d_input_maps_every_supported_key_and_names_unsupported_features() {
     );
     // core.correct_com is mapped, no longer unsupported.
     assert!(c.corrections.recentre && !c.corrections.remove_mean_velocity);
-    for feature in ["Lees–Edwards", "ECM", "colloid"] {
+    for feature in ["ECM", "colloid"] {
         assert!(all.contains(feature), "{feature} not named in:\n{all}");
     }
     assert!(
@@ -218,8 +218,7 @@ fn features_are_judged_by_their_switch_keys_not_by_their_parameters() {
         )
         .replace(r#""apoptosis": {"apoptosis": 0},"#, r#""apoptosis": {"apoptosis": 0, "popToStartApo": 2000},"#)
         .replace(r#""ColloidParams": {"colloidal_dynamics": 1},"#, r#""ColloidParams": {"colloidal_dynamics": 0, "dt_visc": 1},"#)
-        .replace(r#""correct_com": 1"#, r#""correct_com": 0"#)
-        .replace(r#""useLEbc": 1"#, r#""useLEbc": 0"#);
+        .replace(r#""correct_com": 1"#, r#""correct_com": 0"#);
     let imp = import_cellsim3d(&text, "inp.json").unwrap();
     assert!(
         imp.unsupported.is_empty(),

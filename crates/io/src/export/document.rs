@@ -32,6 +32,7 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
     let (count_on, count_internal, count_radius, count_every) =
         super::extras::counting(c, write_every);
     let (rigid, pbc, rigid_axis) = (domain.rigid, domain.pbc, domain.rigid_axis);
+    let (lebc, shear_rate) = (domain.lebc, domain.shear_rate);
     let v = section(vec![
         (
             "core",
@@ -85,7 +86,7 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
                 ("doAdaptive_dt", json!(0)),
                 ("dt_max", json!(c.run.dt)),
                 ("dt_tol", json!(1e-8)),
-                ("shear_rate", json!(0.0)),
+                ("shear_rate", json!(shear_rate)),
                 ("phase_count", json!(2_000_000_000u64)),
             ]),
         ),
@@ -209,7 +210,8 @@ pub(super) fn document(c: &Config, m: &Mapped) -> String {
             section(vec![
                 ("useRigidSimulationBox", json!(rigid)),
                 ("usePBCs", json!(pbc)),
-                ("useLEbc", json!(0)),
+                ("useLEbc", json!(lebc)),
+                ("shear_rate", json!(shear_rate)),
                 ("useRigidBoxX", json!(rigid_axis[0])),
                 ("useRigidBoxY", json!(rigid_axis[1])),
                 ("useRigidBoxZ", json!(rigid_axis[2])),

@@ -67,6 +67,9 @@ pub(super) struct Domain {
     pub(super) rigid: i32,
     pub(super) pbc: i32,
     pub(super) rigid_axis: [i32; 3],
+    /// `useLEbc` (Lees–Edwards shear, in place of `usePBCs`) and the shear rate.
+    pub(super) lebc: i32,
+    pub(super) shear_rate: f64,
     /// The initial cells, CellSim3D's first command-line argument.
     pub(super) cells: usize,
 }
@@ -319,6 +322,10 @@ fn domain(c: &Config, none: &mut Vec<String>, notes: &mut Vec<String>) -> Domain
         }
         (1, 0, [0, 0, 0])
     };
+    // Lees–Edwards shear (validated: x and y periodic): CellSim3D's useLEbc in place of its
+    // periodic boundaries, which it refuses beside them.
+    let shear_rate = c.domain.shear_rate;
+    let (pbc, lebc) = if shear_rate != 0.0 { (0, 1) } else { (pbc, 0) };
     Domain {
         kinds,
         lo,
@@ -326,6 +333,8 @@ fn domain(c: &Config, none: &mut Vec<String>, notes: &mut Vec<String>) -> Domain
         rigid,
         pbc,
         rigid_axis,
+        lebc,
+        shear_rate,
         cells: centres.len(),
     }
 }

@@ -4,9 +4,9 @@
 //! (or false), and the import lists every key it read as 0 that way. Every supported key of the
 //! parameter table is mapped (stiffnesses multiplied by `Youngs_mod`, the wall stiffness
 //! `100 Youngs_mod`, `div_time_steps + non_div_time_steps` steps, the division-plane basis, the
-//! box, the noise, apoptosis, the centre-of-mass corrections, asymmetric division, counting);
-//! every feature cellsim does not implement (ECM, colloids, a second cell type, soft cells,
-//! Lees–Edwards shear, restarts, ...) is named
+//! box with its Lees–Edwards shear, the noise, apoptosis, the centre-of-mass corrections,
+//! asymmetric division, counting); every feature cellsim does not implement (ECM, colloids, a
+//! second cell type, soft cells, restarts, ...) is named
 //! in [`Import::unsupported`] when the file turns it on, and keys that only steer CellSim3D's own
 //! outputs or capacities are listed in [`Import::notes`]. Nothing is dropped silently.
 

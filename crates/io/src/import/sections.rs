@@ -158,11 +158,50 @@ fn domain(r: &mut Reader<'_>, c: &mut Config, e: f64) -> Result<([f64; 3], [f64;
     let shear = ["boxParams", "core"]
         .into_iter()
         .find_map(|sec| r.opt(sec, "shear_rate").map(|v| (sec, v)));
-    if r.opt("boxParams", "useLEbc").is_some_and(|v| v != 0.0) {
-        r.unsupported.push(format!(
-            "Lees–Edwards sheared boundaries (boxParams.useLEbc, shear_rate {})",
-            shear.map_or(0.0, |(_, v)| v)
-        ));
+    let lebc = r.opt("boxParams", "useLEbc").is_some_and(|v| v != 0.0);
+    if lebc {
+        // CellSim3D's Lees–Edwards box is periodic without a rigid box or its periodic
+        // boundaries (it stops with either), and needs y periodic.
+        let refuse = |key: &str, value: f64, expected: &str| ImportError::Type {
+            file: r.file.to_string(),
+            key: key.into(),
+            value: value.to_string(),
+            expected: expected.into(),
+        };
+        if rigid {
+            return Err(refuse(
+                "boxParams.useRigidSimulationBox",
+                1.0,
+                "0 with boxParams.useLEbc = 1 (CellSim3D stops: the Lees–Edwards box has no rigid \
+                 walls)",
+            ));
+        }
+        if pbc {
+            return Err(refuse(
+                "boxParams.usePBCs",
+                1.0,
+                "0 with boxParams.useLEbc = 1 (CellSim3D stops: the Lees–Edwards boundaries are \
+                 its periodic boundaries)",
+            ));
+        }
+        if rigid_axis[0] || rigid_axis[1] {
+            let k = if rigid_axis[0] { "X" } else { "Y" };
+            return Err(refuse(
+                &format!("boxParams.useRigidBox{k}"),
+                1.0,
+                "0 with boxParams.useLEbc = 1 (the shear needs x and y periodic)",
+            ));
+        }
+        let rate = match shear {
+            Some((_, rate)) => rate,
+            None => r.num("boxParams", "shear_rate")?,
+        };
+        c.domain.shear_rate = rate;
+        if rate == 0.0 {
+            r.notes.push(
+                "boxParams.useLEbc = 1 with shear_rate 0: periodic boundaries without shear".into(),
+            );
+        }
     } else if let Some((sec, v)) = shear {
         r.notes.push(format!(
             "{sec}.shear_rate = {v} is the Lees–Edwards shear rate, unused with \
@@ -173,10 +212,17 @@ fn domain(r: &mut Reader<'_>, c: &mut Config, e: f64) -> Result<([f64; 3], [f64;
         .into_iter()
         .enumerate()
     {
-        let (lo, hi) = if pbc { (0.0, len[a]) } else { (min[a], len[a]) };
-        if pbc && !rigid_axis[a] {
+        // Lees–Edwards: every axis periodic from 0 (z walled where useRigidBoxZ asks, as with
+        // usePBCs).
+        let periodic = pbc || lebc;
+        let (lo, hi) = if periodic {
+            (0.0, len[a])
+        } else {
+            (min[a], len[a])
+        };
+        if periodic && !rigid_axis[a] {
             axis.boundary = Boundary::Periodic;
-        } else if rigid || (pbc && rigid_axis[a]) {
+        } else if rigid || (periodic && rigid_axis[a]) {
             axis.boundary = Boundary::Wall;
         } else {
             axis.boundary = Boundary::Open;
@@ -184,7 +230,7 @@ fn domain(r: &mut Reader<'_>, c: &mut Config, e: f64) -> Result<([f64; 3], [f64;
         axis.lo = lo;
         axis.hi = hi;
     }
-    if !rigid && !pbc {
+    if !rigid && !pbc && !lebc {
         r.notes.push(
             "no rigid box and no periodic boundaries: every axis is open (the box lengths only place the cells)".into(),
         );
