@@ -326,3 +326,18 @@ fn shear_needs_periodic_x_and_y_and_no_pins() {
     let e = Config::from_toml(&typo, "t.toml").unwrap_err().to_string();
     assert!(e.contains("domain.shear_rate"), "{e}");
 }
+
+/// The example configuration parses, validates, is sheared, and steps.
+#[test]
+fn the_shear_example_is_a_valid_sheared_run() {
+    let text = include_str!("../../../examples/shear.toml");
+    let c = Config::from_toml(text, "examples/shear.toml").expect("a valid example");
+    assert_eq!(c.domain.shear_rate, 0.05);
+    assert!(c.warnings().is_empty(), "{:?}", c.warnings());
+    let mut sim = Simulation::new(c);
+    for _ in 0..20 {
+        sim.step();
+    }
+    assert!(sim.field().shear().is_some());
+    assert!(sim.find_blow_up(100.0).is_none());
+}
