@@ -99,6 +99,10 @@ impl Simulation {
     }
 
     /// Builds the simulation with pins already placed (or none).
+    ///
+    /// # Panics
+    /// When `domain.shear_rate` is not 0 and x or y is not periodic (a configuration that has
+    /// not been validated: [`Config::from_toml`] refuses it).
     pub fn with_pins(
         config: Config,
         mesh: Arc<CellMesh>,
