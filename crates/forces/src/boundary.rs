@@ -119,8 +119,9 @@ impl Shear {
         }
         let velocity = rate * lx;
         let mut offset = (velocity * t).rem_euclid(ly);
-        // The remainder of a small negative value can round up to the period itself.
-        if offset >= ly {
+        // The remainder of a small negative value can round up to the period itself; -0 (a
+        // negative rate at t = 0) is written as 0.
+        if offset >= ly || offset == 0.0 {
             offset = 0.0;
         }
         Some(Shear { offset, velocity })

@@ -13,7 +13,10 @@
 //! every node ([`XyzContent::Nodes`]; species `C`/`X`, with the cell id, the node index 0..179,
 //! kind and velocity). Pin `k` has the id `-1 - k` ([`cellsim_sim::frame::pin_id`]), never a cell's. The lattice is orthorhombic: its edges are the walls or periods of bounded
 //! axes and the extent of the colony plus one length unit on open axes; `pbc` marks the periodic
-//! axes and `Origin` (read by OVITO) the lower corner.
+//! axes and `Origin` (read by OVITO) the lower corner. Under Lees–Edwards shear the first lattice
+//! vector is `(L_x, offset, 0)`, the image one period up in x being shifted by the offset along
+//! y (`Lattice="Lx offset 0 0 Ly 0 0 0 Lz"`; the positions are those of the orthorhombic box,
+//! images of the same points).
 
 use std::io::{self, Write};
 
@@ -36,8 +39,9 @@ fn lattice_keys(frame: &Frame<'_>) -> String {
     let l: Vec<f64> = (0..3).map(|a| b.hi[a] - b.lo[a]).collect();
     let t = |p: bool| if p { "T" } else { "F" };
     format!(
-        "Lattice=\"{} 0 0 0 {} 0 0 0 {}\" Origin=\"{} {} {}\" pbc=\"{} {} {}\" Time={} Step={}",
+        "Lattice=\"{} {} 0 0 {} 0 0 0 {}\" Origin=\"{} {} {}\" pbc=\"{} {} {}\" Time={} Step={}",
         l[0],
+        b.shear_offset,
         l[1],
         l[2],
         b.lo[0],
