@@ -234,6 +234,9 @@ impl Simulation {
                 source_name: source.to_string(),
                 message,
             })?;
+        // The field's time (the Lees–Edwards offset) is the restored step's; the next step
+        // sets the next one.
+        sim.field_at_time();
         Ok(sim)
     }
 }
