@@ -71,17 +71,10 @@ fn a_cellsim3d_input_with_a_second_cell_type_passes_strict() {
     let inp = dir.join("inp.json");
     std::fs::write(
         &inp,
-        r#"{
-  "core": {"particle_mass": 0.04, "Youngs_mod": 1000, "stiffFactor1": 1, "internal_damping": 100,
-           "attraction_strength": 0.01, "attraction_range": 0.3, "repulsion_strength": 100,
-           "repulsion_range": 0.2, "viscotic_damping": 1, "gamma_visc": 0.4, "division_Vol": 2.9,
-           "minPressure": 50, "maxPressure": 65, "growth_rate": 0.002, "time_interval": 1e-4,
-           "div_time_steps": 100, "non_div_time_steps": 0, "trajWriteInt": 50,
-           "checkSphericity": 1, "constrainAngles": 1},
-  "divParams": {"useDivPlaneBasis": 1, "divPlaneBasisZ": 1},
-  "boxParams": {"useRigidSimulationBox": 1, "box_len_x": 20, "box_len_y": 20, "box_len_z": 1.8, "threshDist": 0.01},
-  "rand_params": {"add_rands": 1, "rand_scale_factor": 0.1, "rand_seed": 3},
-  "NewCell": {"useDifferentCell": 1, "SizeFactor": 0.75, "StiffFactor": 0.7, "GrowthRate": 0.005,
+        format!(
+            "{{\n{}{}",
+            common::CELLSIM3D_BASE,
+            r#"  "NewCell": {"useDifferentCell": 1, "SizeFactor": 0.75, "StiffFactor": 0.7, "GrowthRate": 0.005,
               "divisionV": 2.0, "gammaV": 0.01, "VisDamping": 0.01, "Apo_rate2": 0.001,
               "squeeze_rate2": 0.005, "numberOfCells": 0, "fractionOfCells": 0.5,
               "closenessToCenter": 0, "Yseparation": 0, "chooseRandomCellindices": 0,
@@ -89,7 +82,8 @@ fn a_cellsim3d_input_with_a_second_cell_type_passes_strict() {
   "population": {"doPopModel": 1, "totalFood": 5000, "regular_consumption": 2,
                  "division_consumption": 10, "death_release_food": 10, "haylimit": 10,
                  "cellLifeTime": 20000}
-}"#,
+}"#
+        ),
     )
     .unwrap();
     let out = dir.join("imported.toml");
