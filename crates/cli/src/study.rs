@@ -1,17 +1,19 @@
 //! `cellsim study`: an ensemble of a preset (or configuration) and its roughening analysis, as a
 //! table in the form of the paper's Table III (Markdown and JSON), plots, colony pictures with
-//! the pins, and the successive fronts overlaid.
+//! the pins, the successive fronts overlaid, and for a colony of several cell types the
+//! composition of its front.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use cellsim_roughness::io::plot::{fronts_plot, render, velocity_plot};
+use cellsim_roughness::io::plot::{composition_plot, fronts_plot, render, velocity_plot};
 use cellsim_roughness::io::{self, CsvInput, CsvOptions, Layout};
 use cellsim_roughness::{
-    Analysis, AnalysisOptions, ExtractOptions, Geometry, PaperValues, REPLICATES_FILE,
-    ReplicateRecord, Study, analyze, extract_fronts, radial_selection, replicates_csv, table_json,
-    table_markdown,
+    Analysis, AnalysisOptions, ExtractOptions, FrontComposition, FrontEnsemble, Geometry,
+    PaperValues, REPLICATES_FILE, ReplicateRecord, Study, TypedPoints, analyze, composition_csv,
+    composition_markdown, extract_fronts, front_composition, radial_selection, replicates_csv,
+    table_json, table_markdown,
 };
 use cellsim_sim::Config;
 use cellsim_sim::presets;
@@ -107,6 +109,33 @@ fn replicate_table(a: &Analysis, out: &Path) -> Result<PathBuf, Failure> {
     )
 }
 
+/// The composition of the fronts by cell type, from the replicates' time series, where they
+/// hold more than one type.
+fn composition(fronts: &FrontEnsemble, out: &Path) -> Result<Option<FrontComposition>, Failure> {
+    let mut typed = TypedPoints::new();
+    for label in fronts.runs() {
+        let k: u64 = label
+            .parse()
+            .map_err(|_| format!("replicate label '{label}' is not a number"))?;
+        let ts = ensemble::replicate_dir(out, k).join(cellsim_io::run_dir::names::TIMESERIES);
+        let typed_run =
+            cellsim_io::tables::typed_centres(&ts, |r, t, p, kind| typed.push(r, t, p, kind))
+                .map_err(|e| match e {
+                    cellsim_io::tables::CentresError::Read(m) => Failure::failed(m),
+                    cellsim_io::tables::CentresError::Write(e) => Failure::failed(e.to_string()),
+                })?;
+        if !typed_run {
+            return Ok(None);
+        }
+    }
+    if typed.types().len() < 2 {
+        return Ok(None);
+    }
+    front_composition(fronts, &typed)
+        .map(Some)
+        .map_err(|e| Failure::failed(e.to_string()))
+}
+
 /// Runs `cellsim study`.
 pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     if !(0.0..=1.0).contains(&args.max_empty) {
@@ -177,7 +206,15 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         left_out,
         ..study_of(&master, &args.target, paper)
     };
-    let md = table_markdown(&analysis, &study);
+    let mut md = table_markdown(&analysis, &study);
+    let mixed = composition(&fronts, out)?;
+    if let Some(c) = &mixed {
+        files.push(write_text(
+            &adir.join("front-composition.csv"),
+            &composition_csv(c),
+        )?);
+        md.push_str(&composition_markdown(c));
+    }
     files.push(write_text(&out.join("table.md"), &md)?);
     files.push(replicate_table(&analysis, out)?);
     files.push(write_text(
@@ -187,6 +224,9 @@ pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     let plot_failed = |e: cellsim_roughness::RoughnessError| Failure::failed(e.to_string());
     files.extend(render(&velocity_plot(&analysis), &out.join("velocity")).map_err(plot_failed)?);
     files.extend(render(&fronts_plot(&fronts), &out.join("fronts")).map_err(plot_failed)?);
+    if let Some(c) = &mixed {
+        files.extend(render(&composition_plot(c), &out.join("composition")).map_err(plot_failed)?);
+    }
     // Colony pictures of the first replicate (cells red, pins blue) at several times.
     let first = ensemble::replicate_dir(out, 0);
     let mut steps: Vec<u64> = vec![0];

@@ -101,6 +101,9 @@ fn the_demo_study_produces_every_output() {
         analysis.contains(&"exponents.json".to_string()),
         "{analysis:?}"
     );
+    // One type of cell: no composition of the front.
+    assert!(!analysis.contains(&"front-composition.csv".to_string()));
+    assert!(!top.contains(&"composition.svg".to_string()));
     assert!(
         analysis.iter().any(|f| f.starts_with("mean_height")),
         "{analysis:?}"
@@ -200,6 +203,60 @@ fn the_demo_study_produces_every_output() {
         std::fs::read_to_string(out.join("table.json")).unwrap(),
         table_text
     );
+}
+
+/// The demo with half its cells of a second, softer type: the study adds the front's
+/// composition by type, whose shares of the front and of the cells each sum to one at every
+/// time, and which names both types.
+#[test]
+fn a_mixed_colony_study_adds_the_composition_of_its_front() {
+    let dir = temp_dir("mixed-study");
+    let shown = cellsim()
+        .args(["presets", "show", "demo"])
+        .output()
+        .unwrap();
+    let mut config = String::from_utf8_lossy(&shown.stdout).to_string();
+    config.push_str("\n[[cell_types]]\nname = \"soft\"\nfraction = 0.5\nbond_stiffness = 500.0\n");
+    let file = dir.join("mixed.toml");
+    std::fs::write(&file, config).unwrap();
+    let out = dir.join("study");
+    let text = ok(&cellsim()
+        .arg("study")
+        .arg(&file)
+        .args(["--runs", "2", "-q", "--out"])
+        .arg(&out)
+        .args(SHORT)
+        .output()
+        .unwrap());
+    assert!(text.contains("## Front composition at t = "), "{text}");
+    assert!(
+        text.contains("| soft | ") && text.contains("| default | "),
+        "{text}"
+    );
+    for f in ["composition.svg", "composition.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let csv = std::fs::read_to_string(out.join("analysis/front-composition.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(cellsim_roughness::COMPOSITION_HEADER));
+    let mut sums: std::collections::BTreeMap<String, (f64, f64, usize)> = Default::default();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        assert!(f[1] == "soft" || f[1] == "default", "{line}");
+        assert_eq!(f[10], "2", "{line}");
+        let e = sums.entry(f[0].to_string()).or_default();
+        e.0 += f[2].parse::<f64>().unwrap();
+        e.1 += f[4].parse::<f64>().unwrap();
+        e.2 += 1;
+    }
+    assert_eq!(sums.len(), 9, "one time per output: {sums:?}");
+    for (t, (front, cells, n)) in sums {
+        assert_eq!(n, 2, "t = {t}");
+        assert!(
+            (front - 1.0).abs() < 1e-12 && (cells - 1.0).abs() < 1e-12,
+            "t = {t}"
+        );
+    }
 }
 
 #[test]

@@ -114,10 +114,16 @@ pub fn mean_cycle(divisions_csv: &str) -> Option<(f64, usize)> {
     (n > 0).then(|| (sum / n as f64, n))
 }
 
-/// Appends the `run,t,x,y` columns of the time series at `timeseries` (read by its header) to
-/// `out`, the combined centres of an ensemble. Errors name the file: a read error, or a header
-/// without one of the columns.
-pub fn append_centres(out: &mut impl Write, timeseries: &Path) -> Result<(), CentresError> {
+/// Calls `each` with the fields of the columns `names` (in that order) of every complete row
+/// of the time series at `timeseries`, read by its header; `Ok(false)` without calling it where
+/// the header lacks `names[N - 1]` and `optional_last` is set. Errors name the file: a read
+/// error, or a header without one of the columns.
+fn each_row<const N: usize>(
+    timeseries: &Path,
+    names: [&str; N],
+    optional_last: bool,
+    mut each: impl FnMut([&str; N], usize) -> Result<(), CentresError>,
+) -> Result<bool, CentresError> {
     let read = |e: std::io::Error| {
         CentresError::Read(format!("cannot read {}: {e}", timeseries.display()))
     };
@@ -125,24 +131,70 @@ pub fn append_centres(out: &mut impl Write, timeseries: &Path) -> Result<(), Cen
     let mut lines = std::io::BufReader::new(file).lines();
     let header = lines.next().transpose().map_err(read)?.unwrap_or_default();
     let cols: Vec<&str> = header.split(',').collect();
-    let idx = |name: &str| {
-        cols.iter().position(|c| *c == name).ok_or_else(|| {
-            CentresError::Read(format!(
-                "{}: no column '{name}' in the header '{header}'",
-                timeseries.display()
-            ))
-        })
-    };
-    let (ir, it, ix, iy) = (idx("run")?, idx("t")?, idx("x")?, idx("y")?);
-    for line in lines {
+    let mut idx = [0; N];
+    for (k, name) in names.iter().enumerate() {
+        match cols.iter().position(|c| c == name) {
+            Some(i) => idx[k] = i,
+            None if optional_last && k + 1 == N => return Ok(false),
+            None => {
+                return Err(CentresError::Read(format!(
+                    "{}: no column '{name}' in the header '{header}'",
+                    timeseries.display()
+                )));
+            }
+        }
+    }
+    for (n, line) in lines.enumerate() {
         let line = line.map_err(read)?;
         let v: Vec<&str> = line.split(',').collect();
         if v.len() < cols.len() {
             continue;
         }
-        writeln!(out, "{},{},{},{}", v[ir], v[it], v[ix], v[iy]).map_err(CentresError::Write)?;
+        each(idx.map(|i| v[i]), n + 2)?;
     }
-    Ok(())
+    Ok(true)
+}
+
+/// Appends the `run,t,x,y` columns of the time series at `timeseries` (read by its header) to
+/// `out`, the combined centres of an ensemble. Errors name the file: a read error, or a header
+/// without one of the columns.
+pub fn append_centres(out: &mut impl Write, timeseries: &Path) -> Result<(), CentresError> {
+    each_row(
+        timeseries,
+        ["run", "t", "x", "y"],
+        false,
+        |[r, t, x, y], _| writeln!(out, "{r},{t},{x},{y}").map_err(CentresError::Write),
+    )
+    .map(|_| ())
+}
+
+/// Calls `each(run, t, [x, y], type)` for every cell centre of the time series at `timeseries`
+/// with its type (the `type` column, written where a run has [cell types]); `Ok(false)` where
+/// the series has no `type` column (every cell of the one type). Errors name the file and the
+/// line of a time or coordinate that is not a number.
+///
+/// [cell types]: cellsim_sim::Config::cell_types
+pub fn typed_centres(
+    timeseries: &Path,
+    mut each: impl FnMut(&str, f64, [f64; 2], &str),
+) -> Result<bool, CentresError> {
+    each_row(
+        timeseries,
+        ["run", "t", "x", "y", "type"],
+        true,
+        |[r, t, x, y, k], line| {
+            let num = |v: &str, name: &str| {
+                v.parse::<f64>().map_err(|_| {
+                    CentresError::Read(format!(
+                        "{}:{line}: {name} '{v}' is not a number",
+                        timeseries.display()
+                    ))
+                })
+            };
+            each(r, num(t, "t")?, [num(x, "x")?, num(y, "y")?], k);
+            Ok(())
+        },
+    )
 }
 
 /// Why the combined centres could not be written.
@@ -185,6 +237,20 @@ mod tests {
             panic!("a header without y is refused");
         };
         assert!(e.contains("no column 'y'"), "{e}");
+        std::fs::write(&ts, "run,t,x,y\n0,1,2,3\n").unwrap();
+        assert!(!typed_centres(&ts, |_, _, _, _| panic!("no type column")).unwrap());
+        std::fs::write(
+            &ts,
+            "type,run,t,x,y\nsoft,0,1,2,3\nfirst,0,1,4,5\nfirst,0,x,1,1\n",
+        )
+        .unwrap();
+        let mut seen = Vec::new();
+        let e = typed_centres(&ts, |r, t, p, k| seen.push(format!("{r} {t} {p:?} {k}")));
+        assert_eq!(seen, ["0 1 [2.0, 3.0] soft", "0 1 [4.0, 5.0] first"]);
+        let Err(CentresError::Read(e)) = e else {
+            panic!("a time that is not a number is refused");
+        };
+        assert!(e.contains("timeseries.csv:4: t 'x' is not a number"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

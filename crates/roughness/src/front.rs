@@ -331,22 +331,58 @@ pub fn centre_of_mass(points: &[[f64; 2]]) -> [f64; 2] {
     [sx / n, sy / n]
 }
 
+/// A front's grid: where a point falls on it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Grid {
+    /// `n` columns of width `dx` from `x0`.
+    Columns { x0: f64, dx: f64, n: usize },
+    /// `n` equal angular bins about `centre`.
+    Angular { centre: [f64; 2], n: usize },
+}
+
+impl Grid {
+    /// The bin of `p` and its height (columns) or distance from the centre (angular bins);
+    /// `None` outside the columns.
+    pub(crate) fn locate(&self, p: [f64; 2]) -> Option<(usize, f64)> {
+        match *self {
+            Grid::Columns { x0, dx, n } => {
+                let c = ((p[0] - x0) / dx).floor();
+                (c >= 0.0 && c < n as f64).then_some((c as usize, p[1]))
+            }
+            Grid::Angular { centre, n } => {
+                let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
+                let th = dy.atan2(dx).rem_euclid(TAU);
+                let b = ((th / (TAU / n as f64)) as usize).min(n - 1);
+                Some((b, dx.hypot(dy)))
+            }
+        }
+    }
+
+    /// The outermost height or distance in each bin (NaN where a bin holds no point).
+    fn outermost(&self, pts: &[[f64; 2]]) -> Vec<f64> {
+        let n = match *self {
+            Grid::Columns { n, .. } | Grid::Angular { n, .. } => n,
+        };
+        let mut bins = vec![f64::NAN; n];
+        for &p in pts {
+            if let Some((b, d)) = self.locate(p)
+                && (bins[b].is_nan() || d > bins[b])
+            {
+                bins[b] = d;
+            }
+        }
+        bins
+    }
+}
+
 /// The outermost distance from the points' centre of mass in each of `nb` equal angular bins
 /// (NaN where a bin holds no point).
 fn radial_front(pts: &[[f64; 2]], nb: usize) -> Vec<f64> {
-    let c = centre_of_mass(pts);
-    let dtheta = TAU / nb as f64;
-    let mut bins = vec![f64::NAN; nb];
-    for p in pts {
-        let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
-        let rr = dx.hypot(dy);
-        let th = dy.atan2(dx).rem_euclid(TAU);
-        let b = ((th / dtheta) as usize).min(nb - 1);
-        if bins[b].is_nan() || rr > bins[b] {
-            bins[b] = rr;
-        }
+    Grid::Angular {
+        centre: centre_of_mass(pts),
+        n: nb,
     }
-    bins
+    .outermost(pts)
 }
 
 /// Extracts overhang-corrected fronts from point sets.
@@ -437,17 +473,7 @@ pub fn extract_fronts(
             for s in &points.snapshots {
                 let mut fronts = Vec::with_capacity(s.points.len());
                 for (r, pts) in s.points.iter().enumerate() {
-                    let mut col = vec![f64::NAN; ncol];
-                    for p in pts {
-                        let c = ((p[0] - x0) / dx).floor();
-                        if c < 0.0 || c >= ncol as f64 {
-                            continue;
-                        }
-                        let c = c as usize;
-                        if col[c].is_nan() || p[1] > col[c] {
-                            col[c] = p[1];
-                        }
-                    }
+                    let mut col = Grid::Columns { x0, dx, n: ncol }.outermost(pts);
                     let empty = col.iter().filter(|v| v.is_nan()).count();
                     worst = worst.max(check(&points.runs[r], s.t, empty, ncol, "columns")?);
                     filled_total += fill_empty(&mut col, opts.periodic);

@@ -92,6 +92,7 @@
 
 pub mod analysis;
 pub mod classify;
+pub mod composition;
 pub mod distribution;
 pub mod error;
 pub mod estimate;
@@ -108,6 +109,10 @@ pub use analysis::{
     TimeSeries, analyze,
 };
 pub use classify::{CLASSES, ClassExponents, Classification, ClassifyOptions, classify};
+pub use composition::{
+    COMPOSITION_HEADER, CompositionRow, FrontComposition, Spread, TypedPoints, composition_csv,
+    composition_markdown, front_composition,
+};
 pub use distribution::{Covariance, DistributionSummary, Moments, REFERENCE_DISTRIBUTIONS};
 pub use error::{Location, Result, RoughnessError};
 pub use estimate::{

@@ -17,7 +17,7 @@ mod curves;
 mod study;
 
 pub use curves::write_plots;
-pub use study::{fronts_plot, velocity_plot};
+pub use study::{composition_plot, fronts_plot, velocity_plot};
 
 static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 static FONT_OK: OnceLock<bool> = OnceLock::new();

@@ -1,9 +1,10 @@
-//! The plots of a study: the mean front position with the velocity's fit, and the successive
-//! fronts of one replicate.
+//! The plots of a study: the mean front position with the velocity's fit, the successive
+//! fronts of one replicate, and the composition of a mixed colony's front.
 
 use super::curves::series_of;
 use super::{FitLine, Plot, Series};
 use crate::analysis::Analysis;
+use crate::composition::{FrontComposition, Spread};
 use crate::estimate::Estimate;
 use crate::front::{FrontEnsemble, Geometry};
 
@@ -85,6 +86,35 @@ pub fn fronts_plot(fronts: &FrontEnsemble) -> Plot {
         title: format!("successive fronts of replicate {}", fronts.runs()[0]),
         x_label: xl.into(),
         y_label: yl.into(),
+        log_x: false,
+        log_y: false,
+        series,
+        fits: Vec::new(),
+    }
+}
+
+/// The shares of the front and of the cells of each type over time, from
+/// [`crate::front_composition`], with their errors.
+pub fn composition_plot(c: &FrontComposition) -> Plot {
+    let mut series = Vec::new();
+    for kind in &c.types {
+        let rows = || c.rows.iter().filter(move |r| &r.kind == kind);
+        let point = |s: &Spread, t: f64| (t, s.mean, s.error.unwrap_or(0.0));
+        series.push(Series {
+            label: format!("{kind}: share of the front"),
+            points: rows().map(|r| point(&r.front_share, r.t)).collect(),
+            line: true,
+        });
+        series.push(Series {
+            label: format!("{kind}: share of the cells"),
+            points: rows().map(|r| point(&r.cell_share, r.t)).collect(),
+            line: false,
+        });
+    }
+    Plot {
+        title: "the front's composition by cell type".into(),
+        x_label: "t".into(),
+        y_label: "share".into(),
         log_x: false,
         log_y: false,
         series,
