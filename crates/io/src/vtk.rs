@@ -10,7 +10,9 @@
 //! * cell (polygon) data, repeated on each of a cell's 92 polygons: `id` (Int64, stable cell id;
 //!   `-1 - k` for pin `k`, never a cell's, [`cellsim_sim::frame::pin_id`]), `parent` (Int64, -1 for none), `volume` (Float32), `pressure`
 //!   (Float32, NaN where unknown, 0 on pins), `kind` (UInt8: 0 cell, 1 pin);
-//! * field data `TimeValue` (Float64) and `Step` (Int64).
+//! * field data `TimeValue` (Float64) and `Step` (Int64), and under Lees–Edwards shear
+//!   `ShearOffset` (Float64): the y shift of the box's image one period up in x (`γ̇ L_x t`
+//!   modulo `L_y`), with which the periodic images are drawn.
 //!
 //! Data is binary, appended after the XML with UInt64 headers (VTK's `header_type="UInt64"`),
 //! little-endian, connectivity and offsets Int32, each array zlib-compressed by default
@@ -260,8 +262,13 @@ pub fn write_vtp(
     // The stored (possibly compressed) bytes of every array, in the appended order.
     let time = f64_array("TimeValue", std::iter::once(frame.time));
     let step = i64_array("Step", std::iter::once(frame.step as i64));
+    let shear = frame
+        .bounds
+        .and_then(|b| b.shear_offset)
+        .map(|o| f64_array("ShearOffset", std::iter::once(o)));
     let stored: Vec<Vec<u8>> = [&time, &step]
         .into_iter()
+        .chain(shear.iter())
         .chain(point_data.iter().filter(|_| options.point_data))
         .chain(cell_data.iter())
         .chain([&points_array, &conn, &offs])
@@ -286,17 +293,17 @@ pub fn write_vtp(
         }
     ));
     xml.push_str("<PolyData>\n");
-    xml.push_str(&format!(
-        "<FieldData>\n{}{}</FieldData>\n",
-        tag(&f64_array("TimeValue", std::iter::once(frame.time))).replace(
+    let one = |s: String| {
+        s.replace(
             "format=\"appended\"",
-            "NumberOfTuples=\"1\" format=\"appended\""
-        ),
-        tag(&i64_array("Step", std::iter::once(frame.step as i64))).replace(
-            "format=\"appended\"",
-            "NumberOfTuples=\"1\" format=\"appended\""
-        ),
-    ));
+            "NumberOfTuples=\"1\" format=\"appended\"",
+        )
+    };
+    xml.push_str("<FieldData>\n");
+    for a in [&time, &step].into_iter().chain(shear.iter()) {
+        xml.push_str(&one(tag(a)));
+    }
+    xml.push_str("</FieldData>\n");
     xml.push_str(&format!(
         "<Piece NumberOfPoints=\"{points}\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"{polys}\">\n"
     ));

@@ -41,7 +41,7 @@ fn lattice_keys(frame: &Frame<'_>) -> String {
     format!(
         "Lattice=\"{} {} 0 0 {} 0 0 0 {}\" Origin=\"{} {} {}\" pbc=\"{} {} {}\" Time={} Step={}",
         l[0],
-        b.shear_offset,
+        b.shear_offset.unwrap_or(0.0),
         l[1],
         l[2],
         b.lo[0],

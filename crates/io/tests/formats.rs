@@ -87,6 +87,7 @@ out = {
   "cell": {cd.GetArrayName(i): vtk_to_numpy(cd.GetArray(i)).astype(float).ravel().tolist() for i in range(cd.GetNumberOfArrays())},
   "point": {ptd.GetArrayName(i): vtk_to_numpy(ptd.GetArray(i)).astype(float).ravel().tolist() for i in range(ptd.GetNumberOfArrays())},
   "time": float(pd.GetFieldData().GetArray("TimeValue").GetValue(0)),
+  "field": {pd.GetFieldData().GetArrayName(i): pd.GetFieldData().GetArray(i).GetValue(0) for i in range(pd.GetFieldData().GetNumberOfArrays())},
 }
 print(json.dumps(out))
 "#;
@@ -165,6 +166,41 @@ fn vtp_frame_reads_back_in_vtk_with_counts_connectivity_and_values() {
         "pin 0's id is -1, never a cell's"
     );
     assert!((v["time"].as_f64().unwrap() - sim.time()).abs() < 1e-15);
+    assert_eq!(v["field"]["Step"], 20);
+    assert!(v["field"].get("ShearOffset").is_none(), "{}", v["field"]);
+}
+
+/// A frame of a sheared run carries the Lees–Edwards offset as field data, which VTK reads.
+#[test]
+fn vtp_frame_of_a_sheared_run_carries_its_offset() {
+    let dir = temp_dir("vtp-shear");
+    let mut c = Config::default();
+    for (a, hi) in [(&mut c.domain.x, 6.0), (&mut c.domain.y, 5.0)] {
+        a.boundary = Boundary::Periodic;
+        a.lo = 0.0;
+        a.hi = hi;
+    }
+    c.layout.origin = [3.0, 2.5, 0.9];
+    c.domain.shear_rate = 2.0;
+    let mut sim = Simulation::new(c);
+    for _ in 0..10 {
+        sim.step();
+    }
+    let offset = sim.field().shear().unwrap().offset;
+    assert!(offset > 0.0);
+    let path = dir.join("frame.vtp");
+    let mut f = std::fs::File::create(&path).unwrap();
+    write_vtp(&mut f, &Frame::of(&sim), sim.mesh(), &VtpOptions::default()).unwrap();
+    drop(f);
+    let v: serde_json::Value =
+        serde_json::from_str(&python(readers::with_readers(), VTK_DUMP, &[&path])).unwrap();
+    assert_eq!(
+        v["field"]["ShearOffset"].as_f64(),
+        Some(offset),
+        "{}",
+        v["field"]
+    );
+    assert_eq!(v["field"]["Step"], 10);
 }
 
 #[test]

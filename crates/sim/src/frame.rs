@@ -24,9 +24,9 @@ pub struct FrameBox {
     pub periodic: [bool; 3],
     /// Axes with bounds (walls or periodic); an unbounded axis gets the colony's extent.
     pub bounded: [bool; 3],
-    /// The Lees–Edwards offset of a sheared box (0 without shear): the image one period up in x
-    /// is shifted by it along y, so the lattice vector along x is `(L_x, shear_offset, 0)`.
-    pub shear_offset: f64,
+    /// The Lees–Edwards offset of a sheared box (`None`: not sheared): the image one period up
+    /// in x is shifted by it along y, so the lattice vector along x is `(L_x, shear_offset, 0)`.
+    pub shear_offset: Option<f64>,
 }
 
 /// The id of pin `k` in every output format: `-1 - k`. Cells have ids from 0 up, so a pin's id is
@@ -93,7 +93,7 @@ impl<'a> Frame<'a> {
             hi: [0.0; 3],
             periodic: [false; 3],
             bounded: [false; 3],
-            shear_offset: sim.field().shear().map_or(0.0, |s| s.offset),
+            shear_offset: sim.field().shear().map(|s| s.offset),
         };
         for (a, axis) in domain.axes.iter().enumerate() {
             match *axis {
@@ -170,7 +170,7 @@ impl<'a> Frame<'a> {
             hi: [0.0; 3],
             periodic: [false; 3],
             bounded: [false; 3],
-            shear_offset: 0.0,
+            shear_offset: None,
         });
         let coords = [&self.x, &self.y, &self.z];
         for a in 0..3 {
