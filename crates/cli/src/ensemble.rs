@@ -4,9 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::time::Instant;
+use std::sync::atomic::AtomicBool;
 
 use crate::exit::{Exit, Failure};
 use crate::resume::write_whole;
@@ -66,6 +64,7 @@ pub struct ReplicatesArgs {
 }
 
 pub use cellsim_io::run_dir::names::{DIVISIONS, PICTURE_FRACTIONS, picture_name, replicate_dir};
+use cellsim_io::run_dir::replicates::{self, ReplicateEvent};
 use cellsim_io::run_dir::{ensemble as ensemble_dir, slurm};
 
 /// Most replicates an ensemble may have: each is a folder of its own, and a campaign of more is
@@ -88,89 +87,44 @@ pub fn mean_cycle(dir: &Path) -> Option<(f64, usize)> {
     cellsim_io::tables::mean_cycle(&std::fs::read_to_string(dir.join(DIVISIONS)).ok()?)
 }
 
-/// Runs replicate `k` of `master` into its folder, continuing it from its newest checkpoint
-/// where an earlier attempt left one. Returns the wall time of this attempt. However it ends,
-/// its `run.json` says how (completed, interrupted, blow-up or error) and its time series is
-/// whole; a blow-up also leaves the state in `blowup-snapshot.csv`.
-pub fn run_replicate(
-    master: &Config,
-    k: u64,
-    out: &Path,
-    node_snapshots: bool,
-    stop: &AtomicBool,
-) -> Result<f64, Failure> {
-    let dir = replicate_dir(out, k);
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| Failure::failed(format!("cannot create {}: {e}", dir.display())))?;
-    // Held while the replicate runs: two tasks given the same replicate cannot both write it.
-    let _lock = crate::out_dir::lock_dir(&dir, true)?;
-    let started = Instant::now();
-    let mut r = ensemble_dir::open_replicate(master, k, out, node_snapshots)?;
-    if let Some(why) = &r.started_over {
-        eprintln!("replicate {k}: cannot continue ({why}); starting it over");
-    }
-    let prior = r.run.prior_wall_seconds();
-    let outcome = r.run.runner(Some(stop)).run(&mut r.sim, &mut r.run);
-    r.run.finish(&r.sim, outcome)?;
-    Ok(prior + started.elapsed().as_secs_f64())
-}
-
-/// Runs the replicates `todo` of `master`, `parallel` at a time with `threads` threads shared
-/// out between them. Every replicate that does not complete is reported; the command exits
-/// with the worst of their kinds ([`Exit::worst`]).
+/// Runs the replicates `todo` of `master` ([`replicates::run_replicates`]), printing their
+/// warnings and, unless `quiet`, each one's wall time. Every replicate that does not complete is
+/// reported; the command exits with the worst of their kinds ([`Exit::worst`]).
 pub fn run_replicates(
     master: &Config,
     todo: &[u64],
     out: &Path,
-    threads: usize,
-    parallel: usize,
+    (threads, parallel): (usize, usize),
     node_snapshots: bool,
     quiet: bool,
     stop: &AtomicBool,
 ) -> Result<(), Failure> {
-    let parallel = parallel.clamp(1, todo.len().max(1));
-    let per = (threads / parallel).max(1);
-    let next = AtomicUsize::new(0);
-    let ran = AtomicUsize::new(0);
-    let errors: Mutex<Vec<Failure>> = Mutex::new(Vec::new());
-    let push = |f: Failure| errors.lock().unwrap_or_else(|p| p.into_inner()).push(f);
-    std::thread::scope(|scope| {
-        for _ in 0..parallel {
-            scope.spawn(|| {
-                let pool = match rayon::ThreadPoolBuilder::new().num_threads(per).build() {
-                    Ok(p) => p,
-                    Err(e) => {
-                        push(Failure::failed(format!("cannot start {per} threads: {e}")));
-                        return;
-                    }
-                };
-                loop {
-                    let i = next.fetch_add(1, Ordering::SeqCst);
-                    if i >= todo.len() || stop.load(Ordering::Relaxed) {
-                        return;
-                    }
-                    let k = todo[i];
-                    ran.fetch_add(1, Ordering::SeqCst);
-                    match pool.install(|| run_replicate(master, k, out, node_snapshots, stop)) {
-                        Ok(wall) => {
-                            if !quiet {
-                                eprintln!(
-                                    "replicate {k} finished in {wall:.1} s on {per} thread(s)"
-                                );
-                            }
-                        }
-                        Err(e) => push(e),
-                    }
-                }
-            });
+    let report = |e: ReplicateEvent<'_>| match e {
+        ReplicateEvent::StartedOver { k, why } => {
+            eprintln!("replicate {k}: cannot continue ({why}); starting it over")
         }
-    });
-    let errors = errors.into_inner().unwrap_or_else(|p| p.into_inner());
-    if errors.is_empty() && ran.load(Ordering::SeqCst) < todo.len() {
+        ReplicateEvent::NoLock { warning, .. } => eprintln!("{warning}"),
+        ReplicateEvent::Finished { k, wall, threads } if !quiet => {
+            eprintln!("replicate {k} finished in {wall:.1} s on {threads} thread(s)")
+        }
+        ReplicateEvent::Finished { .. } => {}
+    };
+    let outcome = replicates::run_replicates(
+        master,
+        todo,
+        out,
+        threads,
+        parallel,
+        node_snapshots,
+        stop,
+        &report,
+    );
+    if outcome.errors.is_empty() && outcome.started < todo.len() {
         return Err(Failure::interrupted(
             "stopped before every replicate ran; run the same command again to run the rest",
         ));
     }
+    let errors: Vec<Failure> = outcome.errors.into_iter().map(|(_, e)| e.into()).collect();
     match Exit::worst(errors.iter().map(|f| f.exit)) {
         None => Ok(()),
         Some(exit) => {
@@ -286,8 +240,7 @@ pub fn run_ensemble(
             &master,
             &todo,
             &args.replicates.out,
-            threads,
-            parallel,
+            (threads, parallel),
             args.replicates.node_snapshots,
             args.replicates.quiet,
             &stop,

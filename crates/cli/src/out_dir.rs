@@ -6,6 +6,7 @@
 use std::path::Path;
 
 use cellsim_io::lock::{DirLock, LockError};
+use cellsim_io::run_dir::replicates::no_lock_warning;
 
 /// Locks `dir` for this process alone (`exclusive`) or with the other tasks of a job array,
 /// for as long as the returned lock lives. On a file system without locks (some cluster mounts)
@@ -19,12 +20,7 @@ pub fn lock_dir(dir: &Path, exclusive: bool) -> Result<Option<DirLock>, crate::e
     match lock {
         Ok(l) => Ok(Some(l)),
         Err(LockError::Unsupported { path, source }) => {
-            eprintln!(
-                "warning: cannot lock {} ({source}): this file system has no locks, so a second \
-                 cellsim writing into {} at the same time would not be refused",
-                path.display(),
-                dir.display()
-            );
+            eprintln!("{}", no_lock_warning(&path, &source, dir));
             Ok(None)
         }
         Err(e) => Err(e.into()),

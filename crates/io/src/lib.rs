@@ -44,6 +44,7 @@ pub mod export;
 pub mod import;
 pub mod lock;
 pub mod output;
+pub mod picture;
 pub mod run_dir;
 pub mod tables;
 pub mod vtk;

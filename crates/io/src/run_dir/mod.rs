@@ -13,7 +13,7 @@
 //!   that write its outputs and checkpoints, and [`RunDir::finish`], which writes its final
 //!   outputs and says how it ended;
 //! - [`ensemble`]: an ensemble's folder (its master configuration, the replicates' folders and
-//!   the combined centres);
+//!   the combined centres); [`replicates`]: running them, several at a time;
 //! - [`slurm`]: the job-array script of an ensemble.
 //!
 //! Appended outputs (time series, extended XYZ, CellSim3D trajectory) grow under
@@ -27,6 +27,7 @@ mod meta;
 pub mod names;
 mod outputs;
 mod record;
+pub mod replicates;
 mod resume;
 mod session;
 pub mod slurm;
