@@ -37,7 +37,15 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "cellsim-integrator",
         ],
     ),
-    ("io", &["cellsim-mesh", "cellsim-forces", "cellsim-sim"]),
+    (
+        "io",
+        &[
+            "cellsim-mesh",
+            "cellsim-forces",
+            "cellsim-sim",
+            "cellsim-roughness",
+        ],
+    ),
     (
         "cli",
         &[

@@ -63,7 +63,7 @@ pub struct ReplicatesArgs {
     pub quiet: bool,
 }
 
-pub use cellsim_io::run_dir::names::{DIVISIONS, PICTURE_FRACTIONS, picture_name, replicate_dir};
+use cellsim_io::run_dir::names::replicate_dir;
 use cellsim_io::run_dir::replicates::{self, ReplicateEvent};
 use cellsim_io::run_dir::{ensemble as ensemble_dir, slurm};
 
@@ -79,12 +79,6 @@ pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {
     config.validate(&source).map_err(|e| e.to_string())?;
     crate::run::preflight(&config, &source)?;
     Ok((config, source))
-}
-
-/// Cell cycles of a replicate from its divisions file (see
-/// [`cellsim_io::tables::mean_cycle`]).
-pub fn mean_cycle(dir: &Path) -> Option<(f64, usize)> {
-    cellsim_io::tables::mean_cycle(&std::fs::read_to_string(dir.join(DIVISIONS)).ok()?)
 }
 
 /// Runs the replicates `todo` of `master` ([`replicates::run_replicates`]), printing their

@@ -46,6 +46,7 @@ pub mod lock;
 pub mod output;
 pub mod picture;
 pub mod run_dir;
+pub mod study;
 pub mod tables;
 pub mod vtk;
 pub mod xyz;

@@ -12,11 +12,6 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-pub use crate::picture::{
-    Outline, TYPE_COLOURS, cell_colour, convex_hull, outlines, outlines_with_pins, render_top_view,
-    save_png, save_top_view, type_colour, write_png,
-};
-
 use cellsim_forces::Nodes;
 
 use cellsim_sim::{NO_PARENT, Simulation};

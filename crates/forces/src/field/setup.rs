@@ -97,7 +97,7 @@ impl CellSim3dField {
 
     /// Adds a dissipative term of the caller's own, evaluated on every cell after the model's
     /// dissipative terms (with the contact friction, so it may read the partners' velocities
-    /// through [`CellContext::all_vx`]), in the order added.
+    /// through [`crate::CellContext::all_vx`]), in the order added.
     pub fn with_dissipative_term(mut self, term: Arc<dyn DissipativeTerm + Send>) -> Self {
         self.extra.dissipative.push(term);
         self

@@ -12,9 +12,9 @@ use super::names::{FRAMES, PVD, TIMESERIES, TRAJ, XYZ, node_snapshot_name, pictu
 use super::{RunError, describe, describe_io};
 use crate::cellsim3d_traj::{TrajHeader, TrajWriter, cellsim3d_max_frames};
 use crate::output::{
-    AppendFile, AtomicFile, OutputError, outlines_with_pins, render_top_view, save_png,
-    timeseries_header, write_timeseries_rows,
+    AppendFile, AtomicFile, OutputError, timeseries_header, write_timeseries_rows,
 };
+use crate::picture::{outlines_with_pins, render_top_view, save_png};
 use crate::tables::write_node_positions;
 use crate::vtk::{PvdEntry, VtpOptions, frame_file_name, read_pvd, write_pvd, write_vtp};
 use crate::xyz::{XyzContent, write_xyz_frame};

@@ -15,7 +15,8 @@ use super::outputs::{Outputs, write_mitotic_index_file};
 use super::record::{OutputsRecord, RunRecord};
 use super::{ErrorKind, RunError, describe, describe_io, write_whole};
 use crate::checkpoint::{self, Checkpoint, fnv1a64};
-use crate::output::{AtomicFile, save_top_view, write_snapshot, write_timeseries_rows};
+use crate::output::{AtomicFile, write_snapshot, write_timeseries_rows};
+use crate::picture::save_top_view;
 use crate::tables::{write_deaths, write_divisions, write_pins};
 
 /// A run's folder while the run is under way: its plan, its open outputs and what its
