@@ -39,24 +39,6 @@ pub enum DetrendArg {
     Linear,
 }
 
-fn parse_window(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(':')
-        .ok_or_else(|| format!("'{s}' is not a window; expected A:B, e.g. 50:2000"))?;
-    let a: f64 = a
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{a}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
-    let b: f64 = b
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{b}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
-    if !(a.is_finite() && b.is_finite() && a < b) {
-        return Err(format!("window '{s}' needs finite A < B"));
-    }
-    Ok((a, b))
-}
-
 /// Arguments of `cellsim analyze`.
 #[derive(clap::Args, Debug)]
 pub struct AnalyzeArgs {
@@ -83,7 +65,7 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub dx: Option<f64>,
     /// Lateral domain A:B for linear extraction (default: the points' x range).
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub x_range: Option<(f64, f64)>,
     /// A fixed number of angular bins for radial extraction (default: bins of the arc length
     /// --arc-length, or without it round(sqrt(pi n)) bins, n the fewest points of a run).
@@ -99,31 +81,31 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub open: bool,
     /// Time window A:B of the velocity fit.
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub velocity_window: Option<(f64, f64)>,
     /// Time window A:B of the beta fit (W ~ t^beta).
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub beta_window: Option<(f64, f64)>,
     /// Length window A:B of the alpha_loc fit (w ~ l^alpha_loc).
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub alpha_loc_window: Option<(f64, f64)>,
     /// Length window A:B of the zeta fit (C ~ l^(2 zeta)).
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub zeta_window: Option<(f64, f64)>,
     /// Length range A:B of the two-regime C(l) fit.
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub crossover_window: Option<(f64, f64)>,
     /// Time window A:B of the lambda fit (C(1,t) ~ t^(2 lambda)).
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub lambda_window: Option<(f64, f64)>,
     /// Wavenumber window A:B of the alpha fit (S ~ k^-(2 alpha + 1)).
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub k_window: Option<(f64, f64)>,
     /// Box-size window A:B of the front's box counting.
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub df_window: Option<(f64, f64)>,
     /// Box-size window A:B of the colony's box counting.
-    #[arg(long, value_parser = parse_window)]
+    #[arg(long, value_parser = io::parse_window)]
     pub df_colony_window: Option<(f64, f64)>,
     /// Local-width detrending.
     #[arg(long, value_enum, default_value_t = DetrendArg::Mean)]

@@ -11,7 +11,6 @@ use crate::resume::write_whole;
 use crate::run::RunOverrides;
 use cellsim_io::lock::DirLock;
 use cellsim_sim::Config;
-use cellsim_sim::ensemble::replicate_config;
 
 /// Arguments of `cellsim ensemble`.
 #[derive(clap::Args, Debug, Clone)]
@@ -63,7 +62,6 @@ pub struct ReplicatesArgs {
     pub quiet: bool,
 }
 
-use cellsim_io::run_dir::names::replicate_dir;
 use cellsim_io::run_dir::replicates::{self, ReplicateEvent};
 use cellsim_io::run_dir::{ensemble as ensemble_dir, slurm};
 
@@ -126,12 +124,6 @@ pub fn run_replicates(
             Err(Failure::new(exit, text.join("\n")))
         }
     }
-}
-
-/// Writes DIR/centres.csv (`run,t,x,y`, cell centres of every replicate at every output time)
-/// from the replicates' time series.
-pub fn combine(out: &Path, runs: u64) -> Result<PathBuf, Failure> {
-    Ok(ensemble_dir::combine(out, runs)?)
 }
 
 /// Writes a Slurm job-array script: `bash FILE` submits the array (one replicate per task) and a
@@ -213,16 +205,7 @@ pub fn run_ensemble(
         Some(k) => vec![k],
         None => (0..args.replicates.runs).collect(),
     };
-    let todo: Vec<u64> = all
-        .iter()
-        .copied()
-        .filter(|&k| {
-            !ensemble_dir::finished(
-                &replicate_dir(&args.replicates.out, k),
-                &replicate_config(&master, k),
-            )
-        })
-        .collect();
+    let todo = ensemble_dir::unfinished(&args.replicates.out, &master, &all);
     if !args.replicates.quiet && todo.len() < all.len() {
         eprintln!(
             "{} replicate(s) already finished, skipped",
@@ -243,7 +226,7 @@ pub fn run_ensemble(
     if args.only_run.is_some() {
         return Ok((master, None, lock));
     }
-    let centres = combine(&args.replicates.out, args.replicates.runs)?;
+    let centres = ensemble_dir::combine(&args.replicates.out, args.replicates.runs)?;
     if !args.replicates.quiet {
         eprintln!("combined cell centres: {}", centres.display());
     }

@@ -419,6 +419,22 @@ fn dialect_errors_name_the_line() {
 }
 
 #[test]
+fn a_fit_window_is_two_finite_numbers_in_order() {
+    use cellsim_roughness::io::parse_window;
+    assert_eq!(parse_window(" 50 : 2000"), Ok((50.0, 2000.0)));
+    for (bad, says) in [
+        ("50", "expected A:B"),
+        ("a:2", "'a' in 'a:2' is not a number"),
+        ("1:b", "'b' in '1:b' is not a number"),
+        ("3:2", "needs finite A < B"),
+        ("1:inf", "needs finite A < B"),
+    ] {
+        let e = parse_window(bad).unwrap_err();
+        assert!(e.contains(says), "{bad}: {e}");
+    }
+}
+
+#[test]
 fn heights_that_would_overflow_are_refused_with_their_place() {
     // 1e300 squared is infinite: before the bound, the width was infinite and every exponent
     // came out "zero (a flat front)".

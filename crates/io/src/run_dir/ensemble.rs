@@ -33,6 +33,15 @@ pub fn finished(dir: &Path, config: &Config) -> bool {
     RunRecord::read(dir).is_some_and(|r| r.completed()) && same_config(&dir.join(CONFIG), config)
 }
 
+/// The replicates of `ks` whose folders in `out` do not hold a completed run of their
+/// configuration (derived from `master`), in the order given.
+pub fn unfinished(out: &Path, master: &Config, ks: &[u64]) -> Vec<u64> {
+    ks.iter()
+        .copied()
+        .filter(|&k| !finished(&replicate_dir(out, k), &replicate_config(master, k)))
+        .collect()
+}
+
 /// Writes the master configuration into the ensemble's folder `out`, or accepts the one there
 /// if it is the same; refuses a folder that holds another ensemble, naming the keys that
 /// differ. Returns the master configuration's path.

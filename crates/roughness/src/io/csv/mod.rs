@@ -80,6 +80,25 @@ pub fn parse_delimiter(name: &str) -> std::result::Result<u8, String> {
     }
 }
 
+/// A fit window a CLI user writes as `A:B` (for example `50:2000`): finite `A < B`.
+pub fn parse_window(s: &str) -> std::result::Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("'{s}' is not a window; expected A:B, e.g. 50:2000"))?;
+    let a: f64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{a}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
+    let b: f64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{b}' in '{s}' is not a number; expected A:B, e.g. 50:2000"))?;
+    if !(a.is_finite() && b.is_finite() && a < b) {
+        return Err(format!("window '{s}' needs finite A < B"));
+    }
+    Ok((a, b))
+}
+
 /// Detects the layout from header names (lower-case, trimmed): `theta` and
 /// `r` give [`Layout::Radial`], else `x` and `h` give [`Layout::Profiles`],
 /// else `x` and `y` give [`Layout::Points`].
