@@ -65,9 +65,7 @@ pub struct ReplicatesArgs {
 use cellsim_io::run_dir::replicates::{self, ReplicateEvent};
 use cellsim_io::run_dir::{ensemble as ensemble_dir, slurm};
 
-/// Most replicates an ensemble may have: each is a folder of its own, and a campaign of more is
-/// better split into several ensembles.
-pub const MAX_RUNS: u64 = 100_000;
+use cellsim_io::run_dir::ensemble::MAX_RUNS;
 
 /// The master configuration from a file or a preset, with the command-line overrides applied.
 pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {

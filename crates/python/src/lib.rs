@@ -3,6 +3,8 @@
 //! * [`analysis`]: the kinetic-roughening analysis of `cellsim analyze`, from numpy arrays or a
 //!   table held column by column;
 //! * [`simulation`]: a running colony, stepped with the GIL released, checkpointed and resumed;
+//! * [`run_dir`] and [`ensemble`]: a run, an ensemble and a study written into folders as the
+//!   command-line tool writes them;
 //! * [`readers`]: CellSim3D binary trajectories and cellsim checkpoints as numpy arrays.
 //!
 //! Built by maturin from `pyproject.toml` (`pip install ./crates/python`), which enables the
@@ -12,6 +14,7 @@ use pyo3::prelude::*;
 
 pub mod analysis;
 pub mod arrays;
+pub mod ensemble;
 pub mod readers;
 pub mod run_dir;
 pub mod simulation;
@@ -44,6 +47,8 @@ fn _cellsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulation::presets, m)?)?;
     m.add_function(wrap_pyfunction!(run_dir::run_to, m)?)?;
     m.add_function(wrap_pyfunction!(run_dir::resume_run, m)?)?;
+    m.add_function(wrap_pyfunction!(ensemble::ensemble_to, m)?)?;
+    m.add_function(wrap_pyfunction!(ensemble::study_to, m)?)?;
     m.add_class::<simulation::Simulation>()?;
     Ok(())
 }

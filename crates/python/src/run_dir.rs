@@ -32,7 +32,8 @@ impl Hooks for Watched<'_> {
     }
 }
 
-fn py_error(e: RunError) -> PyErr {
+/// The Python exception of a run's error, by its kind.
+pub(crate) fn py_error(e: RunError) -> PyErr {
     match e.kind {
         ErrorKind::Failed => PyOSError::new_err(e.message),
         ErrorKind::Interrupted => PyKeyboardInterrupt::new_err(e.message),
@@ -40,7 +41,8 @@ fn py_error(e: RunError) -> PyErr {
     }
 }
 
-fn lock(dir: &Path) -> PyResult<Option<DirLock>> {
+/// Locks `dir` for this process (nothing where the file system has no locks).
+pub(crate) fn lock(dir: &Path) -> PyResult<Option<DirLock>> {
     match DirLock::exclusive(dir) {
         Ok(l) => Ok(Some(l)),
         Err(cellsim_io::lock::LockError::Unsupported { .. }) => Ok(None),

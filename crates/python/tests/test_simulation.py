@@ -202,3 +202,25 @@ def test_run_writes_the_folder_the_cli_writes(tmp_path, cellsim_cli):
     assert resumed["ended"] == "completed" and resumed["resumed_from"].endswith("200.ckpt")
     for name in names:
         assert (py / name).read_bytes() == (cli / name).read_bytes(), name
+
+
+def test_study_writes_the_files_cellsim_study_writes(tmp_path, cellsim_cli):
+    """`cellsim.study` runs the replicates and writes the study as `cellsim study` does: the
+    same tables and time series byte for byte; `cellsim.ensemble` skips the finished ones."""
+    short = ["--steps", "2000", "--output-every", "250"]
+    cli = tmp_path / "cli"
+    cellsim_cli("study", "demo", "--runs", 2, "-q", "--out", cli, *short)
+    py = tmp_path / "py"
+    result = cellsim.study("demo", py, runs=2, steps=2000, output_every=250)
+    assert "| this study (2 runs) | weak |" in result["table"]
+    assert result["table"] == (py / "table.md").read_text()
+    assert str(py / "table.json") in result["files"]
+    for name in ["table.md", "replicates.csv", "centres.csv", "run-000/timeseries.csv",
+                 "run-001/timeseries.csv", "run-001/divisions.csv"]:
+        assert (py / name).read_bytes() == (cli / name).read_bytes(), name
+    centres = cellsim.ensemble("demo", py, runs=2, steps=2000, output_every=250)
+    assert centres == str(py / "centres.csv")
+    with pytest.raises(cellsim.Error, match="runs = 0"):
+        cellsim.ensemble("demo", tmp_path / "none", runs=0)
+    with pytest.raises(cellsim.Error, match="an ensemble of another configuration"):
+        cellsim.ensemble("demo", py, runs=2, steps=1000)

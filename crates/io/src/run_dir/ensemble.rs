@@ -28,6 +28,10 @@ fn same_config(path: &Path, config: &Config) -> bool {
         .is_some_and(|c| &c == config)
 }
 
+/// Most replicates an ensemble may have: each is a folder of its own, and a campaign of more is
+/// better split into several ensembles.
+pub const MAX_RUNS: u64 = 100_000;
+
 /// Whether the run folder `dir` holds a completed run of exactly `config`.
 pub fn finished(dir: &Path, config: &Config) -> bool {
     RunRecord::read(dir).is_some_and(|r| r.completed()) && same_config(&dir.join(CONFIG), config)

@@ -27,11 +27,13 @@ __all__ = [
     "Error",
     "Simulation",
     "analyze",
+    "ensemble",
     "presets",
     "read_checkpoint",
     "read_trajectory",
     "resume",
     "run",
+    "study",
 ]
 __version__ = _cellsim.__version__
 
@@ -196,3 +198,53 @@ def resume(out: Any) -> Dict[str, Any]:
     checkpoint to its end, as ``cellsim resume OUT`` does; returns its
     ``run.json`` as a dict."""
     return json.loads(_cellsim.resume_run(out))
+
+
+def ensemble(
+    config: Any = None,
+    out: Any = "cellsim-ensemble",
+    runs: int = 10,
+    *,
+    seed: Optional[int] = None,
+    steps: Optional[int] = None,
+    output_every: Optional[int] = None,
+    threads: Optional[int] = None,
+) -> str:
+    """Runs the ``runs`` replicates of ``config`` (as :class:`Simulation` takes
+    it; ``seed`` is the master seed) into the folder ``out`` as ``cellsim
+    ensemble`` does: the same replicate seeds, files and bits, one replicate per
+    thread, finished replicates skipped. Ctrl-C stops every replicate after a
+    whole step with its outputs complete; the same call continues them from
+    their checkpoints. Returns the path of the combined cell centres
+    (``centres.csv``, ``run,t,x,y``)."""
+    return str(_cellsim.ensemble_to(
+        config, out, runs, seed=seed, steps=steps, output_every=output_every,
+        threads=threads,
+    ))
+
+
+def study(
+    config: Any = None,
+    out: Any = "cellsim-study",
+    runs: int = 10,
+    *,
+    seed: Optional[int] = None,
+    steps: Optional[int] = None,
+    output_every: Optional[int] = None,
+    threads: Optional[int] = None,
+    dx: Optional[float] = None,
+    max_empty: float = 0.25,
+) -> Dict[str, Any]:
+    """Runs the ensemble as :func:`ensemble` does, then its roughening analysis
+    as ``cellsim study`` writes it into ``out``: ``table.md`` and
+    ``table.json`` (the paper's Table III form, with the paper's values for its
+    presets), ``replicates.csv``, ``analysis/``, the plots, the first
+    replicate's pictures and, for a colony of several cell types, the
+    composition of its front. ``dx`` and ``max_empty`` are ``cellsim study``'s
+    ``--dx`` and ``--max-empty``. Returns a dict: ``table`` (the Markdown
+    table) and ``files`` (every file written)."""
+    result = _cellsim.study_to(
+        config, out, runs, seed=seed, steps=steps, output_every=output_every,
+        threads=threads, dx=dx, max_empty=max_empty,
+    )
+    return {"table": result["table"], "files": [str(f) for f in result["files"]]}

@@ -99,5 +99,27 @@ def run(
     overwrite: bool = False,
 ) -> Dict[str, Any]: ...
 def resume(out: PathLike) -> Dict[str, Any]: ...
+def ensemble(
+    config: Any = None,
+    out: PathLike = "cellsim-ensemble",
+    runs: int = 10,
+    *,
+    seed: Optional[int] = None,
+    steps: Optional[int] = None,
+    output_every: Optional[int] = None,
+    threads: Optional[int] = None,
+) -> str: ...
+def study(
+    config: Any = None,
+    out: PathLike = "cellsim-study",
+    runs: int = 10,
+    *,
+    seed: Optional[int] = None,
+    steps: Optional[int] = None,
+    output_every: Optional[int] = None,
+    threads: Optional[int] = None,
+    dx: Optional[float] = None,
+    max_empty: float = 0.25,
+) -> Dict[str, Any]: ...
 def read_trajectory(path: PathLike) -> Dict[str, Any]: ...
 def read_checkpoint(path: PathLike) -> Dict[str, Any]: ...
