@@ -170,10 +170,9 @@ fn vtp_frame_reads_back_in_vtk_with_counts_connectivity_and_values() {
     assert!(v["field"].get("ShearOffset").is_none(), "{}", v["field"]);
 }
 
-/// A frame of a sheared run carries the Lees–Edwards offset as field data, which VTK reads.
-#[test]
-fn vtp_frame_of_a_sheared_run_carries_its_offset() {
-    let dir = temp_dir("vtp-shear");
+/// A single cell in a 6 × 5 box periodic along x and y, sheared at the rate 2, after ten steps,
+/// and its Lees–Edwards offset.
+fn sheared_sim() -> (Simulation, f64) {
     let mut c = Config::default();
     for (a, hi) in [(&mut c.domain.x, 6.0), (&mut c.domain.y, 5.0)] {
         a.boundary = Boundary::Periodic;
@@ -188,19 +187,37 @@ fn vtp_frame_of_a_sheared_run_carries_its_offset() {
     }
     let offset = sim.field().shear().unwrap().offset;
     assert!(offset > 0.0);
+    (sim, offset)
+}
+
+/// A frame of a sheared run carries the Lees–Edwards offset as field data, which VTK reads.
+#[test]
+fn vtp_frame_of_a_sheared_run_carries_its_offset() {
+    let dir = temp_dir("vtp-shear");
+    let (sim, offset) = sheared_sim();
     let path = dir.join("frame.vtp");
     let mut f = std::fs::File::create(&path).unwrap();
     write_vtp(&mut f, &Frame::of(&sim), sim.mesh(), &VtpOptions::default()).unwrap();
     drop(f);
     let v: serde_json::Value =
         serde_json::from_str(&python(readers::with_readers(), VTK_DUMP, &[&path])).unwrap();
-    assert_eq!(
-        v["field"]["ShearOffset"].as_f64(),
-        Some(offset),
-        "{}",
-        v["field"]
-    );
+    assert_eq!(v["field"]["ShearOffset"].as_f64(), Some(offset), "{}", v["field"]);
     assert_eq!(v["field"]["Step"], 10);
+}
+
+/// The extended XYZ frames of a sheared run carry the sheared lattice: the first vector
+/// `(L_x, offset, 0)`.
+#[test]
+fn xyz_frames_of_a_sheared_run_carry_the_sheared_lattice() {
+    use cellsim_io::xyz::read_xyz;
+    let (sim, offset) = sheared_sim();
+    let mut out = Vec::new();
+    write_xyz_frame(&mut out, &Frame::of(&sim), sim.mesh(), XyzContent::Centres).unwrap();
+    let frames = read_xyz(std::str::from_utf8(&out).unwrap(), "colony.xyz").unwrap();
+    assert_eq!(
+        frames[0].info("Lattice"),
+        Some(format!("6 {offset} 0 0 5 0 0 0 1.8").as_str())
+    );
 }
 
 #[test]

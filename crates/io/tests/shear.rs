@@ -189,34 +189,3 @@ fn a_sheared_run_resumed_from_its_checkpoint_is_bit_identical() {
     );
     assert_eq!(bits(&resumed), bits(&straight));
 }
-
-/// The extended XYZ frames of a sheared run carry the sheared lattice: the first vector
-/// `(L_x, offset, 0)`.
-#[test]
-fn xyz_frames_of_a_sheared_run_carry_the_sheared_lattice() {
-    use cellsim_io::xyz::{XyzContent, read_xyz, write_xyz_frame};
-    let mut c = Config::default();
-    for (a, hi) in [(&mut c.domain.x, 6.0), (&mut c.domain.y, 5.0)] {
-        *a = AxisSection {
-            boundary: Boundary::Periodic,
-            lo: 0.0,
-            hi,
-        };
-    }
-    c.layout.origin = [3.0, 2.5, 0.9];
-    c.domain.shear_rate = 2.0;
-    let mut sim = Simulation::new(c);
-    for _ in 0..10 {
-        sim.step();
-    }
-    let offset = sim.field().shear().unwrap().offset;
-    assert!(offset > 0.0);
-    let mut out = Vec::new();
-    let frame = cellsim_sim::frame::Frame::of(&sim);
-    write_xyz_frame(&mut out, &frame, sim.mesh(), XyzContent::Centres).unwrap();
-    let frames = read_xyz(std::str::from_utf8(&out).unwrap(), "colony.xyz").unwrap();
-    assert_eq!(
-        frames[0].info("Lattice"),
-        Some(format!("6 {offset} 0 0 5 0 0 0 1.8").as_str())
-    );
-}
