@@ -346,7 +346,7 @@ pub struct CellContext<'a> {
     /// The Lees–Edwards shear (`None`: none): a partner whose image across the x faces is `m`
     /// periods away ([`CellContext::partner_periods`]) moves at its y velocity plus
     /// `m` [`Shear::velocity`].
-    pub shear: Option<Shear>,
+    pub shear: Option<&'a Shear>,
     /// Contacts of this cell's nodes with nodes of other cells, grouped by node.
     pub pairs: &'a [Pair],
     /// The outward normals of the contact nodes at the present positions: one per run of

@@ -201,7 +201,12 @@ fn vtp_frame_of_a_sheared_run_carries_its_offset() {
     drop(f);
     let v: serde_json::Value =
         serde_json::from_str(&python(readers::with_readers(), VTK_DUMP, &[&path])).unwrap();
-    assert_eq!(v["field"]["ShearOffset"].as_f64(), Some(offset), "{}", v["field"]);
+    assert_eq!(
+        v["field"]["ShearOffset"].as_f64(),
+        Some(offset),
+        "{}",
+        v["field"]
+    );
     assert_eq!(v["field"]["Step"], 10);
 }
 

@@ -164,6 +164,11 @@ impl ContactSearch {
         self.shear
     }
 
+    /// The Lees–Edwards shear by reference, as a cell's context holds it.
+    pub(crate) fn shear_ref(&self) -> Option<&Shear> {
+        self.shear.as_ref()
+    }
+
     /// The Lees–Edwards offset of the present positions (0 without shear).
     #[inline]
     fn offset(&self) -> f64 {

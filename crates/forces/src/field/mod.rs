@@ -159,12 +159,15 @@ impl CellSim3dField {
         centres: &[Vec3],
         pressure: f64,
     ) -> CellContext<'a> {
-        self.context_with_pairs(c, nodes, centres, pressure, self.contacts.cell(c))
+        let t = self.terms_of(nodes, c);
+        self.context_with_pairs(t, c, nodes, centres, pressure, self.contacts.cell(c))
     }
 
-    /// The context of cell `c` with the contact pairs `pairs` and their node normals.
+    /// The context of cell `c`, of the type whose terms are `t`, with the contact pairs `pairs`
+    /// and their node normals.
     fn context_with_pairs<'a>(
         &'a self,
+        t: &'a TypeTerms,
         c: usize,
         nodes: &'a Nodes,
         centres: &[Vec3],
@@ -173,7 +176,7 @@ impl CellSim3dField {
     ) -> CellContext<'a> {
         let r = Nodes::range(c);
         CellContext {
-            mesh: &self.terms_of(nodes, c).mesh,
+            mesh: &t.mesh,
             domain: self.contacts.domain(),
             x: &nodes.x[r.clone()],
             y: &nodes.y[r.clone()],
@@ -187,7 +190,7 @@ impl CellSim3dField {
             all_vz: &nodes.vz,
             centre: centres[c],
             pressure,
-            shear: self.contacts.shear(),
+            shear: self.contacts.shear_ref(),
             pairs,
             normals,
         }
@@ -371,7 +374,7 @@ impl ForceField for CellSim3dField {
                     v.fill(0.0);
                 }
                 let t = this.terms_of(nodes, c);
-                let ctx = this.context_with_pairs(c, nodes, centres, pressures[c], (p, n));
+                let ctx = this.context_with_pairs(t, c, nodes, centres, pressures[c], (p, n));
                 this.conservative_cell(
                     t,
                     &ctx,
@@ -381,7 +384,7 @@ impl ForceField for CellSim3dField {
                         fz: cz,
                     },
                 );
-                let ctx = this.context_with_pairs(c, nodes, centres, 0.0, (p, n));
+                let ctx = this.context_with_pairs(t, c, nodes, centres, 0.0, (p, n));
                 this.dissipative_cell(
                     t,
                     &ctx,
@@ -429,9 +432,9 @@ impl ForceField for CellSim3dField {
             if self.contacts.pairs()[c].is_empty() && !extra {
                 return;
             }
-            let ctx = self.context(c, nodes, centres, 0.0);
-            let f = &mut f;
             let t = self.terms_of(nodes, c);
+            let ctx = self.context_with_pairs(t, c, nodes, centres, 0.0, self.contacts.cell(c));
+            let f = &mut f;
             crate::simd_dispatch!(pair_dissipative_body, self, t, &ctx, f)
         });
     }
