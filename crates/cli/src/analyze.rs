@@ -75,7 +75,7 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub arc_length: Option<f64>,
     /// Largest allowed fraction of empty columns/bins in one extracted front.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, value_parser = io::parse_max_empty)]
     pub max_empty: f64,
     /// Treat linear fronts as open (non-periodic) instead of periodic.
     #[arg(long)]
@@ -138,13 +138,6 @@ pub fn run(args: &AnalyzeArgs, stop: &AtomicBool) -> Result<(), Failure> {
         LayoutArg::Radial => Layout::Radial,
         LayoutArg::Points => Layout::Points,
     });
-    if !(0.0..=1.0).contains(&args.max_empty) {
-        return Err(format!(
-            "--max-empty {} is not a fraction; expected a number in [0, 1]",
-            args.max_empty
-        )
-        .into());
-    }
     if args.out.exists() && !args.out.is_dir() {
         return Err(format!(
             "--out {}: that path is a file, not a directory; give the directory to write \

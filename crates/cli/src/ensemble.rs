@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use crate::exit::{Exit, Failure};
+use crate::exit::Failure;
 use crate::resume::write_whole;
 use crate::run::RunOverrides;
 use cellsim_io::lock::DirLock;
@@ -43,11 +43,11 @@ pub struct ReplicatesArgs {
     #[arg(long)]
     pub emit_slurm: Option<PathBuf>,
     /// Total worker threads (default: all cores).
-    #[arg(long, short = 'j')]
+    #[arg(long, short = 'j', value_parser = crate::exit::parse_threads)]
     pub threads: Option<usize>,
     /// Replicates run at the same time (default: one per thread, the fastest split measured on
     /// 2 cores); the threads are shared out between them. Results never depend on it.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::exit::parse_threads)]
     pub parallel: Option<usize>,
     /// Overrides of the configuration's `[run]` section.
     #[command(flatten)]
@@ -65,21 +65,10 @@ pub struct ReplicatesArgs {
 use cellsim_io::run_dir::replicates::{self, ReplicateEvent};
 use cellsim_io::run_dir::{ensemble as ensemble_dir, slurm};
 
-use cellsim_io::run_dir::ensemble::MAX_RUNS;
-
-/// The master configuration from a file or a preset, with the command-line overrides applied.
-pub fn master_config(args: &EnsembleArgs) -> Result<(Config, String), String> {
-    let (mut config, source) =
-        cellsim_io::build::config_or_preset(args.preset.as_deref(), args.config.as_deref())?;
-    args.replicates.overrides.apply(&mut config);
-    config.validate(&source).map_err(|e| e.to_string())?;
-    crate::run::preflight(&config, &source)?;
-    Ok((config, source))
-}
-
 /// Runs the replicates `todo` of `master` ([`replicates::run_replicates`]), printing their
 /// warnings and, unless `quiet`, each one's wall time. Every replicate that does not complete is
-/// reported; the command exits with the worst of their kinds ([`Exit::worst`]).
+/// reported; the command exits with the worst of their kinds
+/// ([`replicates::ReplicatesOutcome::error`]).
 pub fn run_replicates(
     master: &Config,
     todo: &[u64],
@@ -114,14 +103,7 @@ pub fn run_replicates(
             "stopped before every replicate ran; run the same command again to run the rest",
         ));
     }
-    let errors: Vec<Failure> = outcome.errors.into_iter().map(|(_, e)| e.into()).collect();
-    match Exit::worst(errors.iter().map(|f| f.exit)) {
-        None => Ok(()),
-        Some(exit) => {
-            let text: Vec<String> = errors.into_iter().map(|f| f.message).collect();
-            Err(Failure::new(exit, text.join("\n")))
-        }
-    }
+    outcome.error().map_or(Ok(()), |e| Err(e.into()))
 }
 
 /// Writes a Slurm job-array script: `bash FILE` submits the array (one replicate per task) and a
@@ -150,25 +132,16 @@ pub fn run_ensemble(
     stop: Arc<AtomicBool>,
     study: bool,
 ) -> Result<(Config, Option<PathBuf>, Option<DirLock>), Failure> {
-    if args.replicates.runs == 0 {
-        return Err("--runs must be at least 1".into());
-    }
-    if args.replicates.runs > MAX_RUNS {
-        return Err(format!(
-            "--runs {}: at most {MAX_RUNS} replicates in one ensemble (split a larger campaign \
-             into several ensembles, each with its own --out and seed)",
-            args.replicates.runs
-        )
-        .into());
-    }
+    let all = ensemble_dir::selection(args.replicates.runs, args.only_run, "--runs")?;
     let threads = args
         .replicates
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    crate::exit::check_threads("-j/--threads", threads)?;
     let parallel = args.replicates.parallel.unwrap_or(threads);
-    crate::exit::check_threads("--parallel", parallel)?;
-    let (master, _source) = master_config(args)?;
+    let master = crate::run::prepare(
+        cellsim_io::build::config_or_preset(args.preset.as_deref(), args.config.as_deref())?,
+        &args.replicates.overrides,
+    )?;
     crate::out_dir::create_out_dir(&args.replicates.out, "--out")?;
     if let Some(file) = &args.replicates.emit_slurm {
         let master_path = ensemble_dir::claim(&args.replicates.out, &master)?;
@@ -192,17 +165,6 @@ pub fn run_ensemble(
     }
     let lock = crate::out_dir::lock_dir(&args.replicates.out, args.only_run.is_none())?;
     ensemble_dir::claim(&args.replicates.out, &master)?;
-    let all: Vec<u64> = match args.only_run {
-        Some(k) if k >= args.replicates.runs => {
-            return Err(format!(
-                "--only-run {k} is not a replicate; expected 0..{}",
-                args.replicates.runs - 1
-            )
-            .into());
-        }
-        Some(k) => vec![k],
-        None => (0..args.replicates.runs).collect(),
-    };
     let todo = ensemble_dir::unfinished(&args.replicates.out, &master, &all);
     if !args.replicates.quiet && todo.len() < all.len() {
         eprintln!(

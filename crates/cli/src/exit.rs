@@ -9,7 +9,8 @@
 //! | 130 | interrupted by Ctrl-C, SIGTERM or SIGHUP: every output is complete, and a checkpointed run continues with `cellsim resume` |
 //!
 //! The same table is in the README ("Exit statuses"), with what each command does on a signal.
-//! An ensemble whose replicates fail in different ways exits with [`Exit::worst`] of them.
+//! An ensemble whose replicates fail in different ways exits with the worst of their kinds
+//! ([`cellsim_io::run_dir::replicates::ReplicatesOutcome::error`]).
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -41,19 +42,6 @@ impl Exit {
             Exit::BlowUp => 3,
             Exit::Interrupted => 130,
         }
-    }
-
-    /// Of the kinds of several failures (an ensemble's replicates), the one the command exits
-    /// with: a failure while running before a blow-up, a blow-up before invalid input.
-    pub fn worst(kinds: impl IntoIterator<Item = Exit>) -> Option<Exit> {
-        let rank = |e: &Exit| match e {
-            Exit::Failed => 0,
-            Exit::BlowUp => 1,
-            Exit::Invalid => 2,
-            Exit::Interrupted => 3,
-            Exit::ReaderGone => 4,
-        };
-        kinds.into_iter().min_by_key(rank)
     }
 }
 
@@ -102,29 +90,23 @@ pub fn print_out(text: &str) -> Result<(), Failure> {
     }
 }
 
-/// The most worker threads a command starts: more only cost the time to create them (minutes
-/// for 100,000) and change no result.
-pub fn max_threads() -> usize {
-    std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .max(1024)
-}
-
-/// Checks a thread count given as `option` (`-j/--threads`, `--parallel`).
-pub fn check_threads(option: &str, n: usize) -> Result<(), Failure> {
-    if n == 0 {
-        return Err(format!("{option} 0: give at least 1 (or leave it out for all cores)").into());
+/// A thread count as the user gives it (`-j/--threads`, `--parallel`): at least 1 and at most
+/// max(cores, 1024), since more only cost the time to create them (minutes for 100,000) and
+/// change no result.
+pub fn parse_threads(s: &str) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    match s.trim().parse::<usize>() {
+        Ok(0) => Err("give at least 1 (or leave it out for all cores)".into()),
+        Ok(n) if n > cores.max(1024) => Err(format!(
+            "at most {} threads (this machine has {cores} cores; results are the same on any \
+             number of threads)",
+            cores.max(1024)
+        )),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!(
+            "'{s}' is not a number of threads; expected a whole number ≥ 1"
+        )),
     }
-    let max = max_threads();
-    if n > max {
-        return Err(format!(
-            "{option} {n}: at most {max} threads (this machine has {} cores; results are the same \
-             on any number of threads)",
-            std::thread::available_parallelism().map_or(1, |n| n.get())
-        )
-        .into());
-    }
-    Ok(())
 }
 
 impl From<cellsim_io::lock::LockError> for Failure {

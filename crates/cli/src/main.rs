@@ -111,21 +111,13 @@ fn main() -> ExitCode {
         Command::Resume(args) => args.threads,
         _ => None,
     };
-    if let Some(t) = threads {
-        if let Err(f) = exit::check_threads("-j/--threads", t) {
-            return exit::report(Err(f), &stop);
-        }
-        if let Err(e) = rayon::ThreadPoolBuilder::new()
+    if let Some(t) = threads
+        && let Err(e) = rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build_global()
-        {
-            return exit::report(
-                Err(exit::Failure::failed(format!(
-                    "cannot start {t} threads: {e}"
-                ))),
-                &stop,
-            );
-        }
+    {
+        let failure = exit::Failure::failed(format!("cannot start {t} threads: {e}"));
+        return exit::report(Err(failure), &stop);
     }
     let result: Result<(), exit::Failure> = match &cli.command {
         Command::Run(args) => run::run(args, stop.clone()),

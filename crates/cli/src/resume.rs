@@ -129,7 +129,7 @@ pub struct ResumeArgs {
     /// The output directory of a run started with `--checkpoint-every`.
     pub dir: PathBuf,
     /// Worker threads (default: all cores). Results are identical for any value.
-    #[arg(long, short = 'j')]
+    #[arg(long, short = 'j', value_parser = crate::exit::parse_threads)]
     pub threads: Option<usize>,
     /// No progress bar.
     #[arg(long, short)]

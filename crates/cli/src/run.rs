@@ -21,7 +21,7 @@ pub struct RunArgs {
     #[command(flatten)]
     pub overrides: RunOverrides,
     /// Worker threads (default: all cores). Results are identical for any value.
-    #[arg(long, short = 'j')]
+    #[arg(long, short = 'j', value_parser = crate::exit::parse_threads)]
     pub threads: Option<usize>,
     /// Replicate number written in the `run` column of the time series.
     #[arg(long, default_value_t = 0)]
@@ -86,29 +86,28 @@ impl RunOverrides {
     }
 }
 
-/// What is checked before a run starts, once its configuration is valid
-/// ([`cellsim_io::build::preflight`]): prints the warnings, refuses a run that would not fit in
-/// memory.
-pub fn preflight(config: &Config, source: &str) -> Result<(), String> {
-    for w in cellsim_io::build::preflight(config, source)? {
+/// `config` read from `source`, with the command-line overrides applied and validated, and
+/// checked before a run starts ([`cellsim_io::build::preflight`]): prints the warnings,
+/// refuses a run that would not fit in memory.
+pub fn prepare(
+    (mut config, source): (Config, String),
+    overrides: &RunOverrides,
+) -> Result<Config, String> {
+    overrides.apply(&mut config);
+    config.validate(&source).map_err(|e| e.to_string())?;
+    for w in cellsim_io::build::preflight(&config, &source)? {
         eprintln!("warning: {w}");
     }
-    Ok(())
+    Ok(config)
 }
 
 /// Runs `cellsim run`.
 pub fn run(args: &RunArgs, stop: Arc<AtomicBool>) -> Result<(), crate::exit::Failure> {
-    let mut config = match &args.config {
-        Some(p) => cellsim_io::build::read_config(p)?,
-        None => Config::default(),
+    let config = match &args.config {
+        Some(p) => (cellsim_io::build::read_config(p)?, p.display().to_string()),
+        None => (Config::default(), "the command line".to_string()),
     };
-    args.overrides.apply(&mut config);
-    let source = args
-        .config
-        .as_ref()
-        .map_or("the command line".to_string(), |p| p.display().to_string());
-    config.validate(&source).map_err(|e| e.to_string())?;
-    preflight(&config, &source)?;
+    let config = prepare(config, &args.overrides)?;
     let max_speed = args
         .max_speed
         .unwrap_or_else(|| cellsim_sim::runner::max_speed_for(&config));

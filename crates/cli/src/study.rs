@@ -28,7 +28,7 @@ pub struct StudyArgs {
     pub dx: Option<f64>,
     /// Largest fraction of empty columns/bins allowed in one extracted front (they are filled
     /// from their neighbours).
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = 0.25, value_parser = cellsim_roughness::io::parse_max_empty)]
     pub max_empty: f64,
 }
 
@@ -45,13 +45,6 @@ fn ensemble_args(a: &StudyArgs) -> EnsembleArgs {
 
 /// Runs `cellsim study`.
 pub fn run(args: &StudyArgs, stop: Arc<AtomicBool>) -> Result<(), Failure> {
-    if !(0.0..=1.0).contains(&args.max_empty) {
-        return Err(format!(
-            "--max-empty {} is not a fraction; expected a number in [0, 1]",
-            args.max_empty
-        )
-        .into());
-    }
     let eargs = ensemble_args(args);
     // The ensemble's lock is held through the analysis, which writes into the same folder.
     let (master, centres, _lock) = ensemble::run_ensemble(&eargs, stop, true)?;

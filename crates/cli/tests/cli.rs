@@ -233,7 +233,8 @@ fn zero_threads_is_refused() {
         .output()
         .unwrap();
     let e = common::input_error(&o);
-    assert!(e.contains("-j/--threads 0"), "{e}");
+    assert!(e.contains("'0' for '--threads"), "{e}");
+    assert!(e.contains("give at least 1"), "{e}");
     assert!(!dir.join("out").exists());
 }
 

@@ -216,7 +216,10 @@ fn a_thread_count_beyond_any_machine_is_refused_before_threads_start() {
     ] {
         let o = cellsim().args(&args).arg(dir.join("out")).output().unwrap();
         let e = input_error(&o);
-        assert!(e.contains("100000: at most"), "{args:?}: {e}");
+        assert!(
+            e.contains("invalid value '100000'") && e.contains("at most 1024 threads"),
+            "{args:?}: {e}"
+        );
     }
     assert!(!dir.join("out").join("run.json").exists());
 }
@@ -886,6 +889,20 @@ fn messages_name_the_key_file_or_cause() {
             2,
             &["good.csv: that path is a file"],
             &["File exists"],
+        ),
+        case(
+            vec![],
+            &["analyze", &d("good.csv"), "--max-empty", "1.5", "--out", &d("a2")],
+            2,
+            &["--max-empty", "1.5 is not a fraction; expected a number in [0, 1]"],
+            &[],
+        ),
+        case(
+            vec![],
+            &["study", "demo", "--runs", "1", "--max-empty=-0.1", "--out", &d("s1")],
+            2,
+            &["--max-empty", "-0.1 is not a fraction"],
+            &[],
         ),
         case(
             vec![],

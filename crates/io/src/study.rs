@@ -141,12 +141,8 @@ pub fn write_study(
     options: &StudyOptions,
     note: &dyn Fn(&str),
 ) -> Result<StudyReport, RunError> {
-    if !(0.0..=1.0).contains(&options.max_empty) {
-        return Err(RunError::invalid(format!(
-            "the largest fraction of empty columns {} is not a fraction; expected a number in [0, 1]",
-            options.max_empty
-        )));
-    }
+    rio::check_max_empty("the largest fraction of empty columns", options.max_empty)
+        .map_err(RunError::invalid)?;
     let invalid = |e: cellsim_roughness::RoughnessError| RunError::invalid(e.to_string());
     let failed = |e: cellsim_roughness::RoughnessError| RunError::failed(e.to_string());
     let input = rio::read_csv_path(

@@ -102,11 +102,7 @@ impl<'py> Options<'py> {
         let max_empty = self
             .get("max_empty", "a fraction in [0, 1]")?
             .unwrap_or(0.1);
-        if !(0.0..=1.0).contains(&max_empty) {
-            return Err(error(format!(
-                "max_empty {max_empty} is not a fraction; expected a number in [0, 1]"
-            )));
-        }
+        cellsim_roughness::io::check_max_empty("max_empty", max_empty).map_err(error)?;
         Ok(ExtractOptions {
             dx: self.get("dx", "a column width > 0")?,
             x_range: self.window("x_range")?,

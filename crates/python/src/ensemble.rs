@@ -8,9 +8,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use cellsim_io::run_dir::ensemble::{self as ensemble_dir, MAX_RUNS};
+use cellsim_io::run_dir::ensemble as ensemble_dir;
 use cellsim_io::run_dir::replicates::{self, ReplicateEvent};
-use cellsim_io::run_dir::{ErrorKind, RunError};
 use cellsim_io::study::{StudyOptions, write_study};
 use cellsim_sim::Config;
 use pyo3::exceptions::{PyOSError, PyUserWarning};
@@ -53,12 +52,7 @@ fn run_all(
     runs: u64,
     threads: usize,
 ) -> PyResult<PathBuf> {
-    if runs == 0 || runs > MAX_RUNS {
-        return Err(error(format!(
-            "runs = {runs}: give 1 to {MAX_RUNS} replicates (split a larger campaign into \
-             several ensembles)"
-        )));
-    }
+    let all = ensemble_dir::selection(runs, None, "runs =").map_err(error)?;
     if threads == 0 {
         return Err(error("threads = 0: give at least 1"));
     }
@@ -70,7 +64,6 @@ fn run_all(
     })?;
     let _lock = lock(out)?;
     ensemble_dir::claim(out, master).map_err(py_error)?;
-    let all: Vec<u64> = (0..runs).collect();
     let todo = ensemble_dir::unfinished(out, master, &all);
     let stop = AtomicBool::new(false);
     let done = AtomicBool::new(false);
@@ -101,25 +94,8 @@ fn run_all(
     if let Some(e) = signal {
         return Err(e);
     }
-    // The worst kind first: a failure to write, a blow-up, invalid input.
-    let rank = |e: &RunError| match e.kind {
-        ErrorKind::Failed => 0,
-        ErrorKind::BlowUp => 1,
-        ErrorKind::Invalid => 2,
-        ErrorKind::Interrupted => 3,
-    };
-    if let Some(worst) = outcome
-        .errors
-        .iter()
-        .map(|(_, e)| e)
-        .min_by_key(|e| rank(e))
-    {
-        let text: Vec<String> = outcome
-            .errors
-            .iter()
-            .map(|(k, e)| format!("replicate {k}: {e}"))
-            .collect();
-        return Err(py_error(RunError::new(worst.kind, text.join("\n"))));
+    if let Some(e) = outcome.error() {
+        return Err(py_error(e));
     }
     ensemble_dir::combine(out, runs).map_err(py_error)
 }
@@ -170,11 +146,7 @@ pub fn study_to<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (master, source) = master_of(config, seed, steps, output_every)?;
     let options = StudyOptions { dx, max_empty };
-    if !(0.0..=1.0).contains(&max_empty) {
-        return Err(error(format!(
-            "max_empty = {max_empty} is not a fraction; expected a number in [0, 1]"
-        )));
-    }
+    cellsim_roughness::io::check_max_empty("max_empty =", max_empty).map_err(error)?;
     let centres = run_all(py, &master, &out, runs, threads_or_all(threads))?;
     let preset = source.strip_prefix("preset ");
     let paper = preset

@@ -32,6 +32,26 @@ fn same_config(path: &Path, config: &Config) -> bool {
 /// better split into several ensembles.
 pub const MAX_RUNS: u64 = 100_000;
 
+/// The replicates of an ensemble of `runs` to run: all of them, or replicate `only` alone (one
+/// task of a job array). `runs_name` is how the caller's user gives the count (`--runs`,
+/// `runs =`), named in the message that refuses 0 or more than [`MAX_RUNS`].
+pub fn selection(runs: u64, only: Option<u64>, runs_name: &str) -> Result<Vec<u64>, String> {
+    if runs == 0 || runs > MAX_RUNS {
+        return Err(format!(
+            "{runs_name} {runs}: give 1 to at most {MAX_RUNS} replicates in one ensemble (split \
+             a larger campaign into several ensembles, each with its own output folder and seed)"
+        ));
+    }
+    match only {
+        Some(k) if k >= runs => Err(format!(
+            "--only-run {k} is not a replicate; expected 0..{}",
+            runs - 1
+        )),
+        Some(k) => Ok(vec![k]),
+        None => Ok((0..runs).collect()),
+    }
+}
+
 /// Whether the run folder `dir` holds a completed run of exactly `config`.
 pub fn finished(dir: &Path, config: &Config) -> bool {
     RunRecord::read(dir).is_some_and(|r| r.completed()) && same_config(&dir.join(CONFIG), config)

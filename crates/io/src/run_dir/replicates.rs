@@ -11,7 +11,7 @@ use cellsim_sim::Config;
 
 use super::ensemble::open_replicate;
 use super::names::replicate_dir;
-use super::{RunError, describe_io};
+use super::{ErrorKind, RunError, describe_io};
 use crate::lock::{DirLock, LockError};
 
 /// What the replicates report as they run, for the caller to show.
@@ -103,6 +103,35 @@ pub struct ReplicatesOutcome {
     pub errors: Vec<(u64, RunError)>,
 }
 
+impl ReplicatesOutcome {
+    /// The replicates' failures as one error, of the worst of their kinds (a failure to write
+    /// before a blow-up, a blow-up before invalid input, invalid input before a stop), its
+    /// message each replicate's on a line of its own, naming the replicate; `None` when every
+    /// replicate completed.
+    pub fn error(&self) -> Option<RunError> {
+        let rank = |e: &RunError| match e.kind {
+            ErrorKind::Failed => 0,
+            ErrorKind::BlowUp => 1,
+            ErrorKind::Invalid => 2,
+            ErrorKind::Interrupted => 3,
+        };
+        let worst = self.errors.iter().map(|(_, e)| e).min_by_key(|e| rank(e))?;
+        let text: Vec<String> = self
+            .errors
+            .iter()
+            .map(|(k, e)| {
+                let named = *k == u64::MAX || e.message.starts_with(&format!("replicate {k}"));
+                if named {
+                    e.message.clone()
+                } else {
+                    format!("replicate {k}: {}", e.message)
+                }
+            })
+            .collect();
+        Some(RunError::new(worst.kind, text.join("\n")))
+    }
+}
+
 /// Runs the replicates `todo` of `master`, `parallel` at a time with `threads` threads shared
 /// out between them, each by [`run_replicate`]; once `stop` is set no further one starts.
 pub fn run_replicates(
@@ -161,5 +190,38 @@ pub fn run_replicates(
     ReplicatesOutcome {
         started: started.load(Ordering::SeqCst),
         errors: errors.into_inner().unwrap_or_else(|p| p.into_inner()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_outcome_error_has_the_worst_kind_and_names_every_replicate() {
+        let none = ReplicatesOutcome::default();
+        assert!(none.error().is_none());
+        let outcome = ReplicatesOutcome {
+            started: 3,
+            errors: vec![
+                (0, RunError::invalid("replicate 0: a bad pin file")),
+                (2, RunError::new(ErrorKind::BlowUp, "blew up at step 7")),
+                (1, RunError::failed("disk full")),
+            ],
+        };
+        let e = outcome.error().unwrap();
+        assert_eq!(e.kind, ErrorKind::Failed);
+        assert_eq!(
+            e.message,
+            "replicate 0: a bad pin file\nreplicate 2: blew up at step 7\nreplicate 1: disk full"
+        );
+        let blow_up = ReplicatesOutcome {
+            started: 2,
+            errors: vec![
+                (4, RunError::invalid("x")),
+                (5, RunError::new(ErrorKind::BlowUp, "y")),
+            ],
+        };
+        assert_eq!(blow_up.error().unwrap().kind, ErrorKind::BlowUp);
     }
 }

@@ -13,8 +13,8 @@ pub mod plot;
 
 #[cfg(feature = "csv")]
 pub use csv::{
-    CsvInput, CsvOptions, Layout, Table, detect_layout, from_table, parse_delimiter, parse_window,
-    read_csv, read_csv_path,
+    CsvInput, CsvOptions, Layout, Table, check_max_empty, detect_layout, from_table,
+    parse_delimiter, parse_max_empty, parse_window, read_csv, read_csv_path,
 };
 #[cfg(all(feature = "json", feature = "plots"))]
 pub use output::write_all;

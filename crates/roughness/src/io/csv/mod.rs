@@ -80,6 +80,27 @@ pub fn parse_delimiter(name: &str) -> std::result::Result<u8, String> {
     }
 }
 
+/// Checks the largest fraction of empty columns or bins allowed in one extracted front, named
+/// `what` in the message (`--max-empty`, `max_empty`): a number in [0, 1].
+pub fn check_max_empty(what: &str, value: f64) -> std::result::Result<f64, String> {
+    parse_max_empty(&value.to_string()).map_err(|e| format!("{what} {e}"))
+}
+
+/// `--max-empty` as a CLI user writes it: a number in [0, 1] ([`check_max_empty`]).
+pub fn parse_max_empty(s: &str) -> std::result::Result<f64, String> {
+    let value: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number; expected a fraction in [0, 1]"))?;
+    if (0.0..=1.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(format!(
+            "{value} is not a fraction; expected a number in [0, 1]"
+        ))
+    }
+}
+
 /// A fit window a CLI user writes as `A:B` (for example `50:2000`): finite `A < B`.
 pub fn parse_window(s: &str) -> std::result::Result<(f64, f64), String> {
     let (a, b) = s
