@@ -81,28 +81,12 @@ fn an_ensemble_replicate_with_apoptosis_writes_its_deaths() {
 #[test]
 fn a_cellsim3d_input_with_apoptosis_passes_strict() {
     let dir = temp_dir("apoptosis-import");
-    let inp = dir.join("inp.json");
-    std::fs::write(
-        &inp,
-        format!(
-            "{{\n{}{}",
-            common::CELLSIM3D_BASE,
-            r#"  "apoptosis": {"apoptosis": 1, "popToStartApo": 100, "Apo_ratio": 0.000003,
+    let (_, text) = common::import_strict(
+        &dir,
+        r#"  "apoptosis": {"apoptosis": 1, "popToStartApo": 100, "Apo_ratio": 0.000003,
                 "squeeze_rate": 0.005, "apoptosis_Vol": 0.7}
-}"#
-        ),
-    )
-    .unwrap();
-    let out = dir.join("imported.toml");
-    run_ok(
-        cellsim()
-            .arg("import-cellsim3d")
-            .arg(&inp)
-            .arg("--strict")
-            .arg("-o")
-            .arg(&out),
+}"#,
     );
-    let text = std::fs::read_to_string(&out).unwrap();
     assert!(
         text.contains("[apoptosis]") && text.contains("squeeze_rate = 0.005"),
         "{text}"

@@ -68,13 +68,9 @@ fn a_run_of_two_types_writes_them_and_a_killed_one_resumes_to_the_same_files() {
 #[test]
 fn a_cellsim3d_input_with_a_second_cell_type_passes_strict() {
     let dir = temp_dir("cell-types-import");
-    let inp = dir.join("inp.json");
-    std::fs::write(
-        &inp,
-        format!(
-            "{{\n{}{}",
-            common::CELLSIM3D_BASE,
-            r#"  "NewCell": {"useDifferentCell": 1, "SizeFactor": 0.75, "StiffFactor": 0.7, "GrowthRate": 0.005,
+    let (out, text) = common::import_strict(
+        &dir,
+        r#"  "NewCell": {"useDifferentCell": 1, "SizeFactor": 0.75, "StiffFactor": 0.7, "GrowthRate": 0.005,
               "divisionV": 2.0, "gammaV": 0.01, "VisDamping": 0.01, "Apo_rate2": 0.001,
               "squeeze_rate2": 0.005, "numberOfCells": 0, "fractionOfCells": 0.5,
               "closenessToCenter": 0, "Yseparation": 0, "chooseRandomCellindices": 0,
@@ -82,20 +78,8 @@ fn a_cellsim3d_input_with_a_second_cell_type_passes_strict() {
   "population": {"doPopModel": 1, "totalFood": 5000, "regular_consumption": 2,
                  "division_consumption": 10, "death_release_food": 10, "haylimit": 10,
                  "cellLifeTime": 20000}
-}"#
-        ),
-    )
-    .unwrap();
-    let out = dir.join("imported.toml");
-    run_ok(
-        cellsim()
-            .arg("import-cellsim3d")
-            .arg(&inp)
-            .arg("--strict")
-            .arg("-o")
-            .arg(&out),
+}"#,
     );
-    let text = std::fs::read_to_string(&out).unwrap();
     assert!(
         text.contains("[[cell_types]]") && text.contains("name = \"second\""),
         "{text}"

@@ -53,16 +53,7 @@ fn a_sheared_run_exports_and_imports_back_under_strict() {
     assert_eq!(json["boxParams"]["useLEbc"], 1);
     assert_eq!(json["boxParams"]["usePBCs"], 0);
     assert_eq!(json["boxParams"]["shear_rate"], 0.05);
-    let back = dir.join("back.toml");
-    run_ok(
-        cellsim()
-            .arg("import-cellsim3d")
-            .arg(&inp)
-            .arg("--strict")
-            .arg("-o")
-            .arg(&back),
-    );
-    let text = std::fs::read_to_string(&back).unwrap();
+    let text = common::import_strict_file(&inp, &dir.join("back.toml"));
     assert!(text.contains("shear_rate = 0.05"), "{text}");
 
     // CellSim3D stops on its sheared boundaries beside its periodic ones: refused, with the key.

@@ -25,19 +25,6 @@ fn grid(nx: usize, ny: usize, spacing: f64) -> Config {
     c
 }
 
-fn bits(sim: &Simulation) -> Vec<u64> {
-    let n = sim.nodes();
-    n.x.iter()
-        .chain(&n.y)
-        .chain(&n.z)
-        .chain(&n.vx)
-        .chain(&n.vy)
-        .chain(&n.vz)
-        .chain(sim.pressures())
-        .map(|v| v.to_bits())
-        .collect()
-}
-
 #[test]
 fn the_number_of_cells_that_start_dying_follows_the_binomial_law() {
     // 64 cells that never die (death volume 0) draw once a step until they start dying: after
@@ -209,7 +196,12 @@ fn one_two_and_eight_threads_give_identical_bits_with_apoptosis() {
             for _ in 0..300 {
                 s.step();
             }
-            (bits(&s), s.ids().to_vec(), s.deaths().to_vec(), s.state())
+            (
+                common::bits(&s),
+                s.ids().to_vec(),
+                s.deaths().to_vec(),
+                s.state(),
+            )
         })
     };
     let one = run(1);
@@ -251,7 +243,7 @@ fn a_resume_before_a_removal_gives_the_bits_of_the_uninterrupted_run() {
         "a removal after the resume"
     );
     assert_eq!(straight.deaths()[deaths_at_checkpoint].step, at + 1);
-    assert!(bits(&resumed) == bits(&straight));
+    assert!(common::bits(&resumed) == common::bits(&straight));
     assert_eq!(resumed.state(), straight.state());
 }
 
@@ -276,7 +268,7 @@ fn with_apoptosis_off_the_run_and_its_configuration_are_unchanged() {
         s
     };
     let (a, b) = (run(&c), run(&off));
-    assert!(bits(&a) == bits(&b));
+    assert!(common::bits(&a) == common::bits(&b));
     assert!(b.deaths().is_empty() && !b.dying().contains(&true));
     assert!(b.state().dying.is_empty() && b.state().apoptosis.is_empty());
 }

@@ -28,19 +28,6 @@ fn kind(name: &str, placement: TypePlacement) -> CellTypeSection {
     CellTypeSection::new(name, placement)
 }
 
-fn bits(sim: &Simulation) -> Vec<u64> {
-    let n = sim.nodes();
-    n.x.iter()
-        .chain(&n.y)
-        .chain(&n.z)
-        .chain(&n.vx)
-        .chain(&n.vy)
-        .chain(&n.vz)
-        .chain(sim.pressures())
-        .map(|v| v.to_bits())
-        .collect()
-}
-
 #[test]
 fn a_random_type_takes_exactly_its_share_of_the_initial_cells_the_same_way_each_time() {
     let mut c = grid(6, 6, 2.2);
@@ -293,7 +280,12 @@ fn one_two_and_eight_threads_give_identical_bits_with_two_types_and_apoptosis() 
             for _ in 0..300 {
                 s.step();
             }
-            (bits(&s), s.kinds().to_vec(), s.deaths().to_vec(), s.state())
+            (
+                common::bits(&s),
+                s.kinds().to_vec(),
+                s.deaths().to_vec(),
+                s.state(),
+            )
         })
     };
     let one = run(1);
@@ -342,7 +334,7 @@ fn a_resume_after_divisions_of_both_types_gives_the_bits_of_the_uninterrupted_ru
         straight.step();
         resumed.step();
     }
-    assert!(bits(&resumed) == bits(&straight));
+    assert!(common::bits(&resumed) == common::bits(&straight));
     assert_eq!(resumed.state(), straight.state());
     // A state with a type the configuration does not have is refused.
     let mut bad = state.clone();

@@ -27,19 +27,6 @@ fn dividing_grid(recentre: bool, remove: bool) -> Config {
     c
 }
 
-fn bits(sim: &Simulation) -> Vec<u64> {
-    let n = sim.nodes();
-    n.x.iter()
-        .chain(&n.y)
-        .chain(&n.z)
-        .chain(&n.vx)
-        .chain(&n.vy)
-        .chain(&n.vz)
-        .chain(sim.centres().iter().flatten())
-        .map(|v| v.to_bits())
-        .collect()
-}
-
 fn largest_speed(sim: &Simulation) -> f64 {
     let n = sim.nodes();
     (0..n.len())
@@ -148,7 +135,7 @@ fn corrections_give_the_same_bits_on_one_two_and_eight_threads_and_across_a_resu
             for _ in 0..300 {
                 s.step();
             }
-            bits(&s)
+            common::bits(&s)
         })
     };
     let one = run(1);
@@ -160,7 +147,7 @@ fn corrections_give_the_same_bits_on_one_two_and_eight_threads_and_across_a_resu
     for _ in 0..300 {
         plain.step();
     }
-    assert!(bits(&plain) != one);
+    assert!(common::bits(&plain) != one);
     // Stopped at a step where the cells divide (the first division happens within the first
     // 100 steps of this grid) and resumed: the same bits as straight through.
     let mut first = Simulation::new(config.clone());
@@ -177,7 +164,10 @@ fn corrections_give_the_same_bits_on_one_two_and_eight_threads_and_across_a_resu
     for _ in at..300 {
         resumed.step();
     }
-    assert!(bits(&resumed) == one, "a resume after step {at} differs");
+    assert!(
+        common::bits(&resumed) == one,
+        "a resume after step {at} differs"
+    );
     // And a resume one step before it: the division step itself after the restore.
     let mut early = Simulation::new(config);
     for _ in 1..at {
@@ -187,5 +177,8 @@ fn corrections_give_the_same_bits_on_one_two_and_eight_threads_and_across_a_resu
     for _ in (at - 1)..300 {
         resumed.step();
     }
-    assert!(bits(&resumed) == one, "a resume before step {at} differs");
+    assert!(
+        common::bits(&resumed) == one,
+        "a resume before step {at} differs"
+    );
 }

@@ -5,7 +5,8 @@ mod common;
 use cellsim_sim::config::{Boundary, LayoutKind, NoiseKind, PinPlacement};
 use cellsim_sim::{Config, Simulation};
 
-fn bits(sim: &Simulation) -> Vec<u64> {
+/// The nodes' positions and velocities: what the recorded hash of the dividing grid is of.
+fn node_bits(sim: &Simulation) -> Vec<u64> {
     let n = sim.nodes();
     n.x.iter()
         .chain(&n.y)
@@ -72,7 +73,7 @@ fn without_noise_runs_are_deterministic() {
     };
     let (a, b) = (run(), run());
     assert!(a.cells() > 4, "divisions happened");
-    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(common::bits(&a), common::bits(&b));
 }
 
 /// The dividing grid across the seam of a periodic x axis (the grid spans x = 0 to 2 in a
@@ -103,7 +104,7 @@ fn with_noise_one_two_and_eight_threads_give_identical_bits() {
                 s.step();
             }
             let pins = s.pins().map_or(0, |p| p.len());
-            (bits(&s), s.cells(), s.ids().to_vec(), pins)
+            (common::bits(&s), s.cells(), s.ids().to_vec(), pins)
         })
     };
     for config in [dividing_grid(), dividing_grid_on_a_seam_with_pins()] {
@@ -129,7 +130,7 @@ fn with_noise_one_two_and_eight_threads_give_identical_bits() {
     for _ in 0..300 {
         s.step();
     }
-    assert_ne!(bits(&s), one.0);
+    assert_ne!(common::bits(&s), one.0);
 }
 
 #[test]
@@ -204,7 +205,7 @@ fn dividing_grid_hash() -> u64 {
         s.step();
     }
     assert!(s.cells() > 4, "the grid divided");
-    bits(&s).iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+    node_bits(&s).iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
         (h ^ b).wrapping_mul(0x0000_0100_0000_01b3)
     })
 }

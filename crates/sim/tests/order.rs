@@ -21,17 +21,6 @@ fn grid(spacing: f64, scale: f64) -> Config {
     c
 }
 
-fn bits(sim: &Simulation) -> Vec<u64> {
-    let n = sim.nodes();
-    [&n.x, &n.y, &n.z, &n.vx, &n.vy, &n.vz]
-        .into_iter()
-        .flatten()
-        .map(|v| v.to_bits())
-        .chain(sim.ids().iter().copied())
-        .chain(sim.parents().iter().copied())
-        .collect()
-}
-
 /// Every cell's node positions, by stable id.
 fn by_id(sim: &Simulation) -> HashMap<u64, Vec<[f64; 3]>> {
     let n = sim.nodes();
@@ -161,7 +150,7 @@ fn a_growing_colony_reorders_at_the_same_steps_on_any_threads_and_when_resumed()
     ] {
         let other = run(threads, resume_at);
         assert!(
-            bits(&other) == bits(&one),
+            common::bits(&other) == common::bits(&one),
             "{threads} threads, resumed at {resume_at:?}, differ from one thread"
         );
     }

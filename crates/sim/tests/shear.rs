@@ -8,20 +8,6 @@ mod common;
 use cellsim_sim::config::{AxisSection, Boundary, LayoutKind, NoiseKind, PinPlacement};
 use cellsim_sim::{Config, Simulation};
 
-fn bits(sim: &Simulation) -> Vec<u64> {
-    let n = sim.nodes();
-    n.x.iter()
-        .chain(&n.y)
-        .chain(&n.z)
-        .chain(&n.vx)
-        .chain(&n.vy)
-        .chain(&n.vz)
-        .chain(sim.centres().iter().flatten())
-        .chain(sim.pressures())
-        .map(|v| v.to_bits())
-        .collect()
-}
-
 fn periodic(hi: f64) -> AxisSection {
     AxisSection {
         boundary: Boundary::Periodic,
@@ -243,7 +229,7 @@ fn sheared_runs_give_the_same_bits_on_1_2_and_8_threads() {
             for _ in 0..250 {
                 sim.step();
             }
-            (bits(&sim), sim.cells())
+            (common::bits(&sim), sim.cells())
         })
     };
     let (one, cells) = run(1);
@@ -277,7 +263,7 @@ fn a_resumed_sheared_run_gives_the_uninterrupted_bits() {
         "the offset has grown after the checkpoint ({grown})"
     );
     assert_eq!(resumed.state(), straight.state());
-    assert_eq!(bits(&resumed), bits(&straight));
+    assert_eq!(common::bits(&resumed), common::bits(&straight));
 }
 
 /// `domain.shear_rate` needs x and y periodic and no pins, and a finite value.

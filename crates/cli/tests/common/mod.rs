@@ -115,3 +115,27 @@ pub const CELLSIM3D_BASE: &str = r#"  "core": {"particle_mass": 0.04, "Youngs_mo
   "boxParams": {"useRigidSimulationBox": 1, "box_len_x": 20, "box_len_y": 20, "box_len_z": 1.8, "threshDist": 0.01},
   "rand_params": {"add_rands": 1, "rand_scale_factor": 0.1, "rand_seed": 3},
 "#;
+
+/// Imports the CellSim3D input `inp` with `--strict` into `out` and returns the text written.
+pub fn import_strict_file(inp: &Path, out: &Path) -> String {
+    run_ok(
+        cellsim()
+            .arg("import-cellsim3d")
+            .arg(inp)
+            .arg("--strict")
+            .arg("-o")
+            .arg(out),
+    );
+    std::fs::read_to_string(out).unwrap()
+}
+
+/// Writes `dir/inp.json`, the small CellSim3D input [`CELLSIM3D_BASE`] with the `sections`
+/// after it (JSON members, the last closing the object), imports it with `--strict` into
+/// `dir/imported.toml` ([`import_strict_file`]) and returns that file's path and text.
+pub fn import_strict(dir: &Path, sections: &str) -> (std::path::PathBuf, String) {
+    let inp = dir.join("inp.json");
+    std::fs::write(&inp, format!("{{\n{CELLSIM3D_BASE}{sections}")).unwrap();
+    let out = dir.join("imported.toml");
+    let text = import_strict_file(&inp, &out);
+    (out, text)
+}
