@@ -90,23 +90,14 @@ pub fn print_out(text: &str) -> Result<(), Failure> {
     }
 }
 
-/// A thread count as the user gives it (`-j/--threads`, `--parallel`): at least 1 and at most
-/// max(cores, 1024), since more only cost the time to create them (minutes for 100,000) and
-/// change no result.
+/// A thread count as the user gives it (`-j/--threads`, `--parallel`): a whole number that
+/// [`cellsim_io::run_dir::replicates::check_threads`] accepts.
 pub fn parse_threads(s: &str) -> Result<usize, String> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    match s.trim().parse::<usize>() {
-        Ok(0) => Err("give at least 1 (or leave it out for all cores)".into()),
-        Ok(n) if n > cores.max(1024) => Err(format!(
-            "at most {} threads (this machine has {cores} cores; results are the same on any \
-             number of threads)",
-            cores.max(1024)
-        )),
-        Ok(n) => Ok(n),
-        Err(_) => Err(format!(
-            "'{s}' is not a number of threads; expected a whole number ≥ 1"
-        )),
-    }
+    let n = s
+        .trim()
+        .parse::<usize>()
+        .map_err(|_| format!("'{s}' is not a number of threads; expected a whole number ≥ 1"))?;
+    cellsim_io::run_dir::replicates::check_threads(n)
 }
 
 impl From<cellsim_io::lock::LockError> for Failure {

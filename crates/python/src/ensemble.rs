@@ -17,29 +17,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::error;
-use crate::run_dir::{lock, py_error};
-use crate::simulation::config_of;
-
-/// The master configuration of `config` with the overrides, validated.
-fn master_of(
-    config: Option<&Bound<'_, PyAny>>,
-    seed: Option<u64>,
-    steps: Option<u64>,
-    output_every: Option<u64>,
-) -> PyResult<(Config, String)> {
-    let (mut master, source) = config_of(config)?;
-    if let Some(s) = seed {
-        master.run.seed = s;
-    }
-    if let Some(s) = steps {
-        master.run.steps = s;
-    }
-    if let Some(e) = output_every {
-        master.run.output_every = e;
-    }
-    master.validate(&source).map_err(|e| error(e.to_string()))?;
-    Ok((master, source))
-}
+use crate::run_dir::{lock, prepared, py_error};
 
 /// Runs the unfinished replicates `0..runs` of `master` into `out` on `threads` threads (one
 /// replicate per thread), with the GIL released; a signal stops them after a whole step with
@@ -53,9 +31,7 @@ fn run_all(
     threads: usize,
 ) -> PyResult<PathBuf> {
     let all = ensemble_dir::selection(runs, None, "runs =").map_err(error)?;
-    if threads == 0 {
-        return Err(error("threads = 0: give at least 1"));
-    }
+    replicates::check_threads(threads).map_err(|e| error(format!("threads = {threads}: {e}")))?;
     std::fs::create_dir_all(out).map_err(|e| {
         PyOSError::new_err(format!(
             "cannot create the output directory {}: {e}",
@@ -121,7 +97,7 @@ pub fn ensemble_to(
     output_every: Option<u64>,
     threads: Option<usize>,
 ) -> PyResult<PathBuf> {
-    let (master, _) = master_of(config, seed, steps, output_every)?;
+    let (master, _) = prepared(py, config, seed, steps, output_every)?;
     run_all(py, &master, &out, runs, threads_or_all(threads))
 }
 
@@ -144,7 +120,7 @@ pub fn study_to<'py>(
     dx: Option<f64>,
     max_empty: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (master, source) = master_of(config, seed, steps, output_every)?;
+    let (master, source) = prepared(py, config, seed, steps, output_every)?;
     let options = StudyOptions { dx, max_empty };
     cellsim_roughness::io::check_max_empty("max_empty =", max_empty).map_err(error)?;
     let centres = run_all(py, &master, &out, runs, threads_or_all(threads))?;

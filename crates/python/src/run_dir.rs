@@ -76,6 +76,34 @@ fn drive(py: Python<'_>, dir: &Path, mut run: RunDir, mut sim: Simulation) -> Py
         .map_err(|e| PyOSError::new_err(format!("cannot read {}: {e}", dir.display())))
 }
 
+/// The configuration `config` (a file, a dict, a preset's name, or the built-in one) with the
+/// overrides given, validated, and checked before a run as `cellsim run` checks it
+/// (`cellsim_io::build::preflight`): its warnings become Python warnings, a run that would not
+/// fit in memory is refused.
+pub fn prepared(
+    py: Python<'_>,
+    config: Option<&Bound<'_, PyAny>>,
+    seed: Option<u64>,
+    steps: Option<u64>,
+    output_every: Option<u64>,
+) -> PyResult<(cellsim_sim::Config, String)> {
+    let (mut config, source) = config_of(config)?;
+    if let Some(s) = seed {
+        config.run.seed = s;
+    }
+    if let Some(s) = steps {
+        config.run.steps = s;
+    }
+    if let Some(e) = output_every {
+        config.run.output_every = e;
+    }
+    config.validate(&source).map_err(|e| error(e.to_string()))?;
+    for w in cellsim_io::build::preflight(&config, &source).map_err(error)? {
+        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &CString::new(w)?, 1)?;
+    }
+    Ok((config, source))
+}
+
 /// Runs `config` (as `Simulation(config)` takes it) into the folder `out` with the files
 /// `cellsim run` writes there, and the same options; returns its `run.json` as text.
 #[pyfunction]
@@ -98,17 +126,7 @@ pub fn run_to(
     run_id: u64,
     overwrite: bool,
 ) -> PyResult<String> {
-    let (mut config, source) = config_of(config)?;
-    if let Some(s) = seed {
-        config.run.seed = s;
-    }
-    if let Some(s) = steps {
-        config.run.steps = s;
-    }
-    config.validate(&source).map_err(|e| error(e.to_string()))?;
-    for w in cellsim_io::build::preflight(&config, &source).map_err(error)? {
-        PyErr::warn(py, &py.get_type::<PyUserWarning>(), &CString::new(w)?, 1)?;
-    }
+    let (config, _) = prepared(py, config, seed, steps, None)?;
     let max_speed = max_speed.unwrap_or_else(|| cellsim_sim::runner::max_speed_for(&config));
     if !(max_speed.is_finite() && max_speed > 0.0) {
         return Err(error(format!(

@@ -222,5 +222,9 @@ def test_study_writes_the_files_cellsim_study_writes(tmp_path, cellsim_cli):
     assert centres == str(py / "centres.csv")
     with pytest.raises(cellsim.Error, match="runs = 0"):
         cellsim.ensemble("demo", tmp_path / "none", runs=0)
+    with pytest.raises(cellsim.Error, match="threads = 0: give at least 1"):
+        cellsim.ensemble("demo", tmp_path / "none", runs=1, threads=0)
+    with pytest.raises(cellsim.Error, match="threads = 100000: at most"):
+        cellsim.ensemble("demo", tmp_path / "none", runs=1, threads=100000)
     with pytest.raises(cellsim.Error, match="an ensemble of another configuration"):
         cellsim.ensemble("demo", py, runs=2, steps=1000)

@@ -94,13 +94,30 @@ pub fn run_replicate(
     Ok(prior + started.elapsed().as_secs_f64())
 }
 
+/// Checks a number of worker threads: at least 1, and at most max(cores, 1024), since more
+/// only cost the time to create them (minutes for 100,000) and change no result. The message
+/// says what would be valid.
+pub fn check_threads(n: usize) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max = cores.max(1024);
+    match n {
+        0 => Err("give at least 1 (or leave it out for all cores)".into()),
+        n if n > max => Err(format!(
+            "at most {max} threads (this machine has {cores} cores; results are the same on any \
+             number of threads)"
+        )),
+        n => Ok(n),
+    }
+}
+
 /// How [`run_replicates`] ended.
 #[derive(Debug, Default)]
 pub struct ReplicatesOutcome {
     /// How many replicates were started (fewer than asked when `stop` was set).
     pub started: usize,
-    /// The replicates that did not complete, with why.
-    pub errors: Vec<(u64, RunError)>,
+    /// The replicates that did not complete, with why (`None`: a failure before any replicate
+    /// started, such as a thread pool that could not be built).
+    pub errors: Vec<(Option<u64>, RunError)>,
 }
 
 impl ReplicatesOutcome {
@@ -119,13 +136,11 @@ impl ReplicatesOutcome {
         let text: Vec<String> = self
             .errors
             .iter()
-            .map(|(k, e)| {
-                let named = *k == u64::MAX || e.message.starts_with(&format!("replicate {k}"));
-                if named {
-                    e.message.clone()
-                } else {
+            .map(|(k, e)| match k {
+                Some(k) if !e.message.starts_with(&format!("replicate {k}")) => {
                     format!("replicate {k}: {}", e.message)
                 }
+                _ => e.message.clone(),
             })
             .collect();
         Some(RunError::new(worst.kind, text.join("\n")))
@@ -149,7 +164,7 @@ pub fn run_replicates(
     let next = AtomicUsize::new(0);
     let started = AtomicUsize::new(0);
     let errors = Mutex::new(Vec::new());
-    let push = |k: u64, e: RunError| {
+    let push = |k: Option<u64>, e: RunError| {
         errors
             .lock()
             .unwrap_or_else(|p| p.into_inner())
@@ -162,7 +177,7 @@ pub fn run_replicates(
                     Ok(p) => p,
                     Err(e) => {
                         let message = format!("cannot start {per} threads: {e}");
-                        push(u64::MAX, RunError::failed(message));
+                        push(None, RunError::failed(message));
                         return;
                     }
                 };
@@ -181,7 +196,7 @@ pub fn run_replicates(
                             wall,
                             threads: per,
                         }),
-                        Err(e) => push(k, e),
+                        Err(e) => push(Some(k), e),
                     }
                 }
             });
@@ -204,22 +219,27 @@ mod tests {
         let outcome = ReplicatesOutcome {
             started: 3,
             errors: vec![
-                (0, RunError::invalid("replicate 0: a bad pin file")),
-                (2, RunError::new(ErrorKind::BlowUp, "blew up at step 7")),
-                (1, RunError::failed("disk full")),
+                (Some(0), RunError::invalid("replicate 0: a bad pin file")),
+                (
+                    Some(2),
+                    RunError::new(ErrorKind::BlowUp, "blew up at step 7"),
+                ),
+                (Some(1), RunError::failed("disk full")),
+                (None, RunError::failed("cannot start 4 threads")),
             ],
         };
         let e = outcome.error().unwrap();
         assert_eq!(e.kind, ErrorKind::Failed);
         assert_eq!(
             e.message,
-            "replicate 0: a bad pin file\nreplicate 2: blew up at step 7\nreplicate 1: disk full"
+            "replicate 0: a bad pin file\nreplicate 2: blew up at step 7\nreplicate 1: disk full\n\
+             cannot start 4 threads"
         );
         let blow_up = ReplicatesOutcome {
             started: 2,
             errors: vec![
-                (4, RunError::invalid("x")),
-                (5, RunError::new(ErrorKind::BlowUp, "y")),
+                (Some(4), RunError::invalid("x")),
+                (Some(5), RunError::new(ErrorKind::BlowUp, "y")),
             ],
         };
         assert_eq!(blow_up.error().unwrap().kind, ErrorKind::BlowUp);
