@@ -56,7 +56,7 @@ MAX_EMPTY_BY_ENSEMBLE = {
 # alike: the circular colonies have 32 cells from about t = 6, and the reduced runs end at
 # t = 11 (circular) and 12 (linear).
 MATCHED_WINDOW = (6.0, 11.0)
-EXPONENTS = ["velocity", "d_f", "alpha_loc", "zeta", "alpha", "beta", "lambda"]
+EXPONENTS = ["velocity", "d_f", "alpha_loc", "zeta", "alpha", "beta", "lambda", "d_f_colony"]
 
 
 def student_factor(runs):
@@ -282,10 +282,11 @@ def estimates(analysis):
     if analysis is None:
         return {}, {}
     e = analysis["exponents"]
-    df = e.get("df_front") if measured(e.get("df_front")) else e.get("df_colony")
-    named = {"velocity": e.get("velocity"), "d_f": df, "alpha_loc": e.get("alpha_loc"),
+    # d_f is the front's, as in the paper's Table III; the colony's box-counting dimension
+    # (a compact colony's is near 2, whatever its front) has a column of its own.
+    named = {"velocity": e.get("velocity"), "d_f": e.get("df_front"), "alpha_loc": e.get("alpha_loc"),
              "zeta": e.get("zeta"), "alpha": e.get("alpha"), "beta": e.get("beta"),
-             "lambda": e.get("lambda")}
+             "lambda": e.get("lambda"), "d_f_colony": e.get("df_colony")}
     runs = analysis["runs"]
     ensemble, per_run = {}, {}
     for key, est in named.items():

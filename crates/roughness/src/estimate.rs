@@ -240,7 +240,8 @@ pub enum Exponent {
     /// [`Exponents::df_colony`].
     DfColony,
     /// The fractal dimension a study reports: the front's where it is measured, else the
-    /// colony's.
+    /// colony's (as the paper gives for a branched colony without a front), which the tables
+    /// mark as the colony's.
     Df,
 }
 

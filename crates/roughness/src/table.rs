@@ -84,6 +84,13 @@ fn cell_text(e: &Estimate) -> String {
     }
 }
 
+/// Whether the column `x` shows the colony's fractal dimension: [`Exponent::Df`] where the
+/// front has none. The tables say so beside the value, since a compact colony's dimension (near
+/// 2) is not its front's.
+fn df_of_colony(x: Exponent, e: &crate::Exponents) -> bool {
+    x == Exponent::Df && std::ptr::eq(x.of(e), &e.df_colony)
+}
+
 /// One of the paper's values: value ± error, or a dash.
 fn paper_cell(v: Option<(f64, f64)>) -> String {
     v.map_or("–".into(), |(a, b)| format!("{a:.2} ± {b:.2}"))
@@ -138,7 +145,13 @@ pub fn table_markdown(a: &Analysis, s: &Study) -> String {
         &mut md,
         &format!("this study ({} runs)", a.n_runs),
         adhesion,
-        |x| cell_text(x.of(e)),
+        |x| {
+            let text = cell_text(x.of(e));
+            match x.of(e).measured() {
+                Some(_) if df_of_colony(x, e) => format!("{text} (colony)"),
+                _ => text,
+            }
+        },
     );
     if let Some(p) = &s.paper {
         row(&mut md, "paper", adhesion, |x| paper_entry(p, x));
@@ -194,7 +207,18 @@ fn cell_json(e: &Estimate) -> serde_json::Value {
 pub fn table_json(a: &Analysis, s: &Study) -> serde_json::Value {
     let measured: serde_json::Map<String, serde_json::Value> = Exponent::TABLE_III
         .iter()
-        .map(|x| (x.name().to_string(), cell_json(x.of(&a.exponents))))
+        .map(|x| {
+            let mut cell = cell_json(x.of(&a.exponents));
+            if *x == Exponent::Df {
+                let of = if df_of_colony(*x, &a.exponents) {
+                    "colony"
+                } else {
+                    "front"
+                };
+                cell["of"] = serde_json::json!(of);
+            }
+            (x.name().to_string(), cell)
+        })
         .collect();
     let classes: Vec<serde_json::Value> = CLASSES
         .iter()
@@ -483,6 +507,36 @@ mod tests {
         assert!((first[4].parse::<f64>().unwrap() - 1.0).abs() < 1e-9);
         let second: Vec<&str> = lines[2].split(',').collect();
         assert_eq!(second[2..5], ["", "", ""]);
+    }
+
+    #[test]
+    fn a_colonys_fractal_dimension_in_the_front_column_is_marked_as_the_colonys() {
+        let mut a = analysis();
+        let study = study(None);
+        // The front's own: no mark.
+        a.exponents.df_front = a.exponents.velocity.clone();
+        a.exponents.df_colony = Estimate::undefined("no colony");
+        let md = table_markdown(&a, &study);
+        let row = md.lines().find(|l| l.starts_with("| this study")).unwrap();
+        assert!(
+            cells(row)[2].starts_with("2.00 ± ") && !row.contains("colony"),
+            "{row}"
+        );
+        #[cfg(feature = "json")]
+        assert_eq!(table_json(&a, &study)["measured"]["d_f"]["of"], "front");
+        // The front has none and the colony's stands in: marked in both tables.
+        a.exponents.df_colony = a.exponents.df_front.clone();
+        a.exponents.df_front = Estimate::undefined("window too short");
+        let md = table_markdown(&a, &study);
+        let row = md.lines().find(|l| l.starts_with("| this study")).unwrap();
+        assert!(cells(row)[2].ends_with(" (colony)"), "{row}");
+        #[cfg(feature = "json")]
+        assert_eq!(table_json(&a, &study)["measured"]["d_f"]["of"], "colony");
+        // Neither: a dash, no mark.
+        a.exponents.df_colony = Estimate::undefined("no colony");
+        let md = table_markdown(&a, &study);
+        let row = md.lines().find(|l| l.starts_with("| this study")).unwrap();
+        assert_eq!(cells(row)[2], "–");
     }
 
     #[test]
