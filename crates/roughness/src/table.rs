@@ -208,8 +208,10 @@ pub fn table_json(a: &Analysis, s: &Study) -> serde_json::Value {
     let measured: serde_json::Map<String, serde_json::Value> = Exponent::TABLE_III
         .iter()
         .map(|x| {
-            let mut cell = cell_json(x.of(&a.exponents));
-            if *x == Exponent::Df {
+            let estimate = x.of(&a.exponents);
+            let mut cell = cell_json(estimate);
+            // Whose dimension a measured d_f is.
+            if *x == Exponent::Df && estimate.measured().is_some() {
                 let of = if df_of_colony(*x, &a.exponents) {
                     "colony"
                 } else {
@@ -537,6 +539,12 @@ mod tests {
         let md = table_markdown(&a, &study);
         let row = md.lines().find(|l| l.starts_with("| this study")).unwrap();
         assert_eq!(cells(row)[2], "–");
+        #[cfg(feature = "json")]
+        assert!(
+            table_json(&a, &study)["measured"]["d_f"]
+                .get("of")
+                .is_none()
+        );
     }
 
     #[test]
